@@ -1,0 +1,75 @@
+"""`pcvg bench`: controller step cost and closed-loop wall times (prints figures; asserts nothing)."""
+from __future__ import annotations
+
+import time
+import timeit
+
+__all__ = ["bench_controller_steps", "bench_paper_case", "main"]
+
+
+def _six_joint_params():
+    from .friction import FrictionModel
+    from .params import PAPER_TRUE_FRICTION, PPCParams, ADRCParams, PIDParams
+
+    n = 6
+    fr = FrictionModel.repeat(PAPER_TRUE_FRICTION, n).scaled(0.8)
+    return {"ppc_vgfeso": PPCParams(n_joints=n, mu0=0.51, mu_inf=0.005, l=4.0, rho1=1.1, rho2=1.1, k1=0.01,
+                                    k2=40.0, omegaT=120.0, b0=1.0, R=2000.0, tL=0.5, friction=fr,
+                                    torque_limit=300.0),
+            "adrc": ADRCParams(n_joints=n, kp=400.0, kv=30.0, b0=1.0, omegaT=120.0, omega0=120.0, torque_limit=300.0),
+            "pid": PIDParams(n_joints=n, kp=5000.0, ki=2000.0, kd=400.0, torque_limit=300.0)}
+
+
+def bench_controller_steps(repeat: int = 5, number: int = 2000) -> list[tuple[str, int, float]]:
+    """Microseconds per controller step for 2 and 6 joints (best of ``repeat``)."""
+    from .controllers import make_controller
+    from .params import paper_adrc_params, paper_pid_params, paper_ppc_params
+
+    rows = []
+    for n, params in ((2, {"ppc_vgfeso": paper_ppc_params(), "adrc": paper_adrc_params(),
+                           "pid": paper_pid_params()}), (6, _six_joint_params())):
+        q = [0.01 * (i + 1) for i in range(n)]
+        zero = [0.0] * n
+        for name, p in params.items():
+            c = make_controller(name, p)
+            k = [0]
+
+            def one():
+                k[0] += 1
+                c.step(k[0] * 1e-3, q, zero, zero, zero)
+
+            best = min(timeit.repeat(one, repeat=repeat, number=number)) / number
+            rows.append((name, n, best * 1e6))
+    return rows
+
+
+def bench_paper_case() -> list[tuple[str, float, float]]:
+    """Wall seconds of the 10 s paper case per controller, and of the plant alone."""
+    from .controllers import make_controller
+    from .reproduce import run_paper_2link
+    from .scenarios import PaperTwoLinkCase
+
+    case = PaperTwoLinkCase()
+    rows = []
+    for name in ("ppc_vgfeso", "adrc", "pid"):
+        t0 = time.perf_counter()
+        run_paper_2link(case, controllers=(name,))
+        rows.append((name, time.perf_counter() - t0, case.duration))
+    plant = case.make_plant()
+    t0 = time.perf_counter()
+    for _ in range(int(case.duration / case.sample_period)):
+        plant.step((10.0, 5.0), case.sample_period)
+    rows.append(("plant alone", time.perf_counter() - t0, case.duration))
+    return rows
+
+
+def main(fmu: bool = False) -> None:
+    print("controller step (pure Python core), best of 5 x 2000 calls")
+    print(f"{'controller':<12}{'joints':>7}{'us/step':>10}")
+    for name, n, us in bench_controller_steps():
+        print(f"{name:<12}{n:>7}{us:>10.2f}")
+    print()
+    print("paper two-link case, 10 s at 1 kHz (plant RK4, 50 us substeps), pure-Python loop incl. recording")
+    print(f"{'run':<14}{'wall s':>8}{'x real time':>13}")
+    for name, wall, sim in bench_paper_case():
+        print(f"{name:<14}{wall:>8.2f}{sim / wall:>13.2f}")

@@ -1,0 +1,283 @@
+"""Validated, frozen parameter sets of the controllers and observers.
+
+Every per-joint field accepts a scalar (the same value on every joint) or a
+sequence of length ``n_joints``; it is stored as a tuple of floats.  A rule
+that fails raises :class:`ParameterError` (a ``ValueError``) whose message
+names the parameter, the joint and the rule, e.g.::
+
+    ParameterError: mu_inf[2] = 0.6: must be < mu0[2] = 0.51
+"""
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, field, fields
+from typing import Sequence, Union
+
+from .friction import FrictionModel
+
+__all__ = ["ParameterError", "PPCParams", "ADRCParams", "PIDParams", "ObserverParams",
+           "paper_ppc_params", "paper_adrc_params", "paper_pid_params", "paper_friction_model",
+           "PAPER_TRUE_FRICTION", "PAPER_SAMPLE_PERIOD"]
+
+PerJoint = Union[float, Sequence[float]]
+
+#: The control period of the paper's simulation and experiments (1 kHz).
+PAPER_SAMPLE_PERIOD = 1e-3
+#: True friction of the two-link case, eq. (10) form: 0.5 (tanh 1000v - tanh 60v) + 2.5 tanh 1000v + 3v.
+PAPER_TRUE_FRICTION = (0.5, 1000.0, 60.0, 2.5, 1000.0, 3.0)
+#: The controller's nominal model is 0.8 times the true friction (Section 4).
+PAPER_NOMINAL_FRICTION_SCALE = 0.8
+
+
+class ParameterError(ValueError):
+    """A parameter breaks a rule of the paper or of physics."""
+
+
+def _per_joint(name: str, value, n: int, allow_inf: bool = False) -> tuple[float, ...]:
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        values = (float(value),) * n
+    else:
+        try:
+            if isinstance(value, (str, bytes)):
+                raise TypeError
+            values = tuple(float(v) for v in value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name}: expected a number or {n} numbers, got {value!r}") from None
+        if len(values) != n:
+            raise ParameterError(f"{name}: expected {n} values (one per joint), got {len(values)}")
+    for i, v in enumerate(values):
+        if math.isnan(v) or (math.isinf(v) and not (allow_inf and v > 0)):
+            raise ParameterError(f"{name}[{i + 1}] = {v}: must be finite")
+    return values
+
+
+def _require(name: str, values, rule: str, ok) -> None:
+    for i, v in enumerate(values):
+        if not ok(v):
+            raise ParameterError(f"{name}[{i + 1}] = {v}: {rule}")
+
+
+def _positive(name, values):
+    _require(name, values, "must be > 0", lambda v: v > 0)
+
+
+def _nonnegative(name, values):
+    _require(name, values, "must be >= 0", lambda v: v >= 0)
+
+
+def _nonzero(name, values):
+    _require(name, values, "must be nonzero (it divides the control law)", lambda v: v != 0)
+
+
+#: Per-joint fields for which +inf is meaningful ("no limit").
+_MAY_BE_INFINITE = ("torque_limit",)
+
+
+class _JointParams:
+    """Shared post-init: normalise per-joint fields, check n_joints, sample_period, torque_limit."""
+
+    _per_joint_fields: tuple[str, ...] = ()
+
+    def _normalise(self):
+        n = self.n_joints
+        if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+            raise ParameterError(f"n_joints = {n!r}: must be an integer >= 1")
+        for name in self._per_joint_fields:
+            object.__setattr__(self, name, _per_joint(name, getattr(self, name), n,
+                                                      allow_inf=name in _MAY_BE_INFINITE))
+        ts = self.sample_period
+        if not (isinstance(ts, (int, float)) and math.isfinite(ts) and ts > 0):
+            raise ParameterError(f"sample_period = {ts}: must be finite and > 0")
+        object.__setattr__(self, "sample_period", float(ts))
+        _positive("torque_limit", self.torque_limit)
+
+    def _check_friction(self):
+        fr = self.friction
+        if fr is None:
+            return
+        if not isinstance(fr, FrictionModel):
+            fr = FrictionModel(fr)
+        if fr.n_joints == 1 and self.n_joints > 1:
+            fr = FrictionModel.repeat(fr.gamma[0], self.n_joints)
+        if fr.n_joints != self.n_joints:
+            raise ParameterError(f"friction: expected parameters for {self.n_joints} joints, got {fr.n_joints}")
+        object.__setattr__(self, "friction", fr)
+
+    def to_dict(self) -> dict:
+        out = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            out[f.name] = v.to_dict() if isinstance(v, FrictionModel) else (list(v) if isinstance(v, tuple) else v)
+        return out
+
+
+@dataclass(frozen=True)
+class ObserverParams(_JointParams):
+    """Extended state observer, eqs. (14)-(15).
+
+    omega(t) = omega0 + (omegaT - omega0) (t / tL)^3 for t <= tL, omegaT after (14).
+    ``tL = 0`` or ``omega0 = omegaT`` gives the constant-gain observer; with
+    ``friction=None`` it is the LESO of the ADRC baseline.
+    """
+
+    n_joints: int
+    b0: PerJoint
+    omegaT: PerJoint
+    omega0: PerJoint = 0.0
+    tL: PerJoint = 0.0
+    friction: FrictionModel | None = None
+    sample_period: float = PAPER_SAMPLE_PERIOD
+    torque_limit: PerJoint = math.inf
+
+    _per_joint_fields = ("b0", "omegaT", "omega0", "tL", "torque_limit")
+
+    def __post_init__(self):
+        self._normalise()
+        _nonzero("b0", self.b0)
+        _nonnegative("omega0", self.omega0)
+        _nonnegative("tL", self.tL)
+        for i, (w0, wt) in enumerate(zip(self.omega0, self.omegaT)):
+            if wt < w0:
+                raise ParameterError(f"omegaT[{i + 1}] = {wt}: must be >= omega0[{i + 1}] = {w0}")
+            if wt <= 0:
+                raise ParameterError(f"omegaT[{i + 1}] = {wt}: must be > 0")
+        self._check_friction()
+
+
+@dataclass(frozen=True)
+class PPCParams(_JointParams):
+    """PPC-VGFESO: prescribed performance (4)-(5), backstepping (21), (26), VGFESO (15), TD (25).
+
+    Defaults are none: see :func:`paper_ppc_params` for the paper's Section 4 case.
+    """
+
+    n_joints: int
+    mu0: PerJoint
+    mu_inf: PerJoint
+    l: PerJoint
+    rho1: PerJoint
+    rho2: PerJoint
+    k1: PerJoint
+    k2: PerJoint
+    omegaT: PerJoint
+    b0: PerJoint
+    R: PerJoint
+    omega0: PerJoint = 0.0
+    tL: PerJoint = 0.5
+    friction: FrictionModel | None = None
+    torque_limit: PerJoint = math.inf
+    sample_period: float = PAPER_SAMPLE_PERIOD
+
+    _per_joint_fields = ("mu0", "mu_inf", "l", "rho1", "rho2", "k1", "k2", "omegaT", "b0", "R",
+                         "omega0", "tL", "torque_limit")
+
+    def __post_init__(self):
+        self._normalise()
+        _positive("mu_inf", self.mu_inf)
+        for i, (m0, mi) in enumerate(zip(self.mu0, self.mu_inf)):
+            if not mi < m0:
+                raise ParameterError(f"mu_inf[{i + 1}] = {mi}: must be < mu0[{i + 1}] = {m0} (eq. 5: mu0 > mu_inf > 0)")
+        _positive("l", self.l)
+        _positive("rho1", self.rho1)
+        _positive("rho2", self.rho2)
+        _positive("k1", self.k1)
+        _nonnegative("k2", self.k2)
+        _positive("R", self.R)
+        self._check_friction()
+        # the observer's rules (b0, omegaT >= omega0, tL >= 0) are checked by building it
+        self.observer_params()
+
+    def observer_params(self) -> ObserverParams:
+        return ObserverParams(self.n_joints, self.b0, self.omegaT, self.omega0, self.tL,
+                              self.friction, self.sample_period, self.torque_limit)
+
+
+@dataclass(frozen=True)
+class ADRCParams(_JointParams):
+    """ADRC baseline (34) on a LESO: u = [kp (q_d - x1h) + kv (dq_d - x2h) + ddq_d - x3h] / b0.
+
+    ``omega0``/``tL`` give the LESO the time-varying gain (14), as the paper's
+    experiments do "for safety"; the Section 4 simulation uses a constant gain
+    (``tL = 0``).
+    """
+
+    n_joints: int
+    kp: PerJoint
+    kv: PerJoint
+    b0: PerJoint
+    omegaT: PerJoint
+    omega0: PerJoint = 0.0
+    tL: PerJoint = 0.0
+    torque_limit: PerJoint = math.inf
+    sample_period: float = PAPER_SAMPLE_PERIOD
+
+    _per_joint_fields = ("kp", "kv", "b0", "omegaT", "omega0", "tL", "torque_limit")
+
+    def __post_init__(self):
+        self._normalise()
+        _nonnegative("kp", self.kp)
+        _nonnegative("kv", self.kv)
+        self.observer_params()
+
+    def observer_params(self) -> ObserverParams:
+        return ObserverParams(self.n_joints, self.b0, self.omegaT, self.omega0, self.tL,
+                              None, self.sample_period, self.torque_limit)
+
+
+@dataclass(frozen=True)
+class PIDParams(_JointParams):
+    """PID baseline: u = -(kp e + ki int e dt + kd de/dt), e = q - q_d.
+
+    The derivative is the backward difference of the measured error, low-passed
+    with time constant ``derivative_filter`` (0: unfiltered).
+    """
+
+    n_joints: int
+    kp: PerJoint
+    ki: PerJoint
+    kd: PerJoint
+    derivative_filter: PerJoint = 0.0
+    torque_limit: PerJoint = math.inf
+    sample_period: float = PAPER_SAMPLE_PERIOD
+
+    _per_joint_fields = ("kp", "ki", "kd", "derivative_filter", "torque_limit")
+
+    def __post_init__(self):
+        self._normalise()
+        for name in ("kp", "ki", "kd", "derivative_filter"):
+            _nonnegative(name, getattr(self, name))
+
+
+# ------------------------------------------------------------- the paper's case
+def paper_friction_model(n_joints: int = 2) -> FrictionModel:
+    """The controller's nominal friction model of Section 4: 0.8 x the true one."""
+    return FrictionModel.repeat(PAPER_TRUE_FRICTION, n_joints).scaled(PAPER_NOMINAL_FRICTION_SCALE)
+
+
+PAPER_TORQUE_LIMIT = (300.0, 200.0)
+
+
+def paper_ppc_params(**overrides) -> PPCParams:
+    """PPC-VGFESO gains of Section 4 (two-link arm)."""
+    kw = dict(n_joints=2, mu0=0.51, mu_inf=0.005, l=4.0, rho1=1.1, rho2=1.1, k1=0.01, k2=40.0,
+              omega0=0.0, omegaT=120.0, tL=0.5, R=2000.0, b0=(0.5, 1.0),
+              friction=paper_friction_model(2), torque_limit=PAPER_TORQUE_LIMIT)
+    kw.update(overrides)
+    return PPCParams(**kw)
+
+
+def paper_adrc_params(**overrides) -> ADRCParams:
+    """ADRC gains of Section 4: constant-gain LESO with omega_o = 120."""
+    kw = dict(n_joints=2, kp=(400.0, 324.0), kv=(30.0, 25.0), b0=(0.5, 1.0), omegaT=120.0,
+              omega0=120.0, tL=0.0, torque_limit=PAPER_TORQUE_LIMIT)
+    kw.update(overrides)
+    return ADRCParams(**kw)
+
+
+def paper_pid_params(**overrides) -> PIDParams:
+    """PID gains of Section 4."""
+    kw = dict(n_joints=2, kp=(5000.0, 2000.0), ki=(2000.0, 1000.0), kd=(400.0, 150.0),
+              torque_limit=PAPER_TORQUE_LIMIT)
+    kw.update(overrides)
+    return PIDParams(**kw)

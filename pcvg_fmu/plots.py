@@ -1,0 +1,113 @@
+"""Figures like the paper's Figures 2-4 (matplotlib, Agg backend, PNG)."""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["plot_errors_in_funnel", "plot_observer_errors", "plot_torques", "COLORS", "LABELS"]
+
+COLORS = {"ppc_vgfeso": "tab:red", "adrc": "tab:blue", "pid": "tab:green", "leso": "tab:blue"}
+LABELS = {"ppc_vgfeso": "PPC-VGFESO", "adrc": "ADRC", "pid": "PID"}
+#: Split between the "transient" and "steady-state" panels (s).
+TRANSIENT_END = 1.0
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path):
+    import os
+
+    tmp = f"{path}.partial.png"
+    fig.savefig(tmp, dpi=120)
+    os.replace(tmp, path)
+
+
+def plot_errors_in_funnel(results: dict, funnel, path, transient_end: float = TRANSIENT_END) -> None:
+    """Figure 2: tracking error of each controller and joint with the prescribed bounds.
+
+    ``results`` maps controller name -> ClosedLoopResult.
+    """
+    plt = _pyplot()
+    first = next(iter(results.values()))
+    n = first.n_joints
+    fig, axes = plt.subplots(n, 2, figsize=(11, 3.2 * n), squeeze=False)
+    t = first.data["time"]
+    lower, upper = funnel.bounds(t)
+    for j in range(n):
+        for col, (lo, hi) in enumerate(((0.0, transient_end), (transient_end, t[-1]))):
+            ax = axes[j, col]
+            w = (t >= lo) & (t <= hi)
+            for name, res in results.items():
+                e = res.column("q", j + 1) - res.column("q_ref", j + 1)
+                ax.plot(t[w], e[w], color=COLORS.get(name), lw=1.0, label=LABELS.get(name, name))
+            ax.plot(t[w], upper[w, j], "k--", lw=0.9, label="prescribed bounds")
+            ax.plot(t[w], lower[w, j], "k--", lw=0.9)
+            if col == 1:
+                span = 4 * float(np.max(upper[w, j]))
+                ax.set_ylim(-span, span)
+            ax.set_title(f"joint {j + 1}: {'transient' if col == 0 else 'steady state'}")
+            ax.set_xlabel("t (s)")
+            ax.set_ylabel("e (rad)")
+            ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
+def plot_observer_errors(result, path, other: str = "leso", startup_end: float = 0.6) -> None:
+    """Figure 3: estimation error f - x3h of the VGFESO and of a constant-gain LESO on the same data."""
+    plt = _pyplot()
+    t = result.data["time"]
+    n = result.n_joints
+    fig, axes = plt.subplots(n, 2, figsize=(11, 3.2 * n), squeeze=False)
+    for j in range(n):
+        f = result.column("f", j + 1)
+        vg = f - result.column("x3_hat", j + 1)
+        le = f - result.column(f"{other}_x3_hat", j + 1)
+        for col, (lo, hi) in enumerate(((0.0, startup_end), (startup_end, t[-1]))):
+            ax = axes[j, col]
+            w = (t >= lo) & (t <= hi)
+            ax.plot(t[w], le[w], color=COLORS["leso"], lw=0.9, label="LESO (constant gain, no friction model)")
+            ax.plot(t[w], vg[w], color=COLORS["ppc_vgfeso"], lw=0.9, label="VGFESO")
+            if col == 0:
+                ax.set_yscale("symlog", linthresh=10.0)
+            ax.set_title(f"joint {j + 1}: {'start-up' if col == 0 else 'after start-up'}")
+            ax.set_xlabel("t (s)")
+            ax.set_ylabel("f - x3_hat (rad/s^2)")
+            ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
+def plot_torques(results: dict, torque_limit, path) -> None:
+    """Figure 4: control torques of each controller and joint, with the actuator limits."""
+    plt = _pyplot()
+    first = next(iter(results.values()))
+    n = first.n_joints
+    fig, axes = plt.subplots(n, 1, figsize=(11, 3.0 * n), squeeze=False)
+    for j in range(n):
+        ax = axes[j, 0]
+        for name, res in results.items():
+            ax.plot(res.data["time"], res.column("tau", j + 1), color=COLORS.get(name), lw=0.8,
+                    label=LABELS.get(name, name))
+        lim = torque_limit[j]
+        if np.isfinite(lim):
+            ax.axhline(lim, color="k", ls=":", lw=0.8)
+            ax.axhline(-lim, color="k", ls=":", lw=0.8, label="torque limit")
+        ax.set_title(f"joint {j + 1}")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("tau (N m)")
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8, ncol=4)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)

@@ -1,0 +1,123 @@
+"""`pcvg reproduce paper-2link`: the paper's Section 4 study, run, scored, plotted, written."""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from .controllers import make_controller
+from .metrics import Funnel, joint_metrics, metrics_table
+from .scenarios import CONTROLLER_ORDER, PaperTwoLinkCase
+from .simulation import run_closed_loop
+
+__all__ = ["run_paper_2link", "score", "write_outputs", "reproduce_paper_2link", "write_json"]
+
+
+def write_json(data, path) -> None:
+    """Write JSON atomically (a temp file renamed into place)."""
+    path = os.fspath(path)
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), suffix=".partial")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(data, fh, indent=2)
+            fh.write("\n")
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def run_paper_2link(case: PaperTwoLinkCase | None = None, controllers=CONTROLLER_ORDER, progress=None) -> dict:
+    """Run the pure-Python closed loop for each controller; returns name -> ClosedLoopResult."""
+    case = case or PaperTwoLinkCase()
+    params = case.controller_params()
+    results = {}
+    for name in controllers:
+        extra = [("leso", case.comparison_leso())] if name == "ppc_vgfeso" else []
+        results[name] = run_closed_loop(make_controller(name, params[name]), case.make_plant(), case.reference(),
+                                        case.duration, extra_observers=extra, progress=progress,
+                                        b0=params["ppc_vgfeso"].b0, nominal_friction=params["ppc_vgfeso"].friction,
+                                        label=f"{case.name} {name}")
+    return results
+
+
+def score(results: dict, case: PaperTwoLinkCase, scenario: str | None = None) -> dict:
+    """metrics.json content for ``results`` (name -> ClosedLoopResult)."""
+    params = case.controller_params()
+    funnel = Funnel.from_params(case.funnel_params())
+    out = {"scenario": scenario or case.name, "controllers": {}}
+    for name, res in results.items():
+        t = res.data["time"]
+        e = res.column("q") - res.column("q_ref")
+        x3 = res.column("x3_hat") if "x3_hat[1]" in res.names() else None
+        out["controllers"][name] = {"joints": joint_metrics(t, e, res.column("tau"),
+                                                             params[name].torque_limit, funnel, x3)}
+    ppc = results.get("ppc_vgfeso")
+    if ppc is not None and "leso_x3_hat[1]" in ppc.names():
+        import numpy as np
+
+        t = ppc.data["time"]
+        w = t <= 0.5 + 1e-9
+        out["observer_comparison"] = {
+            "note": "x3_hat peaks over 0-0.5 s on the PPC-VGFESO run's data: VGFESO vs a constant-gain LESO (omega = omegaT, no friction model)",
+            "vgfeso_peak_abs_x3_hat_0_0.5": [float(v) for v in np.max(np.abs(ppc.column("x3_hat")[w]), axis=0)],
+            "leso_peak_abs_x3_hat_0_0.5": [float(v) for v in np.max(np.abs(ppc.column("leso_x3_hat")[w]), axis=0)],
+            "vgfeso_rms_estimation_error_1_10": [float(v) for v in np.sqrt(np.mean(
+                (ppc.column("f") - ppc.column("x3_hat"))[t >= 1.0] ** 2, axis=0))],
+            "leso_rms_estimation_error_1_10": [float(v) for v in np.sqrt(np.mean(
+                (ppc.column("f") - ppc.column("leso_x3_hat"))[t >= 1.0] ** 2, axis=0))],
+        }
+    return out
+
+
+def write_outputs(results: dict, metrics: dict, case: PaperTwoLinkCase, out_dir) -> list[Path]:
+    """metrics.json, one CSV per controller (with bounds), Figures 2-4 as PNG. Returns the paths."""
+    import numpy as np
+    from numpy.lib import recfunctions as rfn
+
+    from .plots import plot_errors_in_funnel, plot_observer_errors, plot_torques
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    funnel = Funnel.from_params(case.funnel_params())
+    written = []
+    for name, res in results.items():
+        t = res.data["time"]
+        lower, upper = funnel.bounds(t)
+        n = res.n_joints
+        e = res.column("q") - res.column("q_ref")
+        extra_names, extra_cols = [], []
+        for base, arr in (("e", e), ("bound_lower", lower), ("bound_upper", upper)):
+            for j in range(n):
+                if f"{base}[{j + 1}]" not in res.names():
+                    extra_names.append(f"{base}[{j + 1}]")
+                    extra_cols.append(arr[:, j])
+        data = rfn.append_fields(res.data, extra_names, extra_cols, usemask=False) if extra_names else res.data
+        from .simulation import write_csv
+
+        path = out / f"timeseries_{name}.csv"
+        write_csv(data, path)
+        written.append(path)
+    path = out / "metrics.json"
+    write_json(metrics, path)
+    written.append(path)
+    figs = [(out / "fig2_errors_in_funnel.png", lambda p: plot_errors_in_funnel(results, funnel, p)),
+            (out / "fig4_torques.png", lambda p: plot_torques(results, case.controller_params()["ppc_vgfeso"].torque_limit, p))]
+    if "ppc_vgfeso" in results and "leso_x3_hat[1]" in results["ppc_vgfeso"].names():
+        figs.append((out / "fig3_observer_errors.png", lambda p: plot_observer_errors(results["ppc_vgfeso"], p)))
+    for path, draw in figs:
+        draw(path)
+        written.append(path)
+    table = metrics_table(metrics)
+    (out / "table.txt").write_text(table + "\n", encoding="utf-8")
+    written.append(out / "table.txt")
+    return written
+
+
+def reproduce_paper_2link(out_dir="results/paper-2link", progress=None, case: PaperTwoLinkCase | None = None):
+    """Run, score and write the Section 4 study; returns (metrics, written paths)."""
+    case = case or PaperTwoLinkCase()
+    results = run_paper_2link(case, progress=progress)
+    metrics = score(results, case)
+    return metrics, write_outputs(results, metrics, case, out_dir)
