@@ -63,7 +63,46 @@ def bench_paper_case() -> list[tuple[str, float, float]]:
     return rows
 
 
-def main(fmu: bool = False) -> None:
+def bench_fmu_loop(fmu_dir="dist/fmus", duration: float = 10.0) -> list[dict]:
+    """The paper case through FMUs per controller: wall time and its split per FMI call."""
+    from collections import defaultdict
+
+    from . import cosim
+    from .fmu_study import cosimulate_case, ensure_fmus
+    from .scenarios import PaperTwoLinkCase
+
+    ensure_fmus(fmu_dir, joints=(2,))
+    case = PaperTwoLinkCase(duration=duration)
+    rows = []
+    original = cosim.Cosimulation._call
+    for name in ("ppc_vgfeso", "adrc", "pid"):
+        spent = defaultdict(float)
+
+        def timed(self, inst, function, *args, _spent=spent):
+            t0 = time.perf_counter()
+            try:
+                return original(self, inst, function, *args)
+            finally:
+                _spent[(inst.name, function)] += time.perf_counter() - t0
+
+        cosim.Cosimulation._call = timed
+        try:
+            t0 = time.perf_counter()
+            cosimulate_case(case, name, fmu_dir=fmu_dir)
+            wall = time.perf_counter() - t0
+        finally:
+            cosim.Cosimulation._call = original
+        steps = int(round(duration / case.sample_period))
+        rows.append({"controller": name, "wall": wall, "steps": steps,
+                     "controller_doStep": spent[("controller", "doStep")],
+                     "plant_doStep": spent[("plant", "doStep")],
+                     "get_set": sum(v for (f, fn), v in spent.items() if fn in ("getReal", "setReal")),
+                     "other": wall - sum(spent[(f, "doStep")] for f in ("controller", "plant"))
+                     - sum(v for (f, fn), v in spent.items() if fn in ("getReal", "setReal"))})
+    return rows
+
+
+def main(fmu: bool = False, fmu_dir="dist/fmus") -> None:
     print("controller step (pure Python core), best of 5 x 2000 calls")
     print(f"{'controller':<12}{'joints':>7}{'us/step':>10}")
     for name, n, us in bench_controller_steps():
@@ -71,5 +110,18 @@ def main(fmu: bool = False) -> None:
     print()
     print("paper two-link case, 10 s at 1 kHz (plant RK4, 50 us substeps), pure-Python loop incl. recording")
     print(f"{'run':<14}{'wall s':>8}{'x real time':>13}")
+    py = {}
     for name, wall, sim in bench_paper_case():
+        py[name] = wall
         print(f"{name:<14}{wall:>8.2f}{sim / wall:>13.2f}")
+    if not fmu:
+        return
+    print()
+    print("paper two-link case through FMUs (fmpy master, 1 ms communication step); per step in us")
+    print(f"{'controller':<12}{'wall s':>8}{'x real':>8}{'vs python':>10}{'ctrl doStep':>13}{'plant doStep':>14}"
+          f"{'get/set':>9}{'master':>8}")
+    for r in bench_fmu_loop(fmu_dir):
+        us = 1e6 / r["steps"]
+        print(f"{r['controller']:<12}{r['wall']:>8.2f}{10.0 / r['wall']:>8.2f}{r['wall'] / py[r['controller']]:>10.2f}"
+              f"{r['controller_doStep'] * us:>13.1f}{r['plant_doStep'] * us:>14.1f}{r['get_set'] * us:>9.1f}"
+              f"{r['other'] * us:>8.1f}")

@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
-__all__ = ["main"]
+__all__ = ["main", "build_parser"]
 
 
 def _progress(args):
@@ -13,37 +14,119 @@ def _progress(args):
     return null_progress if getattr(args, "quiet", False) else ProgressBar
 
 
-def cmd_reproduce(args) -> int:
+def _log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _report(metrics, written) -> None:
     from .metrics import metrics_table
 
-    if args.study == "paper-2link":
-        from .reproduce import reproduce_paper_2link
-
-        metrics, written = reproduce_paper_2link(args.out or "results/paper-2link", progress=_progress(args))
-    else:  # pragma: no cover - argparse restricts the choices
-        raise SystemExit(f"unknown study {args.study}")
     print(metrics_table(metrics))
-    _print_observer(metrics)
-    print(f"wrote {len(written)} files to {written[0].parent}")
-    return 0
-
-
-def _print_observer(metrics):
     obs = metrics.get("observer_comparison")
     if obs:
         vg = ", ".join(f"{v:.1f}" for v in obs["vgfeso_peak_abs_x3_hat_0_0.5"])
         le = ", ".join(f"{v:.1f}" for v in obs["leso_peak_abs_x3_hat_0_0.5"])
         print(f"start-up peak |x3_hat| (0-0.5 s): VGFESO [{vg}]  vs constant-gain LESO [{le}]")
+    print(f"wrote {len(written)} files to {written[0].parent}")
 
 
 def cmd_demo(args) -> int:
-    from .metrics import metrics_table
+    from .fmu_study import ensure_fmus
     from .reproduce import reproduce_paper_2link
 
-    metrics, written = reproduce_paper_2link(args.out or "results/demo", progress=_progress(args))
-    print(metrics_table(metrics))
-    _print_observer(metrics)
-    print(f"wrote {len(written)} files to {written[0].parent}")
+    ensure_fmus(args.fmu_dir, joints=(2,), log=_log)
+    metrics, written = reproduce_paper_2link(args.out, progress=_progress(args), engine="fmu", fmu_dir=args.fmu_dir,
+                                             scenario="paper-2link")
+    _report(metrics, written)
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    from .reproduce import reproduce_paper_2link
+
+    if args.engine == "fmu":
+        from .fmu_study import ensure_fmus
+
+        ensure_fmus(args.fmu_dir, joints=(2,), log=_log)
+    metrics, written = reproduce_paper_2link(args.out or f"results/{args.study}", progress=_progress(args),
+                                             engine=args.engine, fmu_dir=args.fmu_dir)
+    _report(metrics, written)
+    return 0
+
+
+def cmd_build(args) -> int:
+    from build_scripts.build_fmus import build_all
+
+    for path in build_all(args.out, tuple(args.joints), progress=lambda k, n, name: _log(f"[{k}/{n}] {name}.fmu"),
+                          friction=args.friction, friction_joint=args.friction_joint):
+        print(path)
+    return 0
+
+
+def _parse_assignments(items, what):
+    out = {}
+    for item in items or ():
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"{what} {item!r}: expected NAME=VALUE")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"{what} {item!r}: {value!r} is not a number") from None
+    return out
+
+
+def _reference(args, n_joints):
+    from .trajectories import ExpressionReference, PaperTwoLinkReference, TableReference
+
+    ref = args.reference
+    if ref is None or ref == "paper":
+        return PaperTwoLinkReference(n_joints=n_joints)
+    if ref.endswith(".csv"):
+        return TableReference.from_csv(ref)
+    exprs = [e.strip() for e in ref.split(";")]
+    if len(exprs) == 1:
+        exprs *= n_joints
+    return ExpressionReference(exprs)
+
+
+def cmd_simulate(args) -> int:
+    from fmpy import read_model_description
+
+    from .fmu_study import friction_start_values, load_start_values, simulate
+
+    md = read_model_description(args.controller)
+    n = sum(1 for v in md.modelVariables if v.causality == "output" and v.name.startswith("tau["))
+    if n == 0:
+        raise ValueError(f"{args.controller}: no outputs tau[i]: not a controller FMU of this contract")
+    values = load_start_values(args.start_values) if args.start_values else {}
+    cvals = dict(values.get("controller", {}))
+    pvals = dict(values.get("plant", {}))
+    if args.params:
+        cvals.update(friction_start_values(args.params, n, args.friction_joint))
+    for key, v in _parse_assignments(args.set, "--set").items():
+        fmu, _, var = key.partition(".")
+        if fmu not in ("controller", "plant") or not var:
+            raise ValueError(f"--set {key}: expected controller.NAME=VALUE or plant.NAME=VALUE")
+        (cvals if fmu == "controller" else pvals)[var] = v
+    result = simulate(args.controller, args.plant, _reference(args, n), args.stop_time, args.step,
+                      controller_values=cvals, plant_values=pvals, order=args.order, out=args.out,
+                      progress=_progress(args))
+    e = result.column("q") - result.column("q_ref")
+    for j in range(n):
+        print(f"joint {j + 1}: max |e| = {abs(e[:, j]).max():.4g} rad, final e = {e[-1, j]:.3g} rad")
+    print(f"wrote {args.out}")
+    return 0
+
+
+def cmd_identify(args) -> int:
+    from .identification import identify_friction
+
+    png = args.png or str(Path(args.out).with_suffix(".png"))
+    result = identify_friction(args.data, args.out, joint=args.joint, png=png, seed=args.seed, method=args.method)
+    g = ", ".join(f"g{k + 1}={v:.6g}" for k, v in enumerate(result.gamma))
+    print(f"{g}\nRMS = {result.rms:.4g} N m, R^2 = {result.r2:.6f} over {result.n_segments} segments "
+          f"({result.method}); wrote {args.out} and {png}")
     return 0
 
 
@@ -61,38 +144,85 @@ def cmd_theorem1(args) -> int:
 def cmd_bench(args) -> int:
     from .benchmark import main as bench
 
-    bench()
+    bench(fmu=args.fmu, fmu_dir=args.fmu_dir)
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="pcvg", description=__doc__.split("\n")[0].strip("`"))
+    parser = argparse.ArgumentParser(prog="pcvg", description="PPC-VGFESO robot-arm control as FMI co-simulation FMUs")
     sub = parser.add_subparsers(dest="command", required=True)
+    fmu_dir = dict(default="dist/fmus", help="folder of the FMUs (built there if missing; default dist/fmus)")
 
-    p = sub.add_parser("demo", help="the main job: the paper's two-link study, metrics table and figures")
-    p.add_argument("--out", help="output folder (default results/demo)")
+    p = sub.add_parser("demo", help="the main job: builds the FMUs if missing and co-simulates the paper's two-link "
+                                    "case for the three controllers; metrics table and figures in results/demo")
+    p.add_argument("--out", default="results/demo", help="output folder (default results/demo)")
+    p.add_argument("--fmu-dir", **fmu_dir)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("reproduce", help="reproduce a study of the paper")
     p.add_argument("study", choices=["paper-2link"])
+    p.add_argument("--engine", choices=["python", "fmu"], default="python",
+                   help="pure-Python closed loop (default) or the FMUs co-simulated by fmpy")
     p.add_argument("--out", help="output folder (default results/<study>)")
+    p.add_argument("--fmu-dir", **fmu_dir)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_reproduce)
 
-    p = sub.add_parser("bench", help="benchmarks: controller step cost and closed-loop wall times")
-    p.set_defaults(func=cmd_bench)
+    p = sub.add_parser("build", help="build every FMU (controllers for each joint count, plants)")
+    p.add_argument("--joints", type=int, nargs="+", default=[2, 6], help="joint counts of the controller FMUs")
+    p.add_argument("--out", default="dist/fmus", help="output folder (default dist/fmus)")
+    p.add_argument("--friction", help="friction parameters JSON (pcvg identify-friction) baked into the PPC-VGFESO "
+                                      "FMUs as start values")
+    p.add_argument("--friction-joint", type=int, help="joint of a one-joint friction file")
+    p.set_defaults(func=cmd_build)
+
+    p = sub.add_parser("simulate", help="co-simulate any controller FMU with any plant FMU")
+    p.add_argument("--controller", required=True, help="controller FMU (inputs q, q_ref, dq_ref, ddq_ref; outputs tau)")
+    p.add_argument("--plant", required=True, help="plant FMU (input tau; outputs q)")
+    p.add_argument("--reference", help="'paper' (default), a CSV with time,q_ref[1],..., or expressions of t "
+                                       "separated by ';' (one for all joints or one per joint)")
+    p.add_argument("--stop-time", type=float, default=10.0)
+    p.add_argument("--step", type=float, default=1e-3, help="communication step (s)")
+    p.add_argument("--order", choices=["gauss-seidel", "jacobi"], default="gauss-seidel")
+    p.add_argument("--start-values", help='JSON {"controller": {name: value}, "plant": {name: value}}')
+    p.add_argument("--set", action="append", metavar="FMU.NAME=VALUE", help="one start value, e.g. controller.k2[1]=30")
+    p.add_argument("--params", help="friction parameters JSON (from pcvg identify-friction) for the controller")
+    p.add_argument("--friction-joint", type=int, help="joint of a one-joint friction file")
+    p.add_argument("--out", default="results/simulate.csv", help="result CSV (default results/simulate.csv)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("identify-friction", help="fit the friction model (10) to constant-velocity runs")
+    p.add_argument("data", help="CSV with t, q, tau (or q[N], tau[N]); or a map with velocity, friction")
+    p.add_argument("--joint", type=int, help="joint N of a several-joint CSV")
+    p.add_argument("--out", required=True, help="parameters JSON to write")
+    p.add_argument("--png", help="figure of map and fit (default: next to --out)")
+    p.add_argument("--seed", type=int, default=0, help="Differential Evolution seed (default 0)")
+    p.add_argument("--method", choices=["pairing", "none"], default="pairing",
+                   help="gravity removal: pair forward/backward passes (default) or none")
+    p.set_defaults(func=cmd_identify)
 
     p = sub.add_parser("theorem1", help="Theorem 1's bandwidth bound 4 c ||P|| for the paper's gains")
     p.set_defaults(func=cmd_theorem1)
+
+    p = sub.add_parser("bench", help="benchmarks: controller step cost and closed-loop wall times")
+    p.add_argument("--fmu", action="store_true", help="also the closed loop through FMUs")
+    p.add_argument("--fmu-dir", **fmu_dir)
+    p.set_defaults(func=cmd_bench)
     return parser
 
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    from .cosim import CosimError
+
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError) as exc:
+    except CosimError as exc:
+        print(f"pcvg: FMU error: {exc}", file=sys.stderr)
+        return 1
+    except (ValueError, FileNotFoundError, OSError) as exc:
         print(f"pcvg: error: {exc}", file=sys.stderr)
         return 2
 

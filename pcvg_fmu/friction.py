@@ -39,7 +39,7 @@ def _sech2(x):
     return 1.0 / (c * c)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FrictionModel:
     """Eq. (10) for n joints.
 
@@ -76,6 +76,12 @@ class FrictionModel:
             )
         g.setflags(write=False)
         object.__setattr__(self, "gamma", g)
+
+    def __eq__(self, other):
+        return isinstance(other, FrictionModel) and np.array_equal(self.gamma, other.gamma)
+
+    def __hash__(self):
+        return hash(self.gamma.tobytes())
 
     # ------------------------------------------------------------------ basics
     @property

@@ -9,7 +9,7 @@ from pathlib import Path
 from .controllers import make_controller
 from .metrics import Funnel, joint_metrics, metrics_table
 from .scenarios import CONTROLLER_ORDER, PaperTwoLinkCase
-from .simulation import run_closed_loop
+from .simulation import run_closed_loop, with_lumped_uncertainty, with_replayed_observer
 
 __all__ = ["run_paper_2link", "score", "write_outputs", "reproduce_paper_2link", "write_json"]
 
@@ -28,17 +28,36 @@ def write_json(data, path) -> None:
         raise
 
 
-def run_paper_2link(case: PaperTwoLinkCase | None = None, controllers=CONTROLLER_ORDER, progress=None) -> dict:
-    """Run the pure-Python closed loop for each controller; returns name -> ClosedLoopResult."""
+def run_paper_2link(case: PaperTwoLinkCase | None = None, controllers=CONTROLLER_ORDER, progress=None,
+                    engine: str = "python", fmu_dir=None) -> dict:
+    """Run the paper's two-link case for each controller; returns name -> ClosedLoopResult.
+
+    ``engine="python"``: the pure-Python closed loop; ``engine="fmu"``: the
+    controller and plant FMUs co-simulated by fmpy (built into ``fmu_dir`` if
+    missing).  Either way the true lumped uncertainty ``f`` (3) is added from
+    the recorded state (with the PPC-VGFESO's b0 and nominal friction, for
+    every controller alike) and, on the PPC-VGFESO run, a constant-gain LESO
+    is replayed on the same measured q and applied torque.
+    """
     case = case or PaperTwoLinkCase()
     params = case.controller_params()
+    ppc = params["ppc_vgfeso"]
     results = {}
     for name in controllers:
-        extra = [("leso", case.comparison_leso())] if name == "ppc_vgfeso" else []
-        results[name] = run_closed_loop(make_controller(name, params[name]), case.make_plant(), case.reference(),
-                                        case.duration, extra_observers=extra, progress=progress,
-                                        b0=params["ppc_vgfeso"].b0, nominal_friction=params["ppc_vgfeso"].friction,
-                                        label=f"{case.name} {name}")
+        label = f"{case.name} {name} ({engine})"
+        if engine == "python":
+            res = run_closed_loop(make_controller(name, params[name]), case.make_plant(), case.reference(),
+                                  case.duration, progress=progress, label=label)
+        elif engine == "fmu":
+            from .fmu_study import cosimulate_case
+
+            res = cosimulate_case(case, name, fmu_dir=fmu_dir, progress=progress, label=label)
+        else:
+            raise ValueError(f"engine = {engine!r}: must be 'python' or 'fmu'")
+        res = with_lumped_uncertainty(res, ppc.b0, ppc.friction)
+        if name == "ppc_vgfeso":
+            res = with_replayed_observer(res, "leso", case.comparison_leso())
+        results[name] = res
     return results
 
 
@@ -115,9 +134,11 @@ def write_outputs(results: dict, metrics: dict, case: PaperTwoLinkCase, out_dir)
     return written
 
 
-def reproduce_paper_2link(out_dir="results/paper-2link", progress=None, case: PaperTwoLinkCase | None = None):
+def reproduce_paper_2link(out_dir="results/paper-2link", progress=None, case: PaperTwoLinkCase | None = None,
+                          engine: str = "python", fmu_dir=None, scenario: str | None = None):
     """Run, score and write the Section 4 study; returns (metrics, written paths)."""
     case = case or PaperTwoLinkCase()
-    results = run_paper_2link(case, progress=progress)
-    metrics = score(results, case)
+    results = run_paper_2link(case, progress=progress, engine=engine, fmu_dir=fmu_dir)
+    metrics = score(results, case, scenario)
+    metrics["engine"] = engine
     return metrics, write_outputs(results, metrics, case, out_dir)

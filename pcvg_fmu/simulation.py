@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .friction import FrictionModel
-from .observer import friction_and_slope
 from .progress import null_progress
 
-__all__ = ["ClosedLoopResult", "run_closed_loop", "lumped_uncertainty", "write_csv"]
+__all__ = ["ClosedLoopResult", "run_closed_loop", "lumped_uncertainty", "write_csv", "with_columns",
+           "with_lumped_uncertainty", "with_replayed_observer"]
 
 
 def lumped_uncertainty(ddq, dq, tau, b0, friction: FrictionModel | None):
@@ -71,8 +71,7 @@ def write_csv(data: np.ndarray, path) -> None:
         raise
 
 
-def run_closed_loop(controller, plant, reference, duration: float, *, extra_observers=(),
-                    b0=None, nominal_friction: FrictionModel | None = None, progress=None,
+def run_closed_loop(controller, plant, reference, duration: float, *, progress=None,
                     label: str | None = None) -> ClosedLoopResult:
     """Simulate ``duration`` seconds at the controller's sample period.
 
@@ -82,14 +81,9 @@ def run_closed_loop(controller, plant, reference, duration: float, *, extra_obse
     plant : object with ``q``, ``dq``, ``step(tau, dt)`` and optionally ``acceleration_now(tau)``
     reference : pcvg_fmu.trajectories.Reference
     duration : float
-        Samples at t = 0, Ts, ..., up to and including ``duration``.
-    extra_observers : sequence of (name, ExtendedStateObserver)
-        Observers fed the same measurement and applied torque as the
-        controller (e.g. a constant-gain LESO beside the VGFESO); their
-        estimates are recorded as ``<name>_x1_hat[i]`` etc.
-    b0, nominal_friction :
-        Define the lumped uncertainty ``f[i]`` (eq. 3) recorded from the true
-        state; default: the controller's own b0 and friction model.
+        Samples at t = 0, Ts, ..., duration - Ts: each row is one full sample
+        (controller step, then the plant over [t, t + Ts]), as in the FMU
+        co-simulation, whose rows are its communication points before the stop time.
     progress : callable(total, label) -> context manager with ``update(done)``, optional
     """
     n = controller.n_joints
@@ -97,47 +91,66 @@ def run_closed_loop(controller, plant, reference, duration: float, *, extra_obse
     steps = int(round(duration / ts))
     if steps < 1:
         raise ValueError(f"duration = {duration}: must be at least one sample period ({ts})")
-    b0 = list(b0 if b0 is not None else getattr(controller.params, "b0", [1.0] * n))
-    if nominal_friction is None:
-        nominal_friction = getattr(controller.params, "friction", None)
     has_acc = hasattr(plant, "acceleration_now")
     sig_names = [s for s in controller.SIGNALS]
     names = ["time"]
-    for base in ["q", "dq", "q_ref", "dq_ref", "ddq_ref"] + sig_names + (["ddq", "f"] if has_acc else []):
+    for base in ["q", "dq", "q_ref", "dq_ref", "ddq_ref"] + sig_names + (["ddq"] if has_acc else []):
         names += [f"{base}[{j + 1}]" for j in range(n)]
-    for oname, _ in extra_observers:
-        for base in ("x1_hat", "x2_hat", "x3_hat"):
-            names += [f"{oname}_{base}[{j + 1}]" for j in range(n)]
-    rows = np.empty((steps + 1, len(names)))
-    gf = nominal_friction.rows() if nominal_friction is not None else None
+    rows = np.empty((steps, len(names)))
     progress = progress or null_progress
     with progress(steps, label or f"{controller.name}: {duration:g} s closed loop") as bar:
-        for k in range(steps + 1):
+        for k in range(steps):
             t = k * ts
             q = plant.q
             dq = plant.dq
             q_ref, dq_ref, ddq_ref = reference.evaluate(t)
             row = [t, *q, *dq, *q_ref, *dq_ref, *ddq_ref]
-            extra_rows = []
-            for _, obs in extra_observers:
-                extra_rows += [*obs.x1, *obs.x2, *obs.x3]
             tau = controller.step(t, q, q_ref, dq_ref, ddq_ref)
             for sname in sig_names:
                 row += controller.signals[sname]
             if has_acc:
-                ddq = plant.acceleration_now(tau)
-                ff = [friction_and_slope(v, g)[0] for v, g in zip(dq, gf)] if gf else [0.0] * n
-                row += ddq
-                row += [a + b * (c - u) for a, b, c, u in zip(ddq, b0, ff, tau)]
-            for _, obs in extra_observers:
-                obs.update(t, q, tau)
-            rows[k] = row + extra_rows
-            if k < steps:
-                plant.step(tau, ts)
+                row += plant.acceleration_now(tau)
+            rows[k] = row
+            plant.step(tau, ts)
             if not k % 100:
                 bar.update(k)
     data = _structured(rows, names)
     return ClosedLoopResult(data, controller.name, n, ts, {"duration": duration})
+
+
+def with_columns(result: ClosedLoopResult, columns: dict) -> ClosedLoopResult:
+    """A copy of ``result`` with extra columns (name -> array of length T)."""
+    from numpy.lib import recfunctions as rfn
+
+    names = [c for c in columns if c not in result.names()]
+    data = rfn.append_fields(result.data, names, [np.asarray(columns[c], dtype=float) for c in names],
+                             usemask=False) if names else result.data
+    return ClosedLoopResult(data, result.controller, result.n_joints, result.sample_period, dict(result.meta))
+
+
+def with_lumped_uncertainty(result: ClosedLoopResult, b0, friction: FrictionModel | None) -> ClosedLoopResult:
+    """Add ``f[i]``, the true lumped uncertainty (3), from the recorded ddq, dq and tau."""
+    f = lumped_uncertainty(result.column("ddq"), result.column("dq"), result.column("tau"), b0, friction)
+    return with_columns(result, {f"f[{j + 1}]": f[:, j] for j in range(result.n_joints)})
+
+
+def with_replayed_observer(result: ClosedLoopResult, name: str, observer) -> ClosedLoopResult:
+    """Feed ``observer`` the run's measured q and applied tau, sample by sample; add its estimates.
+
+    The columns ``<name>_x1_hat[i]`` etc. hold the estimate at each sample
+    before its update, as the controllers' own ``x*_hat`` signals do.
+    """
+    t, q, tau = result.data["time"], result.column("q"), result.column("tau")
+    est = np.empty((t.size, 3, result.n_joints))
+    observer.reset()
+    for k in range(t.size):
+        est[k] = (observer.x1, observer.x2, observer.x3)
+        observer.update(float(t[k]), q[k].tolist(), tau[k].tolist())
+    cols = {}
+    for s, base in enumerate(("x1_hat", "x2_hat", "x3_hat")):
+        for j in range(result.n_joints):
+            cols[f"{name}_{base}[{j + 1}]"] = est[:, s, j]
+    return with_columns(result, cols)
 
 
 def _structured(rows: np.ndarray, names) -> np.ndarray:

@@ -6,16 +6,15 @@ import pytest
 
 from pcvg_fmu.lyapunov import lyapunov_matrix, theorem1_diagnostic
 from pcvg_fmu.params import paper_ppc_params
-from pcvg_fmu.reproduce import run_paper_2link, score, write_outputs
+from pcvg_fmu.reproduce import write_outputs
 from pcvg_fmu.scenarios import PaperTwoLinkCase
 
 CASE = PaperTwoLinkCase()
 
 
 @pytest.fixture(scope="module")
-def study():
-    results = run_paper_2link(CASE)
-    return results, score(results, CASE)
+def study(python_study):
+    return python_study
 
 
 def test_ppc_vgfeso_stays_in_the_funnel_and_never_saturates(study):
@@ -29,7 +28,7 @@ def test_ppc_vgfeso_stays_in_the_funnel_and_never_saturates(study):
 def test_the_funnel_covers_the_payload_step(study):
     results, _ = study
     t = results["ppc_vgfeso"].data["time"]
-    assert t[-1] == pytest.approx(10.0) and np.any(np.isclose(t, 3.0))
+    assert t[-1] == pytest.approx(10.0 - 1e-3) and np.any(np.isclose(t, 3.0))
     e = results["ppc_vgfeso"].column("e")
     upper = results["ppc_vgfeso"].column("e_upper")
     after = (t > 3.0) & (t < 3.5)

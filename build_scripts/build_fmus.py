@@ -1,0 +1,176 @@
+"""Build every FMU of the project into dist/fmus/ (``python -m build_scripts.build_fmus`` or ``pcvg build``).
+
+Controller FMUs (pcvg_fmu side): PPC-VGFESO, ADRC and PID for each joint count.
+Plant FMUs (plant_models side): the two-link arm.  Each FMU bundles its own
+copy of the code it runs under a package name unique to that FMU and that
+version of the sources.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import fmu_tools
+
+__all__ = ["ControllerSpec", "PlantSpec", "controller_specs", "plant_specs", "build_all", "main",
+           "DEFAULT_OUT", "model_identifier"]
+
+DEFAULT_OUT = Path("dist") / "fmus"
+ROOT = Path(__file__).resolve().parent.parent
+
+CONTROLLER_MODULES = ("friction.py", "params.py", "performance.py", "differentiator.py", "observer.py",
+                      "controllers.py", "fmu_slave.py")
+PLANT_MODULES = {"two_link": ("friction.py", "integrators.py", "two_link.py", "fmu_slave.py")}
+KIND_IDS = {"ppc_vgfeso": "PpcVgfeso", "adrc": "Adrc", "pid": "Pid"}
+KIND_TITLES = {"ppc_vgfeso": "PPC-VGFESO", "adrc": "ADRC", "pid": "PID"}
+
+EQUATIONS = {
+    "ppc_vgfeso": """Per joint, sampled every sample_period (zero-order hold), e = q - q_ref:
+  mu(t) = (mu0 - mu_inf) exp(-l t) + mu_inf                                  (5)
+  -rho1 mu < e < rho2 mu ;  z = 0.5 ln((lam + rho1)/(rho2 - lam)), lam = e/mu  (4), (8)
+  r = (1/(2 mu)) [1/(lam + rho1) - 1/(lam - rho2)]                          (9)
+  alpha1 = -k1 z r + dq_ref + e mu'/mu                                       (21)
+  alpha1' estimated by Han's discrete tracking differentiator, bound R      (25)
+  tau = sat( (-x3h + alpha1'_hat - z r - k2 (x2h - alpha1)) / b0 + Ff(x2h) ) (26)
+  VGFESO, omega(t) = omega0 + (omegaT - omega0)(t/tL)^3 (t <= tL):           (14)
+    x1h' = x2h + 3 omega (q - x1h)
+    x2h' = x3h + 3 omega^2 (q - x1h) - b0 Ff(x2h) + b0 tau
+    x3h' = omega^3 (q - x1h)                                                (15)
+  Ff(v) = g1 (tanh(g2 v) - tanh(g3 v)) + g4 tanh(g5 v) + g6 v               (10)""",
+    "adrc": """Per joint, sampled every sample_period (zero-order hold):
+  u = [kp (q_ref - x1h) + kv (dq_ref - x2h) + ddq_ref - x3h] / b0, tau = sat(u)   (34)
+  LESO (15) without friction model, bandwidth omega(t) of (14) (constant when tL = 0)""",
+    "pid": """Per joint, sampled every sample_period (zero-order hold), e = q - q_ref:
+  u = -(kp e + ki sum(e) Ts + kd de),  de = backward difference of e (optionally low-passed), tau = sat(u)""",
+    "two_link": """M(q) ddq + C(q, dq) dq + G(q) + F(dq) = sat(tau) + tau_d(t) + tau_ext      (1)
+  M, C, G of the planar two-link arm (Chen et al. 2024, Table 1), angles from the horizontal
+  F(v) = s (tanh(a v) - tanh(b v)) + c tanh(k v) + d v per joint
+  tau_d,i(t) = sum_k disturbance_amplitude[i,k] sin(disturbance_frequency[i,k] t)
+  m2 steps to m2_after_step at payload_step_time; RK4 with substeps <= max_substep""",
+}
+
+
+def model_identifier(kind: str, n_joints: int) -> str:
+    return f"Pcvg{KIND_IDS[kind]}{n_joints}"
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """A controller FMU: ``kind`` for ``n_joints``, with optional baked-in start values (name -> value)."""
+
+    kind: str
+    n_joints: int
+    start_values: tuple = ()
+
+    @property
+    def model_identifier(self) -> str:
+        return model_identifier(self.kind, self.n_joints)
+
+    def build(self, out: Path) -> Path:
+        import hashlib
+        import json
+
+        src = ROOT / "pcvg_fmu"
+        values = dict(self.start_values)
+        digest = fmu_tools.source_digest([src / m for m in CONTROLLER_MODULES])
+        if values:
+            digest = hashlib.sha256((digest + json.dumps(values, sort_keys=True)).encode()).hexdigest()[:8]
+        pkg = f"pcvgcore_{self.model_identifier.lower()}_{digest}"
+        source = (f'"""FMU entry point: {KIND_TITLES[self.kind]} for {self.n_joints} joints (generated)."""\n'
+                  f"from {pkg}.fmu_slave import ControllerSlave as _Base\n\n\n"
+                  f"class {self.model_identifier}(_Base):\n"
+                  f"    KIND = {self.kind!r}\n    N_JOINTS = {self.n_joints}\n")
+        from pcvg_fmu.fmu_slave import UNITS
+
+        extra = {"start_values.json": json.dumps(values, indent=1)} if values else {}
+        return _build(self.model_identifier, source, src, CONTROLLER_MODULES, pkg, out, UNITS,
+                      f"{KIND_TITLES[self.kind]} controller, {self.n_joints} joints",
+                      "Joint controller of Chen et al., Symmetry 2024, 16(4), 423, as an FMI 2.0 co-simulation "
+                      "FMU (pcvg-fmu). Inputs: measured q and the reference q_ref, dq_ref, ddq_ref; output: the "
+                      "saturated torque tau. Start values are the paper's Section 4 case.",
+                      EQUATIONS[self.kind], extra)
+
+
+@dataclass(frozen=True)
+class PlantSpec:
+    name: str = "two_link"
+
+    @property
+    def model_identifier(self) -> str:
+        return {"two_link": "TwoLinkArm"}[self.name]
+
+    def build(self, out: Path) -> Path:
+        src = ROOT / "plant_models"
+        modules = PLANT_MODULES[self.name]
+        digest = fmu_tools.source_digest([src / m for m in modules])
+        pkg = f"plantmodels_{self.model_identifier.lower()}_{digest}"
+        source = (f'"""FMU entry point: plant {self.name} (generated)."""\n'
+                  f"from {pkg}.fmu_slave import TwoLinkSlave as _Base\n\n\n"
+                  f"class {self.model_identifier}(_Base):\n    pass\n")
+        from plant_models.fmu_slave import PLANT_UNITS
+
+        return _build(self.model_identifier, source, src, modules, pkg, out, PLANT_UNITS,
+                      "Two-link arm plant", "The planar two-link arm of Chen et al. 2024, Section 4, as an FMI 2.0 "
+                      "co-simulation FMU (plant_models): inputs tau, tau_ext; outputs q, dq, ddq.",
+                      EQUATIONS[self.name])
+
+
+def _build(mid, source, src, modules, pkg, out, units, title, summary, equations, extra=None) -> Path:
+    return fmu_tools.build_fmu(mid, source, src, modules, pkg, out, units, title, summary, equations,
+                               generated_files=extra or {})
+
+
+def controller_specs(joints=(2, 6), kinds=tuple(KIND_IDS), start_values=None) -> list[ControllerSpec]:
+    """Specs for ``kinds`` x ``joints``; ``start_values(kind, n)`` gives baked-in start values (or None)."""
+    return [ControllerSpec(k, n, tuple(sorted((start_values(k, n) or {}).items())) if start_values else ())
+            for n in joints for k in kinds]
+
+
+def plant_specs() -> list[PlantSpec]:
+    return [PlantSpec("two_link")]
+
+
+def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=tuple(KIND_IDS), plants=True, progress=None,
+              friction=None, friction_joint=None) -> list[Path]:
+    """Build the controller FMUs for ``joints`` x ``kinds`` and the plant FMUs into ``out``.
+
+    ``friction``: a friction parameters JSON (``pcvg identify-friction``) whose
+    values become the friction start values of the PPC-VGFESO FMUs.
+    """
+    out = Path(out)
+    start = None
+    if friction is not None:
+        from pcvg_fmu.fmu_study import friction_start_values
+
+        def start(kind, n):
+            return friction_start_values(friction, n, friction_joint) if kind == "ppc_vgfeso" else None
+    specs = controller_specs(joints, kinds, start) + (plant_specs() if plants else [])
+    built = []
+    for k, spec in enumerate(specs, start=1):
+        if progress:
+            progress(k, len(specs), spec.model_identifier)
+        built.append(spec.build(out))
+    return built
+
+
+def _print_progress(k, total, name):
+    print(f"[{k}/{total}] building {name}.fmu", file=sys.stderr, flush=True)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description="Build every FMU of pcvg-fmu")
+    parser.add_argument("--joints", type=int, nargs="+", default=[2, 6], help="joint counts of the controller FMUs")
+    parser.add_argument("--out", default=str(DEFAULT_OUT), help="output folder (default dist/fmus)")
+    parser.add_argument("--friction", help="friction parameters JSON for the PPC-VGFESO FMUs' start values")
+    parser.add_argument("--friction-joint", type=int, help="joint of a one-joint friction file")
+    args = parser.parse_args(argv)
+    for path in build_all(args.out, tuple(args.joints), progress=_print_progress, friction=args.friction,
+                          friction_joint=args.friction_joint):
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,203 @@
+"""Packaging helpers shared by the FMU builds: bundling, model-description completion, documentation.
+
+pythonfmu writes a modelDescription.xml that ``fmpy validate`` rejects: no
+units, and a ModelStructure without dependencies or InitialUnknowns.  The
+slave classes of this project carry that information in ``fmu_meta``
+(variable name -> (unit, output dependencies, initial dependencies)), and
+:func:`complete_model_description` writes it into the FMU after pythonfmu
+has built it.
+"""
+from __future__ import annotations
+
+import hashlib
+import html
+import importlib
+import os
+import shutil
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+from xml.dom.minidom import parseString
+from xml.etree import ElementTree as ET
+
+__all__ = ["source_digest", "bundle_package", "build_fmu", "complete_model_description", "documentation_html"]
+
+BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+
+#: Capability flags every FMU of this project declares (all true statements about the slaves).
+CAPABILITIES = dict(canHandleVariableCommunicationStepSize=True, canGetAndSetFMUstate=True,
+                    canSerializeFMUstate=True, canInterpolateInputs=False,
+                    canBeInstantiatedOnlyOncePerProcess=False, needsExecutionTool=True)
+
+
+def source_digest(files) -> str:
+    """Eight hex digits of the SHA-256 of the given files' contents (in order)."""
+    h = hashlib.sha256()
+    for f in files:
+        h.update(Path(f).read_bytes())
+    return h.hexdigest()[:8]
+
+
+def bundle_package(src_dir: Path, modules, dest: Path, package_name: str, extra_files=()) -> Path:
+    """Copy ``modules`` (file names) of the package at ``src_dir`` into ``dest/package_name``.
+
+    The copies keep their relative imports, so the bundle works under its new,
+    unique name: two FMUs in one process then never share a module.
+    """
+    pkg = dest / package_name
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text(f'"""Bundled copy of {src_dir.name} for one FMU."""\n', encoding="utf-8")
+    for m in modules:
+        shutil.copy2(src_dir / m, pkg / m)
+    for rel in extra_files:
+        target = pkg / rel
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(src_dir / rel, target)
+    return pkg
+
+
+def _unit_definitions(units: dict) -> ET.Element:
+    node = ET.Element("UnitDefinitions")
+    for name in sorted(units):
+        unit = ET.SubElement(node, "Unit", name=name)
+        exps = {k: str(v) for k, v in units[name].items() if k in BASE_UNITS and v}
+        ET.SubElement(unit, "BaseUnit", exps)
+    return node
+
+
+def complete_model_description(xml_bytes: bytes, meta: dict, units: dict, doc_note: str | None = None) -> bytes:
+    """Add units, UnitDefinitions and a full ModelStructure to a pythonfmu model description.
+
+    Parameters
+    ----------
+    meta : dict
+        name -> (unit, output dependencies or None, initial dependencies or None).
+    units : dict
+        unit name -> base-unit exponents (for UnitDefinitions).
+    """
+    root = ET.fromstring(xml_bytes)
+    variables = root.find("ModelVariables")
+    index = {}
+    used_units = set()
+    for k, sv in enumerate(variables.findall("ScalarVariable"), start=1):
+        name = sv.get("name")
+        index[name] = k
+        unit = meta.get(name, (None,))[0]
+        if unit:
+            sv.find("Real").set("unit", unit)
+            used_units.add(unit)
+    missing = used_units - set(units)
+    if missing:
+        raise ValueError(f"units without a definition: {sorted(missing)}")
+    old = root.find("UnitDefinitions")
+    if old is not None:
+        root.remove(old)
+    cosim = list(root).index(root.find("CoSimulation"))
+    root.insert(cosim + 1, _unit_definitions({u: units[u] for u in used_units}))
+
+    structure = root.find("ModelStructure")
+    root.remove(structure)
+    structure = ET.SubElement(root, "ModelStructure")
+    outputs = [sv for sv in variables.findall("ScalarVariable") if sv.get("causality") == "output"]
+
+    def _deps(names):
+        try:
+            return " ".join(str(index[n]) for n in names)
+        except KeyError as exc:
+            raise ValueError(f"dependency on an unknown variable {exc}") from None
+
+    if outputs:
+        out_node = ET.SubElement(structure, "Outputs")
+        for sv in outputs:
+            _, deps, _ = meta[sv.get("name")]
+            attrs = {"index": str(index[sv.get("name")])}
+            if deps is not None:
+                attrs["dependencies"] = _deps(deps)
+            ET.SubElement(out_node, "Unknown", attrs)
+        init_node = ET.SubElement(structure, "InitialUnknowns")
+        for sv in outputs:
+            _, _, init_deps = meta[sv.get("name")]
+            ET.SubElement(init_node, "Unknown", {"index": str(index[sv.get("name")]),
+                                                  "dependencies": _deps(init_deps or [])})
+    return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
+
+
+def documentation_html(title: str, summary: str, equations: str, meta: dict, xml_bytes: bytes) -> str:
+    """documentation/index.html: what the FMU implements and a table of its variables."""
+    root = ET.fromstring(xml_bytes)
+    rows = []
+    for sv in root.find("ModelVariables").findall("ScalarVariable"):
+        real = sv.find("Real")
+        start = real.get("start", "") if real is not None else ""
+        rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
+            sv.get("name"), sv.get("causality"), sv.get("variability"), meta.get(sv.get("name"), ("",))[0] or "",
+            start, sv.get("description", ""))) + "</tr>")
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}
+table{{border-collapse:collapse}}pre{{background:#f6f6f6;padding:1em}}</style></head>
+<body><h1>{html.escape(title)}</h1><p>{html.escape(summary)}</p>
+<h2>Equations</h2><pre>{html.escape(equations)}</pre>
+<h2>Variables</h2><table><tr><th>name</th><th>causality</th><th>variability</th><th>unit</th><th>start</th>
+<th>description</th></tr>
+{chr(10).join(rows)}
+</table></body></html>
+"""
+
+
+def build_fmu(model_identifier: str, slave_source: str, src_dir: Path, modules, package_name: str, dest: Path,
+              units: dict, title: str, summary: str, equations: str, extra_files=(), generated_files=None) -> Path:
+    """Build ``dest/<model_identifier>.fmu`` from a slave script and a bundled copy of ``modules``.
+
+    The slave class (named ``model_identifier``) is instantiated once from the
+    bundle to read its ``fmu_meta``, which describes the variables.
+    """
+    from pythonfmu.builder import FmuBuilder
+
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="pcvg_build_") as tmp:
+        tmp = Path(tmp)
+        bundle = bundle_package(Path(src_dir), modules, tmp, package_name, extra_files)
+        for rel, text in (generated_files or {}).items():
+            (bundle / rel).write_text(text, encoding="utf-8")
+        script = tmp / f"{model_identifier}.py"
+        script.write_text(slave_source, encoding="utf-8")
+        docs = tmp / "documentation"
+        docs.mkdir()
+        (docs / "index.html").write_text("<html><body>placeholder</body></html>", encoding="utf-8")
+        before = set(sys.modules)
+        sys.path.insert(0, str(tmp))
+        try:
+            fmu = FmuBuilder.build_FMU(script, dest=tmp / "out", project_files=[bundle],
+                                       documentation_folder=docs, **CAPABILITIES)
+            slave_class = getattr(importlib.import_module(model_identifier), model_identifier)
+            meta = slave_class(instance_name="build", resources=str(tmp)).fmu_meta
+        finally:
+            sys.path.remove(str(tmp))
+            for name in set(sys.modules) - before:      # the build must not leave the bundle imported
+                del sys.modules[name]
+        _rewrite(fmu, meta, units, title, summary, equations)
+        final = dest / f"{model_identifier}.fmu"
+        partial = dest / f".{model_identifier}.fmu.partial"
+        shutil.copyfile(fmu, partial)
+        os.replace(partial, final)
+    return final
+
+
+def _rewrite(fmu: Path, meta, units, title, summary, equations) -> None:
+    with zipfile.ZipFile(fmu) as zf:
+        items = [(info, zf.read(info.filename)) for info in zf.infolist()]
+    md = next(data for info, data in items if info.filename == "modelDescription.xml")
+    new_md = complete_model_description(md, meta, units)
+    doc = documentation_html(title, summary, equations, meta, new_md).encode("utf-8")
+    tmp = fmu.with_suffix(".rewrite")
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+        for info, data in items:
+            if info.filename == "modelDescription.xml":
+                data = new_md
+            elif info.filename == "documentation/index.html":
+                data = doc
+            zf.writestr(info.filename, data)
+    os.replace(tmp, fmu)

@@ -1,0 +1,465 @@
+"""A fixed-step co-simulation master on fmpy's FMU2Slave.
+
+Usage::
+
+    sim = Cosimulation(step_size=1e-3)
+    sim.add_fmu("controller", "dist/fmus/PcvgPpcVgfeso2.fmu")
+    sim.add_fmu("plant", "dist/fmus/TwoLinkArm.fmu")
+    sim.connect("plant.q[1]", "controller.q[1]")
+    sim.connect("controller.tau[1]", "plant.tau[1]")
+    sim.set_reference(PaperTwoLinkReference(), "controller")
+    sim.record(["plant.q[1]", "controller.tau[1]"])
+    data = sim.run(10.0)            # numpy structured array: "time", "plant.q[1]", ...
+
+Order of a macro step [t, t + h]
+--------------------------------
+``order="gauss-seidel"`` (default): the FMUs step one after the other in the
+order they were added; each first takes its inputs from the outputs as they
+are at that moment.  With the controller first, the controller samples q(t)
+and the plant then integrates [t, t + h] with the torque sampled at t: a
+zero-delay sample and hold, exactly the pure-Python loop of
+:mod:`pcvg_fmu.simulation`.
+
+``order="jacobi"``: every FMU takes its inputs from the outputs at the start
+of the macro step, then all step (in parallel, in principle).  The plant then
+integrates [t, t + h] with the torque computed at t - h: one communication
+step of extra delay in the loop, which at h = Ts = 1 ms costs phase margin
+and changes the results.
+
+Recording
+---------
+A row at time t holds each *sampled* FMU's outputs as computed at the sample
+t (read after its doStep from t: a controller's output is held from t on) and
+each *continuous* FMU's outputs at t (read after its inputs at t are set and
+before its doStep, so direct feedthrough, such as the plant's ``ddq`` from
+``tau``, uses the inputs at t).  An FMU is sampled when it has a
+``sample_period`` parameter, or when added with ``sampled=True``.
+
+Errors
+------
+Any FMI status above warning stops the run with :class:`CosimError`, which
+carries the FMU's name, the FMI function, the status and the FMU's own log
+messages.  An FMU that failed is not called again (a second call after a
+fatal status can crash the process).
+"""
+from __future__ import annotations
+
+import atexit
+import math
+import os
+import re
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .progress import null_progress
+
+__all__ = ["Cosimulation", "CosimError", "FmuInstance"]
+
+#: fmi2Error: from this status on an FMU is not called again.
+FMI_ERROR = 3
+
+#: Logger callbacks handed to FMUs stay alive for the whole process: an FMU's
+#: binary keeps the pointer, and a freed ctypes callback corrupts the interpreter.
+_KEEP_ALIVE: list = []
+
+#: Folders of extracted FMUs, removed when the interpreter exits.
+_EXTRACTED: list[str] = []
+
+
+@atexit.register
+def _remove_extracted() -> None:
+    for d in _EXTRACTED:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+_VAR = re.compile(r"^(?P<fmu>[A-Za-z_][A-Za-z0-9_]*)\.(?P<var>.+)$")
+
+
+def _preload_slave_module(unzip_dir: str) -> None:
+    """Import a pythonfmu FMU's entry module ourselves, afresh, and hold its namespace.
+
+    pythonfmu's binary (0.7) imports the module named in
+    resources/slavemodule.txt, re-executes it in the module's namespace, and
+    then releases the namespace dict it only borrowed (``PyModule_GetDict``
+    gives a borrowed reference).  Each instantiation so drops one reference
+    too many: the dict dies while the module still uses it, a second instance
+    meets an empty module ("module has no attribute ..."), and the freed
+    memory is later reused (a SystemError or a segmentation fault a few runs
+    on).  Holding one extra reference to the dict per instantiation balances
+    the count.  Importing afresh from this FMU's own resources also means two
+    FMUs built from different sources under one model identifier each run
+    their own code.
+    """
+    import importlib
+    import sys
+
+    resources = os.path.join(unzip_dir, "resources")
+    marker = os.path.join(resources, "slavemodule.txt")
+    if not os.path.isfile(marker):
+        return                      # not a pythonfmu FMU
+    with open(marker, encoding="utf-8") as fh:
+        name = fh.read().strip()
+    sys.modules.pop(name, None)
+    sys.path.insert(0, resources)
+    try:
+        module = importlib.import_module(name)
+    finally:
+        sys.path.remove(resources)
+    _KEEP_ALIVE.append((module, module.__dict__))
+
+
+class CosimError(RuntimeError):
+    """An FMU reported an error (or worse); the message includes the FMU's log."""
+
+    def __init__(self, fmu: str, function: str, status: int, messages=(), time: float | None = None):
+        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(status))
+        when = f" at t = {time:g} s" if time is not None else ""
+        log = "; ".join(messages) if messages else "no log message"
+        super().__init__(f"FMU '{fmu}': {function} returned {label}{when}: {log}")
+        self.fmu, self.function, self.status, self.messages, self.time = fmu, function, status, list(messages), time
+        self.partial = None
+
+
+def _split(ref: str) -> tuple[str, str]:
+    m = _VAR.match(ref)
+    if not m:
+        raise ValueError(f"{ref!r}: expected '<fmu>.<variable>', e.g. 'plant.q[1]'")
+    return m.group("fmu"), m.group("var")
+
+
+@dataclass
+class FmuInstance:
+    """One loaded FMU in the master."""
+
+    name: str
+    path: str
+    model_description: object
+    slave: object
+    unzip_dir: str
+    vr: dict
+    causality: dict
+    sampled: bool
+    messages: list = field(default_factory=list)
+    failed: bool = False
+    initialised: bool = False
+
+    def value_reference(self, var: str) -> int:
+        try:
+            return self.vr[var]
+        except KeyError:
+            close = [v for v in self.vr if v.split("[")[0] == var.split("[")[0]][:6]
+            hint = f" (did you mean {', '.join(close)}?)" if close else ""
+            raise ValueError(f"FMU '{self.name}' has no variable {var!r}{hint}") from None
+
+
+def _as_structured(table: np.ndarray, names) -> np.ndarray:
+    out = np.empty(table.shape[0], dtype=[(c, float) for c in names])
+    for j, c in enumerate(names):
+        out[c] = table[:, j]
+    return out
+
+
+class Cosimulation:
+    """Fixed-step master: FMUs, named connections, a reference, recording.
+
+    Parameters
+    ----------
+    step_size : float
+        Communication step (s).
+    start_time : float
+    order : {"gauss-seidel", "jacobi"}
+    """
+
+    def __init__(self, step_size: float, start_time: float = 0.0, order: str = "gauss-seidel"):
+        if not (isinstance(step_size, (int, float)) and math.isfinite(step_size) and step_size > 0):
+            raise ValueError(f"step_size = {step_size}: must be finite and > 0")
+        if order not in ("gauss-seidel", "jacobi"):
+            raise ValueError(f"order = {order!r}: must be 'gauss-seidel' or 'jacobi'")
+        self.step_size = float(step_size)
+        self.start_time = float(start_time)
+        self.order = order
+        self.fmus: dict[str, FmuInstance] = {}
+        self.connections: list[tuple[str, str, str, str]] = []
+        self.reference = None
+        self.reference_target = None
+        self.recorded: list[str] = []
+        self.time = self.start_time
+        self._k = 0
+        self._tmpdirs = []
+        self._callbacks = None
+        self._initialised = False
+        self._snap = {}
+        self._pending_parameters = {}
+        self._orphan_messages = []
+
+    # ------------------------------------------------------------- building
+    def add_fmu(self, name: str, path, parameters: dict | None = None, sampled: bool | None = None) -> FmuInstance:
+        """Load an FMU under ``name`` and set its ``parameters`` (variable name -> value)."""
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
+
+        if not re.match(r"^[A-Za-z_][A-Za-z0-9_]*$", name):
+            raise ValueError(f"FMU name {name!r}: use letters, digits and '_'")
+        if name in self.fmus:
+            raise ValueError(f"an FMU named {name!r} is already added")
+        path = os.fspath(path)
+        if not os.path.isfile(path):
+            raise FileNotFoundError(f"no FMU file at {path} (build the FMUs with 'pcvg build')")
+        md = read_model_description(path)
+        if md.coSimulation is None:
+            raise ValueError(f"{path}: not a co-simulation FMU")
+        tmp = tempfile.mkdtemp(prefix=f"pcvg_{name}_")
+        self._tmpdirs.append(tmp)
+        unzip = extract(path, unzipdir=tmp)
+        vr = {v.name: v.valueReference for v in md.modelVariables if v.type == "Real"}
+        causality = {v.name: v.causality for v in md.modelVariables}
+        if sampled is None:
+            sampled = "sample_period" in vr
+        _preload_slave_module(unzip)
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
+                          instanceName=name)
+        inst = FmuInstance(name, path, md, slave, unzip, vr, causality, sampled)
+        self.fmus[name] = inst
+        try:
+            slave.instantiate(callbacks=self._logger_callbacks(), loggingOn=True)
+        except Exception:
+            del self.fmus[name]
+            raise CosimError(name, "fmi2Instantiate", 3, inst.messages or ["the FMU could not be instantiated"]) from None
+        self._pending_parameters[name] = dict(parameters or {})
+        for key in self._pending_parameters[name]:
+            inst.value_reference(key)
+        return inst
+
+    def _logger_callbacks(self):
+        if self._callbacks is None:
+            from ctypes import byref
+
+            from fmpy import calloc, free
+            from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                                   fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+            def logger(env, instance_name, status, category, message):
+                name = instance_name.decode("utf-8", "replace") if instance_name else "?"
+                text = message.decode("utf-8", "replace") if message else ""
+                if name in self.fmus:
+                    self.fmus[name].messages.append(text)
+                elif status >= 2:
+                    self._orphan_messages.append(f"{name}: {text}")
+
+            cb = fmi2CallbackFunctions()
+            cb.logger = fmi2CallbackLoggerTYPE(logger)
+            cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            try:
+                from fmpy.logging import addLoggerProxy
+
+                addLoggerProxy(byref(cb))
+            except Exception:  # pragma: no cover - the proxy only formats printf-style messages
+                pass
+            self._callbacks = cb
+            _KEEP_ALIVE.append((cb, logger))
+        return self._callbacks
+
+    def connect(self, source: str, destination: str) -> None:
+        """Connect an output to an input: ``connect("controller.tau[1]", "plant.tau[1]")``."""
+        sf, sv = _split(source)
+        df, dv = _split(destination)
+        for f in (sf, df):
+            if f not in self.fmus:
+                raise ValueError(f"no FMU named {f!r} (added: {', '.join(self.fmus) or 'none'})")
+        self.fmus[sf].value_reference(sv)
+        self.fmus[df].value_reference(dv)
+        if self.fmus[df].causality.get(dv) != "input":
+            raise ValueError(f"{destination}: not an input")
+        if any((c[2], c[3]) == (df, dv) for c in self.connections):
+            raise ValueError(f"{destination}: already connected")
+        self.connections.append((sf, sv, df, dv))
+
+    def set_reference(self, reference, target: str, names=("q_ref", "dq_ref", "ddq_ref")) -> None:
+        """Feed a Python reference (``evaluate(t) -> (q, dq, ddq)``) to ``target``'s inputs ``q_ref[i]`` etc."""
+        if target not in self.fmus:
+            raise ValueError(f"no FMU named {target!r}")
+        n = reference.n_joints
+        self._ref_vrs = [self.fmus[target].value_reference(f"{base}[{i + 1}]") for base in names for i in range(n)]
+        self._ref_names = [f"reference.{base}[{i + 1}]" for base in names for i in range(n)]
+        self.reference, self.reference_target = reference, target
+
+    def record(self, signals) -> None:
+        """Signals to record, as ``"<fmu>.<variable>"`` (``"plant.q[1]"``) or ``"<fmu>.*"`` for all its outputs."""
+        for s in signals:
+            f, v = _split(s)
+            if f == "reference":
+                continue
+            if f not in self.fmus:
+                raise ValueError(f"no FMU named {f!r}")
+            if v == "*":
+                self.recorded += [f"{f}.{n}" for n, c in self.fmus[f].causality.items() if c == "output"]
+            else:
+                self.fmus[f].value_reference(v)
+                self.recorded.append(s)
+
+    # ------------------------------------------------------------ FMI calls
+    def _call(self, inst: FmuInstance, function: str, *args):
+        from fmpy.fmi1 import FMICallException
+
+        if inst.failed:
+            raise CosimError(inst.name, function, 3, inst.messages + ["the FMU failed before; not called again"],
+                             self.time)
+        try:
+            return getattr(inst.slave, function)(*args)
+        except FMICallException as exc:
+            inst.failed = exc.status >= FMI_ERROR     # discard is recoverable; error and fatal are not
+            raise CosimError(inst.name, function, exc.status, inst.messages, self.time) from None
+
+    def initialize(self) -> None:
+        """setupExperiment, parameters, enter/exit initialisation mode for every FMU."""
+        for name, inst in self.fmus.items():
+            self._call(inst, "setupExperiment", None, self.start_time)
+            self._call(inst, "enterInitializationMode")
+            params = self._pending_parameters.get(name, {})
+            if params:
+                self._call(inst, "setReal", [inst.vr[k] for k in params], [float(v) for v in params.values()])
+            self._call(inst, "exitInitializationMode")
+            inst.initialised = True
+        self._plan()
+        self._initialised = True
+
+    def _plan(self) -> None:
+        """Precompute, per FMU, which value references to read and write each step."""
+        self._stages = []
+        for name, inst in self.fmus.items():
+            mine = [c for c in self.connections if c[2] == name]
+            in_vrs = [inst.vr[dv] for _, _, _, dv in mine]
+            sources = [(sf, self.fmus[sf].vr[sv]) for sf, sv, _, _ in mine]
+            self._stages.append((inst, in_vrs, sources))
+        needed = {name: [] for name in self.fmus}
+        for sf, sv, _, _ in self.connections:
+            vr = self.fmus[sf].vr[sv]
+            if vr not in needed[sf]:
+                needed[sf].append(vr)
+        for s in self.recorded:
+            f, v = _split(s)
+            vr = self.fmus[f].vr[v]
+            if vr not in needed[f]:
+                needed[f].append(vr)
+        self._read_vrs = needed
+        self._pos = {name: {vr: k for k, vr in enumerate(vrs)} for name, vrs in needed.items()}
+        self._values = {name: self._call(self.fmus[name], "getReal", vrs) if vrs else [] for name, vrs in needed.items()}
+        self._rec_index = []
+        for s in self.recorded:
+            f, v = _split(s)
+            self._rec_index.append((f, self._pos[f][self.fmus[f].vr[v]]))
+
+    def _inputs_for(self, sources):
+        return [self._values[sf][self._pos[sf][vr]] for sf, vr in sources]
+
+    def _read(self, inst):
+        vrs = self._read_vrs[inst.name]
+        if vrs:
+            self._values[inst.name] = self._call(inst, "getReal", vrs)
+
+    def step(self) -> list[float]:
+        """One macro step from ``self.time``; returns the recorded row for that time."""
+        t, h = self.time, self.step_size
+        ref_values = None
+        if self.reference is not None:
+            q, dq, ddq = self.reference.evaluate(t - self.start_time)
+            ref_values = [*q, *dq, *ddq]
+        jacobi = self.order == "jacobi"
+        if jacobi:
+            staged = [(inst, in_vrs, self._inputs_for(sources)) for inst, in_vrs, sources in self._stages]
+        for k, (inst, in_vrs, sources) in enumerate(self._stages):
+            values = staged[k][2] if jacobi else self._inputs_for(sources)
+            if in_vrs:
+                self._call(inst, "setReal", in_vrs, values)
+            if ref_values is not None and inst.name == self.reference_target:
+                self._call(inst, "setReal", self._ref_vrs, ref_values)
+            if not inst.sampled:
+                self._read(inst)
+                row_values = self._values[inst.name]
+                self._call(inst, "doStep", t, h)
+                self._read(inst)
+                self._snap[inst.name] = row_values
+            else:
+                self._call(inst, "doStep", t, h)
+                self._read(inst)
+                self._snap[inst.name] = self._values[inst.name]
+        row = [t] + (ref_values or []) + [self._snap[f][i] for f, i in self._rec_index]
+        self._k += 1
+        self.time = self.start_time + self._k * h
+        return row
+
+    def columns(self) -> list[str]:
+        return ["time"] + (list(self._ref_names) if self.reference is not None else []) + list(self.recorded)
+
+    def run(self, stop_time: float, progress=None, label: str = "co-simulation") -> np.ndarray:
+        """Step from the current time to ``stop_time``; returns the recorded rows as a structured array.
+
+        Rows are at the communication points t0, t0 + h, ..., the last one before ``stop_time``.
+        """
+        if not self._initialised:
+            self.initialize()
+        n = int(round((stop_time - self.time) / self.step_size))
+        if n < 1:
+            raise ValueError(f"stop_time = {stop_time}: must be at least one step after t = {self.time}")
+        names = self.columns()
+        table = np.empty((n, len(names)))
+        progress = progress or null_progress
+        k = 0
+        try:
+            with progress(n, label) as bar:
+                for k in range(n):
+                    table[k] = self.step()
+                    if not k % 100:
+                        bar.update(k)
+                k = n
+        except CosimError as exc:
+            exc.partial = _as_structured(table[:k], names)    # the rows before the failure
+            raise
+        return _as_structured(table, names)
+
+    # ----------------------------------------------------------- FMU state
+    def get_state(self) -> dict:
+        """Every FMU's FMU state plus the master's own (time, cached values)."""
+        return {"time": self.time, "k": self._k, "values": {k: list(v) for k, v in self._values.items()},
+                "fmus": {name: self._call(inst, "getFMUstate") for name, inst in self.fmus.items()}}
+
+    def set_state(self, state: dict) -> None:
+        for name, inst in self.fmus.items():
+            self._call(inst, "setFMUstate", state["fmus"][name])
+        self.time, self._k = state["time"], state["k"]
+        self._values = {k: list(v) for k, v in state["values"].items()}
+
+    def free_state(self, state: dict) -> None:
+        for name, inst in self.fmus.items():
+            self._call(inst, "freeFMUstate", state["fmus"][name])
+
+    # ------------------------------------------------------------- closing
+    def close(self) -> None:
+        """Terminate and free every FMU that has not failed; remove the extracted files."""
+        for inst in self.fmus.values():
+            if inst.failed:
+                continue       # a failed FMU may crash on a further call: leave it
+            try:
+                if inst.initialised:
+                    inst.slave.terminate()
+                inst.slave.freeInstance()
+            except Exception:
+                pass
+        self.fmus.clear()
+        # The extracted folders are removed at interpreter exit, not here: pythonfmu
+        # keeps the bundled modules imported after freeInstance, and removing their
+        # files while the process lives was seen to corrupt a later instantiation
+        # (SystemError in the third run of one process).
+        _EXTRACTED.extend(self._tmpdirs)
+        self._tmpdirs.clear()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False

@@ -1,0 +1,165 @@
+"""Closed loops through FMUs: controller FMU + plant FMU co-simulated by :mod:`pcvg_fmu.cosim`.
+
+The results come back as :class:`~pcvg_fmu.simulation.ClosedLoopResult` with
+the same column names as the pure-Python loop (``q[i]``, ``tau[i]``, ...),
+so metrics, plots and the comparison with the pure-Python reference use one
+code path.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from .cosim import Cosimulation
+from .params import flat_params
+from .simulation import ClosedLoopResult, _structured
+
+__all__ = ["DEFAULT_FMU_DIR", "fmu_path", "ensure_fmus", "cosimulate_closed_loop", "cosimulate_case"]
+
+DEFAULT_FMU_DIR = Path("dist") / "fmus"
+PLANT_FMUS = {"two_link": "TwoLinkArm"}
+
+
+def fmu_path(fmu_dir, kind: str, n_joints: int) -> Path:
+    from build_scripts.build_fmus import model_identifier
+
+    return Path(fmu_dir) / f"{model_identifier(kind, n_joints)}.fmu"
+
+
+def ensure_fmus(fmu_dir=DEFAULT_FMU_DIR, kinds=("ppc_vgfeso", "adrc", "pid"), joints=(2,), plants=("two_link",),
+                log=None) -> None:
+    """Build the FMUs that are missing from ``fmu_dir``."""
+    from build_scripts.build_fmus import ControllerSpec, PlantSpec
+
+    specs = [ControllerSpec(k, n) for n in joints for k in kinds] + [PlantSpec(p) for p in plants]
+    missing = [s for s in specs if not (Path(fmu_dir) / f"{s.model_identifier}.fmu").is_file()]
+    for k, spec in enumerate(missing, start=1):
+        if log:
+            log(f"[{k}/{len(missing)}] building {Path(fmu_dir) / spec.model_identifier}.fmu")
+        spec.build(Path(fmu_dir))
+
+
+def cosimulate_closed_loop(controller_fmu, plant_fmu, reference, duration: float, step_size: float = 1e-3, *,
+                           controller_params: dict | None = None, plant_params: dict | None = None,
+                           order: str = "gauss-seidel", progress=None, label: str = "co-simulation",
+                           controller_name: str = "controller") -> ClosedLoopResult:
+    """Controller FMU <-> plant FMU with a Python reference; every output recorded.
+
+    Connections: ``plant.q[i] -> controller.q[i]`` and ``controller.tau[i] ->
+    plant.tau[i]`` for i = 1..n, n from the reference.
+    """
+    n = reference.n_joints
+    with Cosimulation(step_size, order=order) as sim:
+        ctrl = sim.add_fmu("controller", controller_fmu, controller_params)
+        plant = sim.add_fmu("plant", plant_fmu, plant_params)
+        for i in range(1, n + 1):
+            sim.connect(f"plant.q[{i}]", f"controller.q[{i}]")
+            sim.connect(f"controller.tau[{i}]", f"plant.tau[{i}]")
+        sim.set_reference(reference, "controller")
+        sim.record(["plant.*", "controller.*"])
+        try:
+            data = sim.run(duration, progress=progress, label=label)
+        except Exception as exc:
+            if getattr(exc, "partial", None) is not None:
+                exc.partial = _rename(exc.partial)
+            raise
+        sample_period = ctrl.slave.getReal([ctrl.vr["sample_period"]])[0] if "sample_period" in ctrl.vr else step_size
+        del plant
+    return ClosedLoopResult(_rename(data), controller_name, n, sample_period,
+                            {"engine": "fmu", "controller_fmu": str(controller_fmu), "plant_fmu": str(plant_fmu),
+                             "step_size": step_size, "order": order})
+
+
+def _rename(data):
+    """``plant.q[1]`` -> ``q[1]``, ``controller.tau[1]`` -> ``tau[1]``, ``reference.q_ref[1]`` -> ``q_ref[1]``."""
+    import numpy as np
+
+    names = [c if c == "time" else c.partition(".")[2] for c in data.dtype.names]
+    if len(set(names)) != len(names):
+        dup = sorted({n for n in names if names.count(n) > 1})
+        raise ValueError(f"controller and plant both have outputs named {', '.join(dup)}")
+    table = np.column_stack([data[c] for c in data.dtype.names]) if len(data) else np.empty((0, len(names)))
+    return _structured(table, names)
+
+
+def cosimulate_case(case, kind: str, fmu_dir=None, progress=None, label: str | None = None,
+                    step_size: float | None = None, order: str = "gauss-seidel") -> ClosedLoopResult:
+    """The paper's two-link case for controller ``kind`` through FMUs (built if missing)."""
+    fmu_dir = Path(fmu_dir or DEFAULT_FMU_DIR)
+    ensure_fmus(fmu_dir, kinds=(kind,), joints=(2,))
+    params = case.controller_params()[kind]
+    plant = {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep}
+    return cosimulate_closed_loop(fmu_path(fmu_dir, kind, 2), fmu_dir / f"{PLANT_FMUS['two_link']}.fmu",
+                                  case.reference(), case.duration, step_size or case.sample_period,
+                                  controller_params=flat_params(params), plant_params=plant, order=order,
+                                  progress=progress, label=label or f"{case.name} {kind} (fmu)",
+                                  controller_name=kind)
+
+
+def load_start_values(path) -> dict:
+    """``{"controller": {"k2[1]": 30, ...}, "plant": {...}}`` from a JSON file."""
+    import json
+
+    with open(path, encoding="utf-8") as fh:
+        data = json.load(fh)
+    if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
+        raise ValueError(f"{path}: expected {{\"controller\": {{name: value}}, \"plant\": {{...}}}}")
+    return data
+
+
+def friction_start_values(path, n_joints: int, joint: int | None = None) -> dict:
+    """Controller parameters ``friction_g1[i]`` ... from a friction JSON (``pcvg identify-friction`` output).
+
+    A file with n joints sets every joint; a one-joint file sets ``joint``
+    (1-based), or the joint recorded in its fit section.
+    """
+    import json
+
+    from .friction import PARAMETER_NAMES, FrictionModel
+
+    with open(path, encoding="utf-8") as fh:
+        data = json.load(fh)
+    model = FrictionModel.from_dict(data)
+    rows = model.rows()
+    if model.n_joints == n_joints:
+        targets = list(range(1, n_joints + 1))
+    elif model.n_joints == 1:
+        joint = joint or (data.get("fit") or {}).get("joint")
+        if joint is None:
+            raise ValueError(f"{path} holds one joint's friction: say which joint it is for (--friction-joint N)")
+        if not 1 <= int(joint) <= n_joints:
+            raise ValueError(f"--friction-joint {joint}: must be between 1 and {n_joints}")
+        targets, rows = [int(joint)], rows
+    else:
+        raise ValueError(f"{path} holds {model.n_joints} joints' friction; the controller has {n_joints}")
+    out = {}
+    for j, row in zip(targets, rows):
+        for name, value in zip(PARAMETER_NAMES, row):
+            out[f"friction_{name}[{j}]"] = value
+    return out
+
+
+def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: float = 1e-3, *,
+             controller_values: dict | None = None, plant_values: dict | None = None, order: str = "gauss-seidel",
+             out=None, progress=None) -> ClosedLoopResult:
+    """`pcvg simulate`: any controller FMU on any plant FMU; writes ``out`` (CSV) when given.
+
+    On an FMU error the rows recorded so far are written to ``<out>.incomplete.csv``
+    (and the error says so) before the error is raised again.
+    """
+    from .cosim import CosimError
+    from .simulation import write_csv
+
+    try:
+        result = cosimulate_closed_loop(controller_fmu, plant_fmu, reference, stop_time, step_size,
+                                        controller_params=controller_values, plant_params=plant_values, order=order,
+                                        progress=progress, label="simulate")
+    except CosimError as exc:
+        if out is not None and exc.partial is not None and len(exc.partial):
+            path = Path(out).with_suffix(".incomplete.csv")
+            write_csv(exc.partial, path)
+            exc.args = (f"{exc.args[0]} -- the {len(exc.partial)} rows before the failure are in {path}",)
+        raise
+    if out is not None:
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        write_csv(result.data, out)
+    return result

@@ -1,0 +1,172 @@
+"""FMI 2.0 co-simulation wrapper (pythonfmu) of the two-link arm.
+
+Inputs: ``tau[i]`` (commanded torque, saturated inside the plant) and
+``tau_ext[i]`` (extra external torque), both held over a communication step.
+Outputs: ``q[i]``, ``dq[i]`` at the end of the step, and ``ddq[i]``, the
+acceleration at the current time with the current inputs (direct
+feedthrough from ``tau``: read it after setting ``tau``).
+"""
+from __future__ import annotations
+
+import math
+
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu.enums import Fmi2Status
+from pythonfmu.default_experiment import DefaultExperiment
+
+from .friction import JointFriction
+from .two_link import TwoLinkArm, TwoLinkParams
+
+__all__ = ["TwoLinkSlave", "PLANT_UNITS"]
+
+PLANT_UNITS = {"rad": dict(rad=1), "rad/s": dict(rad=1, s=-1), "rad/s2": dict(rad=1, s=-2),
+               "N.m": dict(kg=1, m=2, s=-2), "kg": dict(kg=1), "m": dict(m=1), "kg.m2": dict(kg=1, m=2),
+               "m/s2": dict(m=1, s=-2), "s": dict(s=1), "s/rad": dict(s=1, rad=-1),
+               "N.m.s/rad": dict(kg=1, m=2, s=-1, rad=-1)}
+
+_SCALARS = (("m1", "kg", "mass of link 1"), ("m2", "kg", "mass of link 2 before the payload step"),
+            ("l1", "m", "length of link 1"), ("l2", "m", "length of link 2"),
+            ("lc1", "m", "distance from joint 1 to the centre of mass of link 1"),
+            ("lc2", "m", "distance from joint 2 to the centre of mass of link 2"),
+            ("I1", "kg.m2", "inertia of link 1 about its centre of mass"),
+            ("I2", "kg.m2", "inertia of link 2 about its centre of mass"),
+            ("gravity", "m/s2", "gravitational acceleration"),
+            ("payload_step_time", "s", "time at which m2 steps to m2_after_step"),
+            ("m2_after_step", "kg", "mass of link 2 after the payload step"),
+            ("max_substep", "s", "largest RK4 substep inside a communication step"))
+_FRICTION = (("friction_stiction", "N.m"), ("friction_stribeck_fast", "s/rad"), ("friction_stribeck_slow", "s/rad"),
+             ("friction_coulomb", "N.m"), ("friction_coulomb_rate", "s/rad"), ("friction_viscous", "N.m.s/rad"))
+
+
+def _copy(v) -> float:
+    """A new float equal to ``v``: the object pythonfmu passes to a setter is released by it after the call."""
+    return float(v) * 1.0
+
+
+class TwoLinkSlave(Fmi2Slave):
+    """The Section 4 two-link arm as a co-simulation FMU."""
+
+    author = "plant_models"
+    license = "MIT"
+    version = "0.1.0"
+    description = "Planar two-link arm in a vertical plane with Stribeck friction, disturbance and payload step"
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=2.0, step_size=1e-3)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        d = TwoLinkParams()
+        self.fmu_meta = {}
+        self.p = {name: float(getattr(d, name)) for name, _, _ in _SCALARS}
+        for i, fr in enumerate(d.friction):
+            for (name, _), value in zip(_FRICTION, fr.as_tuple()):
+                self.p[f"{name}[{i + 1}]"] = value
+        for i, lim in enumerate(d.torque_limit):
+            self.p[f"torque_limit[{i + 1}]"] = lim
+        for i, joint in enumerate(d.disturbance):
+            for k, (a, w) in enumerate(joint):
+                self.p[f"disturbance_amplitude[{i + 1},{k + 1}]"] = a
+                self.p[f"disturbance_frequency[{i + 1},{k + 1}]"] = w
+        for i, v in enumerate((0.5, 0.5)):
+            self.p[f"q0[{i + 1}]"] = v
+            self.p[f"dq0[{i + 1}]"] = 0.0
+        self.u = {"tau": [0.0, 0.0], "tau_ext": [0.0, 0.0]}
+        self.y = {"q": [0.5, 0.5], "dq": [0.0, 0.0]}
+        self.arm = None
+        units = {n: u for n, u, _ in _SCALARS}
+        descs = {n: s for n, _, s in _SCALARS}
+        for key in self.p:
+            base = key.partition("[")[0]
+            unit = units.get(base) or dict(_FRICTION).get(base) or {
+                "torque_limit": "N.m", "disturbance_amplitude": "N.m", "disturbance_frequency": "rad/s",
+                "q0": "rad", "dq0": "rad/s"}[base]
+            desc = descs.get(base, base.replace("_", " ") + " " + key.partition("[")[2].rstrip("]"))
+            self._add(key, Fmi2Causality.parameter, Fmi2Variability.fixed, unit, desc,
+                      getter=(lambda k=key: self.p[k]), setter=(lambda v, k=key: self.p.__setitem__(k, _copy(v))),
+                      start=self.p[key])
+        for name, desc in (("tau", "commanded joint torque (saturated at torque_limit)"),
+                           ("tau_ext", "external disturbance torque")):
+            for i in range(2):
+                self._add(f"{name}[{i + 1}]", Fmi2Causality.input, Fmi2Variability.continuous, "N.m",
+                          f"{desc}, joint {i + 1}", getter=(lambda s=self.u[name], i=i: s[i]),
+                          setter=(lambda v, s=self.u[name], i=i: s.__setitem__(i, _copy(v))), start=0.0)
+        for name, unit, desc in (("q", "rad", "joint position"), ("dq", "rad/s", "joint velocity")):
+            for i in range(2):
+                self._add(f"{name}[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, unit,
+                          f"{desc}, joint {i + 1}", getter=(lambda s=self.y[name], i=i: s[i]), deps=[],
+                          init_deps=[f"{'q0' if name == 'q' else 'dq0'}[{i + 1}]"])
+        for i in range(2):
+            self._add(f"ddq[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, "rad/s2",
+                      f"joint acceleration at the current time with the current inputs, joint {i + 1}",
+                      getter=(lambda i=i: self._acceleration()[i]),
+                      deps=["tau[1]", "tau[2]", "tau_ext[1]", "tau_ext[2]"],
+                      init_deps=["q0[1]", "q0[2]", "dq0[1]", "dq0[2]", "tau[1]", "tau[2]", "tau_ext[1]", "tau_ext[2]"])
+
+    def _add(self, name, causality, variability, unit, description, getter, setter=None, start=None,
+             deps=None, init_deps=None):
+        kw = dict(causality=causality, variability=variability, description=description, getter=getter, setter=setter)
+        if start is not None:
+            kw["start"] = start
+        self.register_variable(Real(name, **kw), nested=False)
+        self.fmu_meta[name] = (unit, deps, init_deps)
+
+    def _params(self) -> TwoLinkParams:
+        p = self.p
+        friction = tuple(JointFriction(*(p[f"{name}[{i}]"] for name, _ in _FRICTION)) for i in (1, 2))
+        dist = tuple(tuple((p[f"disturbance_amplitude[{i},{k}]"], p[f"disturbance_frequency[{i},{k}]"])
+                           for k in (1, 2)) for i in (1, 2))
+        return TwoLinkParams(**{n: p[n] for n, _, _ in _SCALARS}, friction=friction,
+                             torque_limit=(p["torque_limit[1]"], p["torque_limit[2]"]), disturbance=dist)
+
+    def _acceleration(self):
+        if self.arm is None:
+            return [0.0, 0.0]
+        return self.arm.acceleration_now(self.u["tau"], self.u["tau_ext"])
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.t0 = float(start_time or 0.0)
+
+    def exit_initialization_mode(self):
+        try:
+            params = self._params()
+            self.arm = TwoLinkArm(params, q0=(self.p["q0[1]"], self.p["q0[2]"]),
+                                  dq0=(self.p["dq0[1]"], self.p["dq0[2]"]), t0=getattr(self, "t0", 0.0))
+        except ValueError as exc:
+            # the return value of this call is ignored by pythonfmu: raising is the only non-OK status
+            self.log(f"invalid parameter: {exc}", Fmi2Status.error)
+            raise
+        self._publish()
+        return True
+
+    def _publish(self):
+        self.y["q"][:] = self.arm.x[:2]
+        self.y["dq"][:] = self.arm.x[2:]
+
+    def do_step(self, current_time, step_size):
+        if self.arm is None:
+            self.log("doStep before a successful initialisation", Fmi2Status.error)
+            return False
+        for name, values in self.u.items():
+            for i, v in enumerate(values):
+                if not math.isfinite(v):
+                    self.log(f"input {name}[{i + 1}] = {v} at t = {current_time:g} s must be finite", Fmi2Status.error)
+                    return False
+        self.arm.step(self.u["tau"], step_size, self.u["tau_ext"])
+        self._publish()
+        return True
+
+    def _get_fmu_state(self):
+        return {"p": dict(self.p), "u": {k: list(v) for k, v in self.u.items()},
+                "y": {k: list(v) for k, v in self.y.items()},
+                "arm": self.arm.get_state() if self.arm is not None else None, "t0": getattr(self, "t0", 0.0)}
+
+    def _set_fmu_state(self, state):
+        self.p.update(state["p"])
+        for k, v in state["u"].items():
+            self.u[k][:] = v
+        for k, v in state["y"].items():
+            self.y[k][:] = v
+        self.t0 = state["t0"]
+        if state["arm"] is not None:
+            if self.arm is None:
+                self.arm = TwoLinkArm(self._params())
+            self.arm.set_state(state["arm"])
