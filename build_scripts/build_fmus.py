@@ -22,7 +22,19 @@ ROOT = Path(__file__).resolve().parent.parent
 
 CONTROLLER_MODULES = ("friction.py", "params.py", "performance.py", "differentiator.py", "observer.py",
                       "controllers.py", "fmu_slave.py")
-PLANT_MODULES = {"two_link": ("friction.py", "integrators.py", "two_link.py", "fmu_slave.py")}
+PLANT_MODULES = {"two_link": ("friction.py", "integrators.py", "two_link.py", "fmu_slave.py"),
+                 "elfin3": ("friction.py", "integrators.py", "six_dof.py", "fmu_slave_elfin3.py")}
+#: Per plant: model identifier, slave module (without .py), slave class, units table, data files, title, summary.
+PLANTS = {
+    "two_link": ("TwoLinkArm", "fmu_slave", "TwoLinkSlave", "PLANT_UNITS", (), "Two-link arm plant",
+                 "The planar two-link arm of Chen et al. 2024, Section 4, as an FMI 2.0 co-simulation FMU "
+                 "(plant_models): inputs tau, tau_ext; outputs q, dq, ddq."),
+    "elfin3": ("Elfin3Arm", "fmu_slave_elfin3", "Elfin3Slave", "ELFIN3_UNITS", ("data/elfin3.json",),
+               "Elfin3 six-joint arm plant",
+               "The six-joint Han's Robot Elfin3 arm (kinematic and inertial figures from the vendor's URDF) as an "
+               "FMI 2.0 co-simulation FMU (plant_models): inputs tau, tau_ext; outputs q, dq and the tool point "
+               "x, y, z."),
+}
 KIND_IDS = {"ppc_vgfeso": "PpcVgfeso", "adrc": "Adrc", "pid": "Pid"}
 KIND_TITLES = {"ppc_vgfeso": "PPC-VGFESO", "adrc": "ADRC", "pid": "PID"}
 
@@ -49,6 +61,15 @@ EQUATIONS = {
   F(v) = s (tanh(a v) - tanh(b v)) + c tanh(k v) + d v per joint
   tau_d,i(t) = sum_k disturbance_amplitude[i,k] sin(disturbance_frequency[i,k] t)
   m2 steps to m2_after_step at payload_step_time; RK4 with substeps <= max_substep""",
+    "reference": """trajectory = 1: q_ref,i(t) = start_i + amplitude_i (1 - cos(omega t))
+  trajectory = 3, 4, 5: 100 mm square in a horizontal plane from the tool point of the start pose, each side a
+  seven-phase jerk-limited S-curve (Case 3: 0.3 m/s, 0.6 m/s^2, 4 m/s^3; Cases 4-5: 0.6, 1.2, 8);
+  joints 1-3 by inverse kinematics (wrist held), dq_ref = J^-1 p_d', ddq_ref = J^-1 (p_d'' - J' dq_ref)""",
+    "elfin3": """(M(q) + diag(gear^2 J_rotor)) ddq + C(q, dq) dq + G(q) = sat(tau) - F(dq) + tau_ext
+  M by the composite-rigid-body algorithm, C dq + G by recursive Newton-Euler (URDF frames of the Elfin3)
+  F(v) = s (tanh(a v) - tanh(b v)) + c tanh(k v) + d v per joint
+  payload: point mass at the tool point (tool_offset_z along joint 6), optional step at payload_step_time
+  q output rounded to 2 pi / (encoder counts x gear) when quantise_encoder = 1; RK4 substeps <= max_substep""",
 }
 
 
@@ -95,26 +116,54 @@ class ControllerSpec:
 
 @dataclass(frozen=True)
 class PlantSpec:
+    """A plant FMU from plant_models: ``"two_link"`` or ``"elfin3"``."""
+
     name: str = "two_link"
 
     @property
     def model_identifier(self) -> str:
-        return {"two_link": "TwoLinkArm"}[self.name]
+        return PLANTS[self.name][0]
 
     def build(self, out: Path) -> Path:
+        import importlib
+
+        mid, module, cls, units_name, data_files, title, summary = PLANTS[self.name]
         src = ROOT / "plant_models"
         modules = PLANT_MODULES[self.name]
-        digest = fmu_tools.source_digest([src / m for m in modules])
-        pkg = f"plantmodels_{self.model_identifier.lower()}_{digest}"
+        digest = fmu_tools.source_digest([src / m for m in modules + data_files])
+        pkg = f"plantmodels_{mid.lower()}_{digest}"
         source = (f'"""FMU entry point: plant {self.name} (generated)."""\n'
-                  f"from {pkg}.fmu_slave import TwoLinkSlave as _Base\n\n\n"
-                  f"class {self.model_identifier}(_Base):\n    pass\n")
-        from plant_models.fmu_slave import PLANT_UNITS
+                  f"from {pkg}.{module} import {cls} as _Base\n\n\n"
+                  f"class {mid}(_Base):\n    pass\n")
+        units = getattr(importlib.import_module(f"plant_models.{module}"), units_name)
+        return fmu_tools.build_fmu(mid, source, src, modules, pkg, out, units, title, summary,
+                                   EQUATIONS[self.name], extra_files=data_files)
 
-        return _build(self.model_identifier, source, src, modules, pkg, out, PLANT_UNITS,
-                      "Two-link arm plant", "The planar two-link arm of Chen et al. 2024, Section 4, as an FMI 2.0 "
-                      "co-simulation FMU (plant_models): inputs tau, tau_ext; outputs q, dq, ddq.",
-                      EQUATIONS[self.name])
+
+REFERENCE_MODULES = ("trajectories.py", "kinematics.py", "cartesian.py", "reference_slave.py")
+
+
+@dataclass(frozen=True)
+class ReferenceSpec:
+    """The reference-trajectory FMU of the Elfin3 experiments (pcvg_fmu side)."""
+
+    model_identifier: str = "PcvgElfinReference"
+
+    def build(self, out: Path) -> Path:
+        from pcvg_fmu.reference_slave import REFERENCE_UNITS
+
+        src = ROOT / "pcvg_fmu"
+        data = ("data/elfin3.json",)
+        digest = fmu_tools.source_digest([src / m for m in REFERENCE_MODULES + data])
+        pkg = f"pcvgref_{self.model_identifier.lower()}_{digest}"
+        source = (f'"""FMU entry point: Elfin3 reference trajectories (generated)."""\n'
+                  f"from {pkg}.reference_slave import ReferenceSlave as _Base\n\n\n"
+                  f"class {self.model_identifier}(_Base):\n    pass\n")
+        return fmu_tools.build_fmu(self.model_identifier, source, src, REFERENCE_MODULES, pkg, out, REFERENCE_UNITS,
+                                   "Elfin3 reference trajectories",
+                                   "Reference trajectories of the paper's Elfin3 experiments (Cases 1-5) as an FMI 2.0 "
+                                   "co-simulation FMU: outputs q_ref, dq_ref, ddq_ref for six joints and the desired "
+                                   "tool point.", EQUATIONS["reference"], extra_files=data)
 
 
 def _build(mid, source, src, modules, pkg, out, units, title, summary, equations, extra=None) -> Path:
@@ -129,7 +178,7 @@ def controller_specs(joints=(2, 6), kinds=tuple(KIND_IDS), start_values=None) ->
 
 
 def plant_specs() -> list[PlantSpec]:
-    return [PlantSpec("two_link")]
+    return [PlantSpec(name) for name in PLANTS]
 
 
 def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=tuple(KIND_IDS), plants=True, progress=None,
@@ -146,7 +195,7 @@ def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=tuple(KIND_IDS), plants=True
 
         def start(kind, n):
             return friction_start_values(friction, n, friction_joint) if kind == "ppc_vgfeso" else None
-    specs = controller_specs(joints, kinds, start) + (plant_specs() if plants else [])
+    specs = controller_specs(joints, kinds, start) + (plant_specs() + [ReferenceSpec()] if plants else [])
     built = []
     for k, spec in enumerate(specs, start=1):
         if progress:

@@ -130,6 +130,19 @@ def cmd_identify(args) -> int:
     return 0
 
 
+def cmd_experiment(args) -> int:
+    from .experiments import FrictionExperiment, run_friction_experiment
+    from .fmu_study import load_start_values
+
+    values = load_start_values(args.start_values).get("plant", {}) if args.start_values else {}
+    values.update({k.partition(".")[2] or k: v for k, v in _parse_assignments(args.set, "--set").items()})
+    exp = FrictionExperiment(velocities=tuple(args.velocities), hold=args.hold, min_span=args.min_span)
+    log = run_friction_experiment(args.plant, args.joint, exp, args.out, plant_values=values, progress=_progress(args))
+    print(f"{len(exp.velocities)} speeds x 2 directions, {log['t'][-1]:.1f} s of runs on joint {args.joint}; "
+          f"wrote {args.out}\nnext: pcvg identify-friction {args.out} --out params.json")
+    return 0
+
+
 def cmd_theorem1(args) -> int:
     from .lyapunov import theorem1_diagnostic
     from .params import paper_ppc_params
@@ -202,6 +215,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=["pairing", "none"], default="pairing",
                    help="gravity removal: pair forward/backward passes (default) or none")
     p.set_defaults(func=cmd_identify)
+
+    p = sub.add_parser("experiment", help="synthetic experiments on a plant FMU")
+    p.add_argument("kind", choices=["friction"], help="friction: constant-velocity runs for identify-friction")
+    p.add_argument("--plant", required=True, help="plant FMU (inputs tau[i]; outputs q[i], dq[i])")
+    p.add_argument("--joint", type=int, required=True, help="joint to test (1-based); the others hold")
+    p.add_argument("--velocities", type=float, nargs="+", required=True, help="speeds in rad/s (each run both ways)")
+    p.add_argument("--hold", type=float, default=2.0, help="seconds at each constant speed (default 2)")
+    p.add_argument("--min-span", type=float, default=0.0, help="smallest position span per run (rad)")
+    p.add_argument("--start-values", help='JSON {"plant": {name: value}} for the plant FMU')
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a plant start value, e.g. payload_mass=1")
+    p.add_argument("--out", default="results/friction_experiment.csv", help="CSV with t, q, tau")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_experiment)
 
     p = sub.add_parser("theorem1", help="Theorem 1's bandwidth bound 4 c ||P|| for the paper's gains")
     p.set_defaults(func=cmd_theorem1)

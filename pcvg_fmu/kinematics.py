@@ -61,7 +61,7 @@ __all__ = [
 
 #: Package resource holding the robot's kinematic (and inertial) data.
 ELFIN3_DATA_FILE = "data/elfin3.json"
-_PACKAGE = "pcvg_fmu"
+_PACKAGE = __package__ or "pcvg_fmu"  # the bundled copy inside an FMU reads its own data
 
 #: Source angles within this distance of a multiple of pi/2 are taken as exact
 #: (1.5708 - pi/2 = 3.7e-6, 3.1416 - pi = 7.3e-6).

@@ -16,7 +16,8 @@ from pcvg_fmu.scenarios import PaperTwoLinkCase
 from pcvg_fmu.trajectories import PaperTwoLinkReference
 
 CASE = PaperTwoLinkCase()
-ALL_FMUS = ["PcvgPpcVgfeso2", "PcvgAdrc2", "PcvgPid2", "PcvgPpcVgfeso6", "PcvgAdrc6", "PcvgPid6", "TwoLinkArm"]
+ALL_FMUS = ["PcvgPpcVgfeso2", "PcvgAdrc2", "PcvgPid2", "PcvgPpcVgfeso6", "PcvgAdrc6", "PcvgPid6", "TwoLinkArm",
+            "Elfin3Arm", "PcvgElfinReference"]
 
 
 def _loop(fmu_dir, controller="PcvgPpcVgfeso2", duration=1.0, step=1e-3, **kw):

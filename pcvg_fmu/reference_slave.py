@@ -1,0 +1,137 @@
+"""pythonfmu adapter: the Elfin3 experiments' reference trajectories as an FMI 2.0 co-simulation FMU.
+
+So that another tool can drive a controller FMU with the paper's references.
+Outputs ``q_ref[i]``, ``dq_ref[i]``, ``ddq_ref[i]`` (i = 1..6) and the desired
+tool point ``x_d``, ``y_d``, ``z_d``, at the end time of each step (at the
+start time after initialisation).  Parameter ``trajectory``:
+
+* 1: joint space, q_ref,i = start[i] + amplitude[i] (1 - cos(omega t)) (Cases 1-2);
+* 3, 4, 5: the 100 mm Cartesian square of Case 3 (300 mm/s, 600 mm/s^2,
+  4000 mm/s^3) or Cases 4-5 (doubled), S-curve sides, joints by inverse
+  kinematics from the start pose ``start[i]``.
+
+In a Gauss-Seidel master put this FMU after the controller it feeds, so the
+controller at t reads the outputs computed at t.
+"""
+from __future__ import annotations
+
+import math
+
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu.default_experiment import DefaultExperiment
+
+from .cartesian import DEFAULT_START_POSE, CartesianSquareReference
+from .kinematics import forward_kinematics
+from .trajectories import CosineReference
+
+__all__ = ["ReferenceSlave", "REFERENCE_UNITS"]
+
+N = 6
+REFERENCE_UNITS = {"rad": dict(rad=1), "rad/s": dict(rad=1, s=-1), "rad/s2": dict(rad=1, s=-2), "m": dict(m=1),
+                   "1": {}}
+JOINT_TRAJECTORY = 1
+CARTESIAN_CASES = (3, 4, 5)
+#: Case 1 defaults: joints 2 and 3 move by 0.0873 (1 - cos(pi t)).
+DEFAULT_AMPLITUDE = (0.0, 0.0873, 0.0873, 0.0, 0.0, 0.0)
+
+
+def _copy(v) -> float:
+    """A new float equal to ``v`` (pythonfmu releases the object it passes to a setter)."""
+    return float(v) * 1.0
+
+
+class ReferenceSlave(Fmi2Slave):
+    """Reference-trajectory FMU (see the module docstring)."""
+
+    author = "pcvg-fmu"
+    license = "MIT"
+    version = "0.1.0"
+    description = "Reference trajectories of the Elfin3 experiments (Chen et al. 2024, Cases 1-5)"
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=4.0, step_size=1e-3)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.fmu_meta = {}
+        self.p = {"trajectory": float(JOINT_TRAJECTORY), "omega": math.pi}
+        for i in range(N):
+            self.p[f"start[{i + 1}]"] = float(DEFAULT_START_POSE[i])
+            self.p[f"amplitude[{i + 1}]"] = float(DEFAULT_AMPLITUDE[i])
+        self.y = {"q_ref": [0.0] * N, "dq_ref": [0.0] * N, "ddq_ref": [0.0] * N, "p_d": [0.0] * 3}
+        self.ref = None
+        self.t0 = 0.0
+        descs = {"trajectory": ("1", "1: joint cosine; 3, 4, 5: Cartesian square of that case"),
+                 "omega": ("rad/s", "angular frequency of the joint cosine"),
+                 "start": ("rad", "start position (joint trajectory) or start pose (Cartesian square)"),
+                 "amplitude": ("rad", "amplitude A of q_ref = start + A (1 - cos(omega t))")}
+        for key in self.p:
+            base, _, idx = key.partition("[")
+            unit, desc = descs[base]
+            self._add(key, Fmi2Causality.parameter, Fmi2Variability.fixed, unit,
+                      desc + (f", joint {idx.rstrip(']')}" if idx else ""),
+                      getter=(lambda k=key: self.p[k]), setter=(lambda v, k=key: self.p.__setitem__(k, _copy(v))),
+                      start=self.p[key])
+        params = list(self.p)
+        for name, unit, desc in (("q_ref", "rad", "reference joint position"),
+                                 ("dq_ref", "rad/s", "reference joint velocity"),
+                                 ("ddq_ref", "rad/s2", "reference joint acceleration")):
+            for i in range(N):
+                self._add(f"{name}[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, unit,
+                          f"{desc}, joint {i + 1}", getter=(lambda s=self.y[name], i=i: s[i]), deps=[],
+                          init_deps=params)
+        for k, axis in enumerate("xyz"):
+            self._add(f"{axis}_d", Fmi2Causality.output, Fmi2Variability.continuous, "m",
+                      f"desired tool point {axis} (base frame)", getter=(lambda k=k: self.y["p_d"][k]), deps=[],
+                      init_deps=params)
+
+    def _add(self, name, causality, variability, unit, description, getter, setter=None, start=None,
+             deps=None, init_deps=None):
+        kw = dict(causality=causality, variability=variability, description=description, getter=getter, setter=setter)
+        if start is not None:
+            kw["start"] = start
+        self.register_variable(Real(name, **kw), nested=False)
+        self.fmu_meta[name] = (unit, deps, init_deps)
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.t0 = float(start_time or 0.0)
+
+    def _build(self):
+        kind = self.p["trajectory"]
+        start = [self.p[f"start[{i + 1}]"] for i in range(N)]
+        if kind == JOINT_TRAJECTORY:
+            self.cartesian = False
+            return CosineReference(start, [self.p[f"amplitude[{i + 1}]"] for i in range(N)], self.p["omega"])
+        if kind in CARTESIAN_CASES:
+            self.cartesian = True
+            return CartesianSquareReference.case(int(kind), start_pose=start)
+        raise ValueError(f"trajectory = {kind}: must be 1 (joint cosine) or 3, 4, 5 (Cartesian square case)")
+
+    def _publish(self, t):
+        q, dq, ddq = self.ref.evaluate(t - self.t0)
+        self.y["q_ref"][:], self.y["dq_ref"][:], self.y["ddq_ref"][:] = q, dq, ddq
+        p = self.ref.cartesian(t - self.t0) if self.cartesian else forward_kinematics(q).tolist()
+        self.y["p_d"][:] = [float(v) for v in p]
+
+    def exit_initialization_mode(self):
+        from pythonfmu.enums import Fmi2Status
+
+        try:
+            self.ref = self._build()
+        except ValueError as exc:       # raising is pythonfmu's only non-OK status for this call
+            self.log(f"invalid parameter: {exc}", Fmi2Status.error)
+            raise
+        self._publish(self.t0)
+        return True
+
+    def do_step(self, current_time, step_size):
+        self._publish(current_time + step_size)
+        return True
+
+    def _get_fmu_state(self):
+        return {"p": dict(self.p), "y": {k: list(v) for k, v in self.y.items()}, "t0": self.t0}
+
+    def _set_fmu_state(self, state):
+        self.p.update(state["p"])
+        for k, v in state["y"].items():
+            self.y[k][:] = v
+        self.t0 = state["t0"]
+        self.ref = self._build()
