@@ -22,8 +22,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 CONTROLLER_MODULES = ("friction.py", "params.py", "performance.py", "differentiator.py", "observer.py",
                       "controllers.py", "fmu_slave.py")
-PLANT_MODULES = {"two_link": ("friction.py", "integrators.py", "two_link.py", "fmu_slave.py"),
-                 "elfin3": ("friction.py", "integrators.py", "six_dof.py", "fmu_slave_elfin3.py")}
+PLANT_MODULES = {"two_link": ("friction.py", "integrators.py", "two_link.py", "fmu_base.py", "fmu_slave.py"),
+                 "elfin3": ("friction.py", "integrators.py", "six_dof.py", "fmu_base.py", "fmu_slave_elfin3.py")}
 #: Per plant: model identifier, slave module (without .py), slave class, units table, data files, title, summary.
 PLANTS = {
     "two_link": ("TwoLinkArm", "fmu_slave", "TwoLinkSlave", "PLANT_UNITS", (), "Two-link arm plant",
@@ -193,7 +193,7 @@ def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=tuple(KIND_IDS), plants=True
     if friction is not None:
         from pcvg_fmu.fmu_study import friction_start_values
 
-        def start(kind, n):
+        def start(kind, n):  # noqa: F811 - replaces the None above
             return friction_start_values(friction, n, friction_joint) if kind == "ppc_vgfeso" else None
     specs = controller_specs(joints, kinds, start) + (plant_specs() + [ReferenceSpec()] if plants else [])
     built = []

@@ -45,7 +45,6 @@ def bench_controller_steps(repeat: int = 5, number: int = 2000) -> list[tuple[st
 
 def bench_paper_case() -> list[tuple[str, float, float]]:
     """Wall seconds of the 10 s paper case per controller, and of the plant alone."""
-    from .controllers import make_controller
     from .reproduce import run_paper_2link
     from .scenarios import PaperTwoLinkCase
 

@@ -92,7 +92,6 @@ def score(results: dict, case: PaperTwoLinkCase, scenario: str | None = None) ->
 
 def write_outputs(results: dict, metrics: dict, case: PaperTwoLinkCase, out_dir) -> list[Path]:
     """metrics.json, one CSV per controller (with bounds), Figures 2-4 as PNG. Returns the paths."""
-    import numpy as np
     from numpy.lib import recfunctions as rfn
 
     from .plots import plot_errors_in_funnel, plot_observer_errors, plot_torques

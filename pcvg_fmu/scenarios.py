@@ -1,7 +1,7 @@
 """The paper's studies as data: plant, reference, controllers and funnel of each case."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from .observer import ExtendedStateObserver, leso_params
 from .params import (PAPER_SAMPLE_PERIOD, paper_adrc_params, paper_pid_params, paper_ppc_params)

@@ -8,12 +8,10 @@ feedthrough from ``tau``: read it after setting ``tau``).
 """
 from __future__ import annotations
 
-import math
-
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
-from pythonfmu.enums import Fmi2Status
+from pythonfmu import Fmi2Causality, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 
+from .fmu_base import PlantSlave
 from .friction import JointFriction
 from .two_link import TwoLinkArm, TwoLinkParams
 
@@ -38,12 +36,7 @@ _FRICTION = (("friction_stiction", "N.m"), ("friction_stribeck_fast", "s/rad"), 
              ("friction_coulomb", "N.m"), ("friction_coulomb_rate", "s/rad"), ("friction_viscous", "N.m.s/rad"))
 
 
-def _copy(v) -> float:
-    """A new float equal to ``v``: the object pythonfmu passes to a setter is released by it after the call."""
-    return float(v) * 1.0
-
-
-class TwoLinkSlave(Fmi2Slave):
+class TwoLinkSlave(PlantSlave):
     """The Section 4 two-link arm as a co-simulation FMU."""
 
     author = "plant_models"
@@ -55,7 +48,6 @@ class TwoLinkSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         d = TwoLinkParams()
-        self.fmu_meta = {}
         self.p = {name: float(getattr(d, name)) for name, _, _ in _SCALARS}
         for i, fr in enumerate(d.friction):
             for (name, _), value in zip(_FRICTION, fr.as_tuple()):
@@ -71,7 +63,6 @@ class TwoLinkSlave(Fmi2Slave):
             self.p[f"dq0[{i + 1}]"] = 0.0
         self.u = {"tau": [0.0, 0.0], "tau_ext": [0.0, 0.0]}
         self.y = {"q": [0.5, 0.5], "dq": [0.0, 0.0]}
-        self.arm = None
         units = {n: u for n, u, _ in _SCALARS}
         descs = {n: s for n, _, s in _SCALARS}
         for key in self.p:
@@ -81,14 +72,14 @@ class TwoLinkSlave(Fmi2Slave):
                 "q0": "rad", "dq0": "rad/s"}[base]
             desc = descs.get(base, base.replace("_", " ") + " " + key.partition("[")[2].rstrip("]"))
             self._add(key, Fmi2Causality.parameter, Fmi2Variability.fixed, unit, desc,
-                      getter=(lambda k=key: self.p[k]), setter=(lambda v, k=key: self.p.__setitem__(k, _copy(v))),
+                      getter=(lambda k=key: self.p[k]), setter=self._param_setter(key),
                       start=self.p[key])
         for name, desc in (("tau", "commanded joint torque (saturated at torque_limit)"),
                            ("tau_ext", "external disturbance torque")):
             for i in range(2):
                 self._add(f"{name}[{i + 1}]", Fmi2Causality.input, Fmi2Variability.continuous, "N.m",
                           f"{desc}, joint {i + 1}", getter=(lambda s=self.u[name], i=i: s[i]),
-                          setter=(lambda v, s=self.u[name], i=i: s.__setitem__(i, _copy(v))), start=0.0)
+                          setter=self._item_setter(self.u[name], i), start=0.0)
         for name, unit, desc in (("q", "rad", "joint position"), ("dq", "rad/s", "joint velocity")):
             for i in range(2):
                 self._add(f"{name}[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, unit,
@@ -100,14 +91,6 @@ class TwoLinkSlave(Fmi2Slave):
                       getter=(lambda i=i: self._acceleration()[i]),
                       deps=["tau[1]", "tau[2]", "tau_ext[1]", "tau_ext[2]"],
                       init_deps=["q0[1]", "q0[2]", "dq0[1]", "dq0[2]", "tau[1]", "tau[2]", "tau_ext[1]", "tau_ext[2]"])
-
-    def _add(self, name, causality, variability, unit, description, getter, setter=None, start=None,
-             deps=None, init_deps=None):
-        kw = dict(causality=causality, variability=variability, description=description, getter=getter, setter=setter)
-        if start is not None:
-            kw["start"] = start
-        self.register_variable(Real(name, **kw), nested=False)
-        self.fmu_meta[name] = (unit, deps, init_deps)
 
     def _params(self) -> TwoLinkParams:
         p = self.p
@@ -122,51 +105,10 @@ class TwoLinkSlave(Fmi2Slave):
             return [0.0, 0.0]
         return self.arm.acceleration_now(self.u["tau"], self.u["tau_ext"])
 
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self.t0 = float(start_time or 0.0)
-
-    def exit_initialization_mode(self):
-        try:
-            params = self._params()
-            self.arm = TwoLinkArm(params, q0=(self.p["q0[1]"], self.p["q0[2]"]),
-                                  dq0=(self.p["dq0[1]"], self.p["dq0[2]"]), t0=getattr(self, "t0", 0.0))
-        except ValueError as exc:
-            # the return value of this call is ignored by pythonfmu: raising is the only non-OK status
-            self.log(f"invalid parameter: {exc}", Fmi2Status.error)
-            raise
-        self._publish()
-        return True
+    def _make_arm(self):
+        return TwoLinkArm(self._params(), q0=(self.p["q0[1]"], self.p["q0[2]"]),
+                          dq0=(self.p["dq0[1]"], self.p["dq0[2]"]), t0=self.t0)
 
     def _publish(self):
         self.y["q"][:] = self.arm.x[:2]
         self.y["dq"][:] = self.arm.x[2:]
-
-    def do_step(self, current_time, step_size):
-        if self.arm is None:
-            self.log("doStep before a successful initialisation", Fmi2Status.error)
-            return False
-        for name, values in self.u.items():
-            for i, v in enumerate(values):
-                if not math.isfinite(v):
-                    self.log(f"input {name}[{i + 1}] = {v} at t = {current_time:g} s must be finite", Fmi2Status.error)
-                    return False
-        self.arm.step(self.u["tau"], step_size, self.u["tau_ext"])
-        self._publish()
-        return True
-
-    def _get_fmu_state(self):
-        return {"p": dict(self.p), "u": {k: list(v) for k, v in self.u.items()},
-                "y": {k: list(v) for k, v in self.y.items()},
-                "arm": self.arm.get_state() if self.arm is not None else None, "t0": getattr(self, "t0", 0.0)}
-
-    def _set_fmu_state(self, state):
-        self.p.update(state["p"])
-        for k, v in state["u"].items():
-            self.u[k][:] = v
-        for k, v in state["y"].items():
-            self.y[k][:] = v
-        self.t0 = state["t0"]
-        if state["arm"] is not None:
-            if self.arm is None:
-                self.arm = TwoLinkArm(self._params())
-            self.arm.set_state(state["arm"])

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import math
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu import Fmi2Causality, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
-from pythonfmu.enums import Fmi2Status
 
+from .fmu_base import PlantSlave
 from .friction import JointFriction
 from .six_dof import N_JOINTS, Elfin3Arm, Elfin3Params
 
@@ -42,12 +42,7 @@ _PER_JOINT = (("q0", "rad", "initial joint position"), ("dq0", "rad/s", "initial
 DEFAULT_Q0 = (0.0, -math.pi / 12, 5 * math.pi / 12, 0.0, math.pi / 2, 0.0)
 
 
-def _copy(v) -> float:
-    """A new float equal to ``v``: the object pythonfmu passes to a setter is released by it after the call."""
-    return float(v) * 1.0
-
-
-class Elfin3Slave(Fmi2Slave):
+class Elfin3Slave(PlantSlave):
     """The Elfin3 arm as a co-simulation FMU."""
 
     author = "plant_models"
@@ -60,7 +55,6 @@ class Elfin3Slave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         d = Elfin3Params.from_json()
-        self.fmu_meta = {}
         self.p = {"payload_mass": d.payload_mass, "payload_step_time": -1.0, "payload_mass_after": 0.0,
                   "gravity": d.gravity, "quantise_encoder": 0.0, "max_substep": d.max_substep}
         per_joint = {"q0": DEFAULT_Q0, "dq0": (0.0,) * N_JOINTS, "effort_limit": d.effort_limit,
@@ -72,21 +66,20 @@ class Elfin3Slave(Fmi2Slave):
                 self.p[f"{name}[{i + 1}]"] = float(per_joint[name][i])
         self.u = {"tau": [0.0] * N_JOINTS, "tau_ext": [0.0] * N_JOINTS}
         self.y = {"q": list(DEFAULT_Q0), "dq": [0.0] * N_JOINTS, "tool": [0.0, 0.0, 0.0]}
-        self.arm = None
         meta = {n: (u, s) for n, u, s in _SCALARS + _PER_JOINT}
         for key in self.p:
             base, _, idx = key.partition("[")
             unit, desc = meta[base]
             desc = f"{desc}, joint {idx.rstrip(']')}" if idx else desc
             self._add(key, Fmi2Causality.parameter, Fmi2Variability.fixed, unit, desc,
-                      getter=(lambda k=key: self.p[k]), setter=(lambda v, k=key: self.p.__setitem__(k, _copy(v))),
+                      getter=(lambda k=key: self.p[k]), setter=self._param_setter(key),
                       start=self.p[key])
         for name, desc in (("tau", "commanded joint torque (clipped at effort_limit)"),
                            ("tau_ext", "external disturbance torque")):
             for i in range(N_JOINTS):
                 self._add(f"{name}[{i + 1}]", Fmi2Causality.input, Fmi2Variability.continuous, "N.m",
                           f"{desc}, joint {i + 1}", getter=(lambda s=self.u[name], i=i: s[i]),
-                          setter=(lambda v, s=self.u[name], i=i: s.__setitem__(i, _copy(v))), start=0.0)
+                          setter=self._item_setter(self.u[name], i), start=0.0)
         for name, unit, desc in (("q", "rad", "measured joint position (quantised if quantise_encoder = 1)"),
                                  ("dq", "rad/s", "joint velocity")):
             for i in range(N_JOINTS):
@@ -98,14 +91,6 @@ class Elfin3Slave(Fmi2Slave):
             self._add(axis, Fmi2Causality.output, Fmi2Variability.continuous, "m",
                       f"tool point {axis} in the base frame", getter=(lambda k=k: self.y["tool"][k]), deps=[],
                       init_deps=[f"q0[{i + 1}]" for i in range(N_JOINTS)])
-
-    def _add(self, name, causality, variability, unit, description, getter, setter=None, start=None,
-             deps=None, init_deps=None):
-        kw = dict(causality=causality, variability=variability, description=description, getter=getter, setter=setter)
-        if start is not None:
-            kw["start"] = start
-        self.register_variable(Real(name, **kw), nested=False)
-        self.fmu_meta[name] = (unit, deps, init_deps)
 
     def _joint(self, name):
         return [self.p[f"{name}[{i + 1}]"] for i in range(N_JOINTS)]
@@ -124,55 +109,10 @@ class Elfin3Slave(Fmi2Slave):
                                       max_substep=p["max_substep"], effort_limit=self._joint("effort_limit"),
                                       rotor_inertia=self._joint("rotor_inertia"), friction=friction)
 
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self.t0 = float(start_time or 0.0)
-
-    def exit_initialization_mode(self):
-        try:
-            self.arm = Elfin3Arm(self._params(), q0=self._joint("q0"), dq0=self._joint("dq0"),
-                                 t0=getattr(self, "t0", 0.0))
-        except ValueError as exc:
-            # the return value of this call is ignored by pythonfmu: raising is the only non-OK status
-            self.log(f"invalid parameter: {exc}", Fmi2Status.error)
-            raise
-        self._publish()
-        return True
+    def _make_arm(self):
+        return Elfin3Arm(self._params(), q0=self._joint("q0"), dq0=self._joint("dq0"), t0=self.t0)
 
     def _publish(self):
         self.y["q"][:] = self.arm.measured_q()
         self.y["dq"][:] = self.arm.dq
         self.y["tool"][:] = self.arm.tool_position()
-
-    def do_step(self, current_time, step_size):
-        if self.arm is None:
-            self.log("doStep before a successful initialisation", Fmi2Status.error)
-            return False
-        for name, values in self.u.items():
-            for i, v in enumerate(values):
-                if not math.isfinite(v):
-                    self.log(f"input {name}[{i + 1}] = {v} at t = {current_time:g} s must be finite", Fmi2Status.error)
-                    return False
-        try:
-            self.arm.step(self.u["tau"], step_size, self.u["tau_ext"])
-        except FloatingPointError as exc:
-            self.log(str(exc), Fmi2Status.error)
-            return False
-        self._publish()
-        return True
-
-    def _get_fmu_state(self):
-        return {"p": dict(self.p), "u": {k: list(v) for k, v in self.u.items()},
-                "y": {k: list(v) for k, v in self.y.items()},
-                "arm": self.arm.get_state() if self.arm is not None else None, "t0": getattr(self, "t0", 0.0)}
-
-    def _set_fmu_state(self, state):
-        self.p.update(state["p"])
-        for k, v in state["u"].items():
-            self.u[k][:] = v
-        for k, v in state["y"].items():
-            self.y[k][:] = v
-        self.t0 = state["t0"]
-        if state["arm"] is not None:
-            if self.arm is None:
-                self.arm = Elfin3Arm(self._params(), q0=self._joint("q0"))
-            self.arm.set_state(state["arm"])

@@ -1,5 +1,4 @@
 """Controllers: explicit state (reset, get/set), saturation, the observer fed the applied torque."""
-import copy
 import json
 import math
 
