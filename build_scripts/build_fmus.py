@@ -21,7 +21,7 @@ DEFAULT_OUT = Path("dist") / "fmus"
 ROOT = Path(__file__).resolve().parent.parent
 
 CONTROLLER_MODULES = ("friction.py", "params.py", "performance.py", "differentiator.py", "observer.py",
-                      "controllers.py", "fmu_slave.py")
+                      "controllers.py", "fmu_common.py", "fmu_slave.py")
 PLANT_MODULES = {"two_link": ("friction.py", "integrators.py", "two_link.py", "fmu_base.py", "fmu_slave.py"),
                  "elfin3": ("friction.py", "integrators.py", "six_dof.py", "fmu_base.py", "fmu_slave_elfin3.py")}
 #: Per plant: model identifier, slave module (without .py), slave class, units table, data files, title, summary.
@@ -140,7 +140,7 @@ class PlantSpec:
                                    EQUATIONS[self.name], extra_files=data_files)
 
 
-REFERENCE_MODULES = ("trajectories.py", "kinematics.py", "cartesian.py", "reference_slave.py")
+REFERENCE_MODULES = ("trajectories.py", "kinematics.py", "cartesian.py", "fmu_common.py", "reference_slave.py")
 
 
 @dataclass(frozen=True)

@@ -101,6 +101,20 @@ def bench_fmu_loop(fmu_dir="dist/fmus", duration: float = 10.0) -> list[dict]:
     return rows
 
 
+def bench_elfin_fmu(fmu_dir="dist/fmus", case_number: int = 3) -> list[tuple[str, float, float]]:
+    """Six-joint closed loop through FMUs (Elfin3 plant FMU): wall seconds per simulated second per controller."""
+    from .elfin import CONTROLLER_ORDER, elfin_case
+    from .elfin_study import cosimulate_elfin_case
+
+    case = elfin_case(case_number)
+    rows = []
+    for name in CONTROLLER_ORDER:
+        t0 = time.perf_counter()
+        cosimulate_elfin_case(case, name, fmu_dir=fmu_dir)
+        rows.append((name, time.perf_counter() - t0, case.duration))
+    return rows
+
+
 def main(fmu: bool = False, fmu_dir="dist/fmus") -> None:
     print("controller step (pure Python core), best of 5 x 2000 calls")
     print(f"{'controller':<12}{'joints':>7}{'us/step':>10}")
@@ -124,3 +138,8 @@ def main(fmu: bool = False, fmu_dir="dist/fmus") -> None:
         print(f"{r['controller']:<12}{r['wall']:>8.2f}{10.0 / r['wall']:>8.2f}{r['wall'] / py[r['controller']]:>10.2f}"
               f"{r['controller_doStep'] * us:>13.1f}{r['plant_doStep'] * us:>14.1f}{r['get_set'] * us:>9.1f}"
               f"{r['other'] * us:>8.1f}")
+    print()
+    print("six-joint Elfin3 closed loop through FMUs (Case 3, 1 ms communication step)")
+    print(f"{'controller':<12}{'wall s':>8}{'sim s':>7}{'wall s per sim s':>18}")
+    for name, wall, sim in bench_elfin_fmu(fmu_dir):
+        print(f"{name:<12}{wall:>8.2f}{sim:>7.2f}{wall / sim:>18.2f}")

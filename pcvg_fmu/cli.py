@@ -44,6 +44,19 @@ def cmd_demo(args) -> int:
 def cmd_reproduce(args) -> int:
     from .reproduce import reproduce_paper_2link
 
+    if args.study.startswith("elfin"):
+        from .elfin_study import reproduce_elfin
+
+        engine = args.engine or "fmu"
+        if engine == "fmu":
+            from .fmu_study import ensure_fmus
+
+            ensure_fmus(args.fmu_dir, joints=(6,), plants=("elfin3",), log=_log)
+        metrics, written, table = reproduce_elfin(args.study, args.out, engine, args.fmu_dir, _progress(args))
+        print(table)
+        print(f"wrote {len(written)} files to {written[0].parent}")
+        return 0
+    args.engine = args.engine or "python"
     if args.engine == "fmu":
         from .fmu_study import ensure_fmus
 
@@ -174,9 +187,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("reproduce", help="reproduce a study of the paper")
-    p.add_argument("study", choices=["paper-2link"])
-    p.add_argument("--engine", choices=["python", "fmu"], default="python",
-                   help="pure-Python closed loop (default) or the FMUs co-simulated by fmpy")
+    p.add_argument("study", choices=["paper-2link", "elfin-joint", "elfin-cartesian"],
+                   help="paper-2link: Section 4; elfin-joint: Cases 1-2; elfin-cartesian: Cases 3-5 (Table 4)")
+    p.add_argument("--engine", choices=["python", "fmu"],
+                   help="pure-Python closed loop or the FMUs co-simulated by fmpy (default: python for "
+                        "paper-2link, fmu for the Elfin3 studies)")
     p.add_argument("--out", help="output folder (default results/<study>)")
     p.add_argument("--fmu-dir", **fmu_dir)
     p.add_argument("--quiet", action="store_true", help="no progress bar")

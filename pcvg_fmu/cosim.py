@@ -58,6 +58,9 @@ from .progress import null_progress
 
 __all__ = ["Cosimulation", "CosimError", "FmuInstance"]
 
+#: Recorded columns of a Python reference are named "<REFERENCE_PREFIX>.q_ref[i]" etc.
+REFERENCE_PREFIX = "reference"
+
 #: fmi2Error: from this status on an FMU is not called again.
 FMI_ERROR = 3
 
@@ -192,6 +195,7 @@ class Cosimulation:
         self._callbacks = None
         self._initialised = False
         self._snap = {}
+        self._offsets = {}
         self._pending_parameters = {}
         self._orphan_messages = []
 
@@ -205,6 +209,8 @@ class Cosimulation:
             raise ValueError(f"FMU name {name!r}: use letters, digits and '_'")
         if name in self.fmus:
             raise ValueError(f"an FMU named {name!r} is already added")
+        if name == REFERENCE_PREFIX:
+            raise ValueError(f"the FMU name {name!r} is reserved for the columns of a Python reference")
         path = os.fspath(path)
         if not os.path.isfile(path):
             raise FileNotFoundError(f"no FMU file at {path} (build the FMUs with 'pcvg build')")
@@ -263,8 +269,12 @@ class Cosimulation:
             _KEEP_ALIVE.append((cb, logger))
         return self._callbacks
 
-    def connect(self, source: str, destination: str) -> None:
-        """Connect an output to an input: ``connect("controller.tau[1]", "plant.tau[1]")``."""
+    def connect(self, source: str, destination: str, offset: float = 0.0) -> None:
+        """Connect an output to an input: ``connect("controller.tau[1]", "plant.tau[1]")``.
+
+        ``offset`` is added on the way (destination = source + offset), e.g. to
+        zero a joint's encoder at a home pose as a drive would.
+        """
         sf, sv = _split(source)
         df, dv = _split(destination)
         for f in (sf, df):
@@ -276,7 +286,10 @@ class Cosimulation:
             raise ValueError(f"{destination}: not an input")
         if any((c[2], c[3]) == (df, dv) for c in self.connections):
             raise ValueError(f"{destination}: already connected")
+        if not math.isfinite(offset):
+            raise ValueError(f"offset = {offset}: must be finite")
         self.connections.append((sf, sv, df, dv))
+        self._offsets[(df, dv)] = float(offset)
 
     def set_reference(self, reference, target: str, names=("q_ref", "dq_ref", "ddq_ref")) -> None:
         """Feed a Python reference (``evaluate(t) -> (q, dq, ddq)``) to ``target``'s inputs ``q_ref[i]`` etc."""
@@ -284,14 +297,14 @@ class Cosimulation:
             raise ValueError(f"no FMU named {target!r}")
         n = reference.n_joints
         self._ref_vrs = [self.fmus[target].value_reference(f"{base}[{i + 1}]") for base in names for i in range(n)]
-        self._ref_names = [f"reference.{base}[{i + 1}]" for base in names for i in range(n)]
+        self._ref_names = [f"{REFERENCE_PREFIX}.{base}[{i + 1}]" for base in names for i in range(n)]
         self.reference, self.reference_target = reference, target
 
     def record(self, signals) -> None:
         """Signals to record, as ``"<fmu>.<variable>"`` (``"plant.q[1]"``) or ``"<fmu>.*"`` for all its outputs."""
         for s in signals:
             f, v = _split(s)
-            if f == "reference":
+            if f == REFERENCE_PREFIX:
                 continue
             if f not in self.fmus:
                 raise ValueError(f"no FMU named {f!r}")
@@ -333,7 +346,7 @@ class Cosimulation:
         for name, inst in self.fmus.items():
             mine = [c for c in self.connections if c[2] == name]
             in_vrs = [inst.vr[dv] for _, _, _, dv in mine]
-            sources = [(sf, self.fmus[sf].vr[sv]) for sf, sv, _, _ in mine]
+            sources = [(sf, self.fmus[sf].vr[sv], self._offsets[(df, dv)]) for sf, sv, df, dv in mine]
             self._stages.append((inst, in_vrs, sources))
         needed = {name: [] for name in self.fmus}
         for sf, sv, _, _ in self.connections:
@@ -354,7 +367,7 @@ class Cosimulation:
             self._rec_index.append((f, self._pos[f][self.fmus[f].vr[v]]))
 
     def _inputs_for(self, sources):
-        return [self._values[sf][self._pos[sf][vr]] for sf, vr in sources]
+        return [self._values[sf][self._pos[sf][vr]] + off for sf, vr, off in sources]
 
     def _read(self, inst):
         vrs = self._read_vrs[inst.name]

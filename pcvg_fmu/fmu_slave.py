@@ -23,11 +23,12 @@ from __future__ import annotations
 
 import math
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.default_experiment import DefaultExperiment
 
 from .controllers import CONTROLLERS, make_controller
+from .fmu_common import fail_initialisation, own_float, register_real
 from .params import ParameterError, default_params, flat_params, params_from_flat
 
 __all__ = ["ControllerSlave", "UNITS", "OUTPUTS", "INPUTS"]
@@ -113,17 +114,6 @@ def _build_start_values(known: dict) -> dict:
     return {k: float(v) for k, v in values.items()}
 
 
-def _own(value) -> float:
-    """A float object of our own with the value of ``value``.
-
-    pythonfmu's setReal hands the setter a float whose reference it also
-    releases, so keeping that very object (``float(x)`` returns ``x`` itself)
-    leaves a dangling reference that later corrupts the interpreter.
-    Multiplying by 1.0 makes a new object and keeps -0.0, inf and NaN.
-    """
-    return float(value) * 1.0
-
-
 #: A tick is "at" a time when it lies within this fraction of Ts of it.
 TICK_TOLERANCE = 1e-6
 
@@ -180,20 +170,15 @@ class ControllerSlave(Fmi2Slave):
                                deps=[f"{d}[{i + 1}]" for d in deps], init_deps=init_deps)
 
     # ------------------------------------------------------------ registration
-    def _register(self, name, causality, variability, unit, description, getter, setter=None, start=None,
-                  deps=None, init_deps=None):
-        kw = dict(causality=causality, variability=variability, description=description, getter=getter, setter=setter)
-        if start is not None:
-            kw["start"] = start
-        self.register_variable(Real(name, **kw), nested=False)
-        self.fmu_meta[name] = (unit, deps, init_deps)
+    def _register(self, name, *args, **kwargs):
+        register_real(self, name, *args, **kwargs)
 
     def _par_getter(self, key):
         return lambda: self._par[key]
 
     def _par_setter(self, key):
         def set_(value):
-            self._par[key] = _own(value)
+            self._par[key] = own_float(value)
         return set_
 
     @staticmethod
@@ -202,7 +187,7 @@ class ControllerSlave(Fmi2Slave):
 
     def _input_setter(self, store, i, name):
         def set_(value):
-            store[i] = _own(value)
+            store[i] = own_float(value)
         return set_
 
     # ----------------------------------------------------------- FMI interface
@@ -213,11 +198,8 @@ class ControllerSlave(Fmi2Slave):
         try:
             params = params_from_flat(self.KIND, self.N_JOINTS, self._par)
         except ParameterError as exc:
-            # pythonfmu ignores the return value of exit_initialization_mode: only an
-            # exception gives a non-OK status (fmi2Fatal), with the queued log flushed first.
             self._param_error = str(exc)
-            self.log(f"invalid parameter: {exc}", Fmi2Status.error)
-            raise
+            fail_initialisation(self, exc)
         self.core = make_controller(self.KIND, params)
         self._next_tick = 0
         if "e_upper" in self._out:

@@ -41,18 +41,19 @@ def ensure_fmus(fmu_dir=DEFAULT_FMU_DIR, kinds=("ppc_vgfeso", "adrc", "pid"), jo
 def cosimulate_closed_loop(controller_fmu, plant_fmu, reference, duration: float, step_size: float = 1e-3, *,
                            controller_params: dict | None = None, plant_params: dict | None = None,
                            order: str = "gauss-seidel", progress=None, label: str = "co-simulation",
-                           controller_name: str = "controller") -> ClosedLoopResult:
+                           controller_name: str = "controller", q_offset=None) -> ClosedLoopResult:
     """Controller FMU <-> plant FMU with a Python reference; every output recorded.
 
-    Connections: ``plant.q[i] -> controller.q[i]`` and ``controller.tau[i] ->
-    plant.tau[i]`` for i = 1..n, n from the reference.
+    Connections: ``plant.q[i] -> controller.q[i]`` (plus ``q_offset[i]`` when
+    given: the controller then sees positions from a zeroed home) and
+    ``controller.tau[i] -> plant.tau[i]`` for i = 1..n, n from the reference.
     """
     n = reference.n_joints
     with Cosimulation(step_size, order=order) as sim:
         ctrl = sim.add_fmu("controller", controller_fmu, controller_params)
         plant = sim.add_fmu("plant", plant_fmu, plant_params)
         for i in range(1, n + 1):
-            sim.connect(f"plant.q[{i}]", f"controller.q[{i}]")
+            sim.connect(f"plant.q[{i}]", f"controller.q[{i}]", q_offset[i - 1] if q_offset is not None else 0.0)
             sim.connect(f"controller.tau[{i}]", f"plant.tau[{i}]")
         sim.set_reference(reference, "controller")
         sim.record(["plant.*", "controller.*"])

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_errors_in_funnel", "plot_observer_errors", "plot_torques", "COLORS", "LABELS"]
+__all__ = ["plot_errors_in_funnel", "plot_observer_errors", "plot_torques", "plot_joint_errors",
+           "plot_cartesian_errors", "COLORS", "LABELS"]
 
 COLORS = {"ppc_vgfeso": "tab:red", "adrc": "tab:blue", "pid": "tab:green", "leso": "tab:blue"}
 LABELS = {"ppc_vgfeso": "PPC-VGFESO", "adrc": "ADRC", "pid": "PID"}
@@ -108,6 +109,60 @@ def plot_torques(results: dict, torque_limit, path) -> None:
         ax.set_ylabel("tau (N m)")
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8, ncol=4)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
+def plot_joint_errors(results: dict, funnel, joints, window, path, title: str) -> None:
+    """Tracking error of the given joints (1-based) over ``window`` (s) with the bounds; one panel per joint."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(joints), figsize=(5.5 * len(joints), 3.6), squeeze=False)
+    first = next(iter(results.values()))
+    t = first.data["time"]
+    lower, upper = funnel.bounds(t)
+    w = (t >= window[0]) & (t <= window[1])
+    for k, j in enumerate(joints):
+        ax = axes[0, k]
+        for name, res in results.items():
+            e = res.column("q", j) - res.column("q_ref", j)
+            ax.plot(t[w], e[w], color=COLORS.get(name), lw=1.0, label=LABELS.get(name, name))
+        ax.plot(t[w], upper[w, j - 1], "k--", lw=0.9, label="prescribed bounds")
+        ax.plot(t[w], lower[w, j - 1], "k--", lw=0.9)
+        if window[0] > 0:
+            span = 1.5 * float(np.max(np.abs([res.column("q", j)[w] - res.column("q_ref", j)[w]
+                                              for res in results.values()])))
+            ax.set_ylim(-max(span, 1e-6), max(span, 1e-6))
+        ax.set_title(f"joint {j}")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("e (rad)")
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
+def plot_cartesian_errors(results_by_case: dict, windows: dict, path) -> None:
+    """Figure 11: end-point error |p - p_d| (mm) per Cartesian case and controller."""
+    plt = _pyplot()
+    cases = sorted(results_by_case)
+    fig, axes = plt.subplots(len(cases), 1, figsize=(11, 3.0 * len(cases)), squeeze=False)
+    for k, n in enumerate(cases):
+        ax = axes[k, 0]
+        for name, res in results_by_case[n].items():
+            d = res.data
+            t = d["time"]
+            w = (t >= windows[n][0]) & (t <= windows[n][1])
+            err = 1e3 * np.sqrt((d["x"] - d["x_d"]) ** 2 + (d["y"] - d["y_d"]) ** 2 + (d["z"] - d["z_d"]) ** 2)
+            ax.plot(t[w], err[w], color=COLORS.get(name), lw=0.9, label=LABELS.get(name, name))
+        ax.set_yscale("log")
+        ax.set_title(f"Case {n}")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("end-point error (mm)")
+        ax.grid(alpha=0.3, which="both")
+    axes[0, 0].legend(fontsize=8)
     fig.tight_layout()
     _save(fig, path)
     plt.close(fig)

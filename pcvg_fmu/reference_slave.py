@@ -17,10 +17,11 @@ from __future__ import annotations
 
 import math
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 
 from .cartesian import DEFAULT_START_POSE, CartesianSquareReference
+from .fmu_common import fail_initialisation, own_float, register_real
 from .kinematics import forward_kinematics
 from .trajectories import CosineReference
 
@@ -33,11 +34,6 @@ JOINT_TRAJECTORY = 1
 CARTESIAN_CASES = (3, 4, 5)
 #: Case 1 defaults: joints 2 and 3 move by 0.0873 (1 - cos(pi t)).
 DEFAULT_AMPLITUDE = (0.0, 0.0873, 0.0873, 0.0, 0.0, 0.0)
-
-
-def _copy(v) -> float:
-    """A new float equal to ``v`` (pythonfmu releases the object it passes to a setter)."""
-    return float(v) * 1.0
 
 
 class ReferenceSlave(Fmi2Slave):
@@ -68,7 +64,7 @@ class ReferenceSlave(Fmi2Slave):
             unit, desc = descs[base]
             self._add(key, Fmi2Causality.parameter, Fmi2Variability.fixed, unit,
                       desc + (f", joint {idx.rstrip(']')}" if idx else ""),
-                      getter=(lambda k=key: self.p[k]), setter=(lambda v, k=key: self.p.__setitem__(k, _copy(v))),
+                      getter=(lambda k=key: self.p[k]), setter=(lambda v, k=key: self.p.__setitem__(k, own_float(v))),
                       start=self.p[key])
         params = list(self.p)
         for name, unit, desc in (("q_ref", "rad", "reference joint position"),
@@ -83,13 +79,8 @@ class ReferenceSlave(Fmi2Slave):
                       f"desired tool point {axis} (base frame)", getter=(lambda k=k: self.y["p_d"][k]), deps=[],
                       init_deps=params)
 
-    def _add(self, name, causality, variability, unit, description, getter, setter=None, start=None,
-             deps=None, init_deps=None):
-        kw = dict(causality=causality, variability=variability, description=description, getter=getter, setter=setter)
-        if start is not None:
-            kw["start"] = start
-        self.register_variable(Real(name, **kw), nested=False)
-        self.fmu_meta[name] = (unit, deps, init_deps)
+    def _add(self, name, *args, **kwargs):
+        register_real(self, name, *args, **kwargs)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.t0 = float(start_time or 0.0)
@@ -112,13 +103,10 @@ class ReferenceSlave(Fmi2Slave):
         self.y["p_d"][:] = [float(v) for v in p]
 
     def exit_initialization_mode(self):
-        from pythonfmu.enums import Fmi2Status
-
         try:
             self.ref = self._build()
-        except ValueError as exc:       # raising is pythonfmu's only non-OK status for this call
-            self.log(f"invalid parameter: {exc}", Fmi2Status.error)
-            raise
+        except ValueError as exc:
+            fail_initialisation(self, exc)
         self._publish(self.t0)
         return True
 

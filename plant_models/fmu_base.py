@@ -16,6 +16,10 @@ from pythonfmu.enums import Fmi2Status
 
 __all__ = ["PlantSlave", "copy_float"]
 
+#: Objects handed to pythonfmu's binary when an initialisation failed: its error path releases the
+#: instance, its class and its log queue twice (once in the handler, once on destruction).
+_KEEP_AFTER_FAILURE: list = []
+
 
 def copy_float(v) -> float:
     """A new float equal to ``v``: pythonfmu releases the object it hands a setter, so keeping it is unsafe."""
@@ -55,8 +59,10 @@ class PlantSlave(Fmi2Slave):
         try:
             self.arm = self._make_arm()
         except ValueError as exc:
-            # pythonfmu ignores this call's return value: raising is the only non-OK status (fmi2Fatal)
+            # pythonfmu ignores this call's return value: raising is the only non-OK status (fmi2Fatal).
+            # One extra reference each balances the double release on that path.
             self.log(f"invalid parameter: {exc}", Fmi2Status.error)
+            _KEEP_AFTER_FAILURE.append((self, type(self), self.log_queue))
             raise
         self._publish()
         return True

@@ -1,0 +1,153 @@
+"""`pcvg reproduce elfin-joint | elfin-cartesian`: the paper's Section 5 experiments on the simulated Elfin3.
+
+Cases and gains are those of :mod:`pcvg_fmu.elfin` (tuned once on Case 1,
+then fixed).  With ``engine="fmu"`` (the default) every run is the six-joint
+controller FMU co-simulated with the Elfin3 plant FMU; the controllers see
+joint positions from the home pose (an offset on the q connection, as a
+drive zeroes its encoders), and the results are returned in absolute angles,
+like the pure-Python loop's.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+
+from .elfin import CONTROLLER_ORDER, PAPER_TABLE4_MM, elfin_case, elfin_controller_params, run_case_python, score_case
+from .fmu_study import DEFAULT_FMU_DIR, cosimulate_closed_loop, ensure_fmus, fmu_path
+from .params import flat_params
+from .simulation import ClosedLoopResult, with_columns, write_csv
+
+__all__ = ["STUDIES", "cosimulate_elfin_case", "run_elfin_cases", "reproduce_elfin", "table4_markdown"]
+
+STUDIES = {"elfin-joint": (1, 2), "elfin-cartesian": (3, 4, 5)}
+#: Columns that hold joint positions: shifted back from the controller's frame to absolute angles.
+_POSITION_COLUMNS = ("q", "q_ref", "x1_hat")
+#: Joints shown in the joint-case figures (the paper's Figures 7-10: joints 2 and 3).
+FIGURE_JOINTS = (2, 3)
+#: Transient window of Figures 7 and 9 (s).
+TRANSIENT_WINDOW = 1.0
+
+
+def cosimulate_elfin_case(case, kind: str, params=None, fmu_dir=DEFAULT_FMU_DIR, progress=None) -> ClosedLoopResult:
+    """One case for controller ``kind`` through the 6-joint controller FMU and the Elfin3 plant FMU."""
+    fmu_dir = Path(fmu_dir)
+    ensure_fmus(fmu_dir, kinds=(kind,), joints=(6,), plants=("elfin3",))
+    params = params or elfin_controller_params(case.sample_period)[kind]
+    offset = [-float(o) for o in case.joint_offset]
+    res = cosimulate_closed_loop(fmu_path(fmu_dir, kind, 6), fmu_dir / "Elfin3Arm.fmu", case.controller_reference(),
+                                 case.duration, case.sample_period, controller_params=flat_params(params),
+                                 plant_params=case.plant_params(), progress=progress, controller_name=kind,
+                                 label=f"elfin case {case.number} {kind} (fmu)", q_offset=offset)
+    data = res.data.copy()
+    for base in _POSITION_COLUMNS[1:]:          # the plant's q is absolute already
+        if f"{base}[1]" in data.dtype.names:
+            for j, off in enumerate(case.joint_offset):
+                data[f"{base}[{j + 1}]"] += off
+    res = ClosedLoopResult(data, kind, res.n_joints, res.sample_period,
+                           dict(res.meta, case=case.number, payload_mass=case.payload_mass))
+    if case.cartesian:
+        p_d = case.desired_points(res.data["time"])
+        res = with_columns(res, {"x_d": p_d[:, 0], "y_d": p_d[:, 1], "z_d": p_d[:, 2]})
+    return res
+
+
+def run_elfin_cases(numbers, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progress=None,
+                    controllers=CONTROLLER_ORDER) -> dict:
+    """``{case: {controller: ClosedLoopResult}}`` with the fixed gains."""
+    params = elfin_controller_params()
+    out = {}
+    for n in numbers:
+        case = elfin_case(n)
+        out[n] = {}
+        for name in controllers:
+            if engine == "fmu":
+                out[n][name] = cosimulate_elfin_case(case, name, params[name], fmu_dir, progress)
+            elif engine == "python":
+                out[n][name] = run_case_python(case, name, params[name], progress)
+            else:
+                raise ValueError(f"engine = {engine!r}: must be 'python' or 'fmu'")
+    return out
+
+
+def table4_markdown(cartesian: dict) -> str:
+    """A markdown table laid out like the paper's Table 4, with the paper's values and the ratios."""
+    cases = sorted(int(k[4:]) for k in cartesian)
+    head = "| | " + " | ".join(f"Case {n}: {name}" for n in cases for name in ("PID", "ADRC", "PPC-VGFESO")) + " |"
+    sep = "|---" * (1 + 3 * len(cases)) + "|"
+    rows = [head, sep]
+    for metric, key, idx in (("Me (mm), this simulation", "Me_mm", None), ("Ae (mm), this simulation", "Ae_mm", None),
+                             ("Me (mm), paper", None, 0), ("Ae (mm), paper", None, 1)):
+        cells = []
+        for n in cases:
+            for name in ("pid", "adrc", "ppc_vgfeso"):
+                if key is not None:
+                    cells.append(f"{cartesian[f'case{n}'][name][key]:.4g}")
+                else:
+                    cells.append(f"{PAPER_TABLE4_MM[n][name][idx]:.4f}")
+        rows.append(f"| {metric} | " + " | ".join(cells) + " |")
+    rows.append("")
+    rows.append("| PPC-VGFESO / PID | " + " | ".join(f"Case {n}" for n in cases) + " |")
+    rows.append("|---" * (1 + len(cases)) + "|")
+    for key, idx in (("Me_mm", 0), ("Ae_mm", 1)):
+        ours = [cartesian[f"case{n}"]["ppc_vgfeso"][key] / cartesian[f"case{n}"]["pid"][key] for n in cases]
+        paper = [PAPER_TABLE4_MM[n]["ppc_vgfeso"][idx] / PAPER_TABLE4_MM[n]["pid"][idx] for n in cases]
+        rows.append(f"| {key[:2]}: this simulation (paper) | " +
+                    " | ".join(f"{a:.3f} ({b:.2f})" for a, b in zip(ours, paper)) + " |")
+    return "\n".join(rows) + "\n"
+
+
+def reproduce_elfin(study: str, out_dir=None, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progress=None):
+    """Run, score and write one Section 5 study; returns (metrics, written paths)."""
+    from .metrics import metrics_table
+    from .plots import plot_cartesian_errors, plot_joint_errors
+    from .reproduce import write_json
+
+    if study not in STUDIES:
+        raise ValueError(f"study {study!r}: choose from {sorted(STUDIES)}")
+    numbers = STUDIES[study]
+    out = Path(out_dir or f"results/{study}")
+    out.mkdir(parents=True, exist_ok=True)
+    results = run_elfin_cases(numbers, engine, fmu_dir, progress)
+    params = elfin_controller_params()
+    metrics = {"scenario": study, "engine": engine,
+               "gains": {name: p.to_dict() for name, p in params.items()}, "cases": {}}
+    written = []
+    for n in numbers:
+        case = elfin_case(n)
+        scored = score_case(results[n], case)
+        metrics["cases"][f"case{n}"] = scored
+        for name, res in results[n].items():
+            path = out / f"timeseries_case{n}_{name}.csv"
+            write_csv(res.data, path)
+            written.append(path)
+    if study == "elfin-cartesian":
+        metrics["cartesian"] = {f"case{n}": {name: {"Me_mm": c["Me_mm"], "Ae_mm": c["Ae_mm"]}
+                                             for name, c in metrics["cases"][f"case{n}"]["controllers"].items()}
+                                for n in numbers}
+    path = out / "metrics.json"
+    write_json(metrics, path)
+    written.append(path)
+    tables = []
+    for n in numbers:
+        tables.append(f"Case {n}: {elfin_case(n).title}\n" + metrics_table(metrics["cases"][f"case{n}"]))
+    if study == "elfin-joint":
+        fig = 7
+        for n in numbers:
+            case = elfin_case(n)
+            for window, label in (((0.0, TRANSIENT_WINDOW), "transient"), ((TRANSIENT_WINDOW, case.duration), "steady")):
+                path = out / f"fig{fig}_case{n}_{label}.png"
+                plot_joint_errors(results[n], case.funnel(), FIGURE_JOINTS, window, path,
+                                  f"Case {n} ({case.title}): {label} tracking error")
+                written.append(path)
+                fig += 1
+    else:
+        path = out / "fig11_cartesian_errors.png"
+        plot_cartesian_errors(results, {n: elfin_case(n).score_window for n in numbers}, path)
+        written.append(path)
+        md = table4_markdown(metrics["cartesian"])
+        (out / "table4.md").write_text(md, encoding="utf-8")
+        written.append(out / "table4.md")
+        tables.append(md)
+    (out / "table.txt").write_text("\n\n".join(tables) + "\n", encoding="utf-8")
+    written.append(out / "table.txt")
+    return metrics, written, "\n\n".join(tables)
