@@ -52,3 +52,29 @@ def test_table4_layout():
     md = table4_markdown(cart)
     assert "| Me (mm), paper | 1.3109 | 1.0259 | 0.5168 |" in md
     assert "0.333 (0.39)" in md          # ppc 1.0 / pid 3.0, paper 0.5168 / 1.3109
+
+
+@pytest.fixture(scope="module")
+def cartesian_scores():
+    """Cases 3-5 for the three controllers (pure-Python loop, the FMU one is equal: see above)."""
+    from pcvg_fmu.elfin import run_cases_python, score_case
+
+    runs = run_cases_python((3, 4, 5))
+    return {n: score_case(runs[n], elfin_case(n)) for n in (3, 4, 5)}
+
+
+@pytest.mark.parametrize("number", [3, 4, 5])
+def test_cartesian_errors_are_ordered_as_in_table4(cartesian_scores, number):
+    c = cartesian_scores[number]["controllers"]
+    for key in ("Me_mm", "Ae_mm"):
+        assert c["ppc_vgfeso"][key] < c["adrc"][key] < c["pid"][key], key
+
+
+def test_ppc_inside_the_funnel_in_case2_with_its_payload(fmu_dir):
+    case = elfin_case(2)
+    res = cosimulate_elfin_case(case, "ppc_vgfeso", fmu_dir=fmu_dir)
+    from pcvg_fmu.elfin import score_case
+
+    scored = score_case({"ppc_vgfeso": res}, case)["controllers"]["ppc_vgfeso"]["joints"]
+    for j in (1, 2):                      # joints 2 and 3 (0-based here)
+        assert scored[j]["fraction_inside_bounds"] == 1.0 and scored[j]["fraction_saturated"] == 0.0
