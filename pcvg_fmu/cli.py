@@ -119,12 +119,18 @@ def cmd_simulate(args) -> int:
         cvals.update(friction_start_values(args.params, n, args.friction_joint))
     for key, v in _parse_assignments(args.set, "--set").items():
         fmu, _, var = key.partition(".")
-        if fmu not in ("controller", "plant") or not var:
-            raise ValueError(f"--set {key}: expected controller.NAME=VALUE or plant.NAME=VALUE")
-        (cvals if fmu == "controller" else pvals)[var] = v
-    result = simulate(args.controller, args.plant, _reference(args, n), args.stop_time, args.step,
-                      controller_values=cvals, plant_values=pvals, order=args.order, out=args.out,
-                      progress=_progress(args))
+        if fmu not in ("controller", "plant", "reference") or not var:
+            raise ValueError(f"--set {key}: expected controller.NAME=VALUE, plant.NAME=VALUE or reference.NAME=VALUE")
+        if fmu != "reference":
+            (cvals if fmu == "controller" else pvals)[var] = v
+    rvals = dict(values.get("reference", {}))
+    ref_fmu = args.reference if args.reference and args.reference.endswith(".fmu") else None
+    for key, v in list(_parse_assignments(args.set, "--set").items()):
+        if key.startswith("reference."):
+            rvals[key.partition(".")[2]] = v
+    result = simulate(args.controller, args.plant, None if ref_fmu else _reference(args, n), args.stop_time,
+                      args.step, controller_values=cvals, plant_values=pvals, order=args.order, out=args.out,
+                      progress=_progress(args), reference_fmu=ref_fmu, reference_values=rvals, n_joints=n)
     e = result.column("q") - result.column("q_ref")
     for j in range(n):
         print(f"joint {j + 1}: max |e| = {abs(e[:, j]).max():.4g} rad, final e = {e[-1, j]:.3g} rad")
@@ -208,8 +214,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="co-simulate any controller FMU with any plant FMU")
     p.add_argument("--controller", required=True, help="controller FMU (inputs q, q_ref, dq_ref, ddq_ref; outputs tau)")
     p.add_argument("--plant", required=True, help="plant FMU (input tau; outputs q)")
-    p.add_argument("--reference", help="'paper' (default), a CSV with time,q_ref[1],..., or expressions of t "
-                                       "separated by ';' (one for all joints or one per joint)")
+    p.add_argument("--reference", help="'paper' (default), a CSV with time,q_ref[1],..., expressions of t "
+                                       "separated by ';' (one for all joints or one per joint), or a reference FMU "
+                                       "(outputs q_ref[i], dq_ref[i], ddq_ref[i]; --set reference.NAME=VALUE)")
     p.add_argument("--stop-time", type=float, default=10.0)
     p.add_argument("--step", type=float, default=1e-3, help="communication step (s)")
     p.add_argument("--order", choices=["gauss-seidel", "jacobi"], default="gauss-seidel")

@@ -41,21 +41,37 @@ def ensure_fmus(fmu_dir=DEFAULT_FMU_DIR, kinds=("ppc_vgfeso", "adrc", "pid"), jo
 def cosimulate_closed_loop(controller_fmu, plant_fmu, reference, duration: float, step_size: float = 1e-3, *,
                            controller_params: dict | None = None, plant_params: dict | None = None,
                            order: str = "gauss-seidel", progress=None, label: str = "co-simulation",
-                           controller_name: str = "controller", q_offset=None) -> ClosedLoopResult:
+                           controller_name: str = "controller", q_offset=None,
+                           reference_fmu=None, reference_params: dict | None = None,
+                           n_joints: int | None = None) -> ClosedLoopResult:
     """Controller FMU <-> plant FMU with a Python reference; every output recorded.
 
     Connections: ``plant.q[i] -> controller.q[i]`` (plus ``q_offset[i]`` when
     given: the controller then sees positions from a zeroed home) and
     ``controller.tau[i] -> plant.tau[i]`` for i = 1..n, n from the reference.
+
+    With ``reference=None`` and ``reference_fmu`` given, a reference FMU
+    (outputs ``q_ref[i]``, ``dq_ref[i]``, ``ddq_ref[i]``) feeds the controller
+    instead; it steps after the plant, so the controller at t reads the
+    reference at t.  ``n_joints`` is then required.
     """
-    n = reference.n_joints
+    n = reference.n_joints if reference is not None else n_joints
+    if n is None:
+        raise ValueError("give a Python reference or n_joints with a reference FMU")
     with Cosimulation(step_size, order=order) as sim:
         ctrl = sim.add_fmu("controller", controller_fmu, controller_params)
         plant = sim.add_fmu("plant", plant_fmu, plant_params)
         for i in range(1, n + 1):
             sim.connect(f"plant.q[{i}]", f"controller.q[{i}]", q_offset[i - 1] if q_offset is not None else 0.0)
             sim.connect(f"controller.tau[{i}]", f"plant.tau[{i}]")
-        sim.set_reference(reference, "controller")
+        if reference is not None:
+            sim.set_reference(reference, "controller")
+        else:
+            sim.add_fmu("ref", reference_fmu, reference_params)
+            for base in ("q_ref", "dq_ref", "ddq_ref"):
+                for i in range(1, n + 1):
+                    sim.connect(f"ref.{base}[{i}]", f"controller.{base}[{i}]")
+            sim.record([f"ref.{base}[{i}]" for base in ("q_ref", "dq_ref", "ddq_ref") for i in range(1, n + 1)])
         sim.record(["plant.*", "controller.*"])
         try:
             data = sim.run(duration, progress=progress, label=label)
@@ -141,7 +157,8 @@ def friction_start_values(path, n_joints: int, joint: int | None = None) -> dict
 
 def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: float = 1e-3, *,
              controller_values: dict | None = None, plant_values: dict | None = None, order: str = "gauss-seidel",
-             out=None, progress=None) -> ClosedLoopResult:
+             out=None, progress=None, reference_fmu=None, reference_values: dict | None = None,
+             n_joints: int | None = None) -> ClosedLoopResult:
     """`pcvg simulate`: any controller FMU on any plant FMU; writes ``out`` (CSV) when given.
 
     On an FMU error the rows recorded so far are written to ``<out>.incomplete.csv``
@@ -153,7 +170,8 @@ def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: 
     try:
         result = cosimulate_closed_loop(controller_fmu, plant_fmu, reference, stop_time, step_size,
                                         controller_params=controller_values, plant_params=plant_values, order=order,
-                                        progress=progress, label="simulate")
+                                        progress=progress, label="simulate", reference_fmu=reference_fmu,
+                                        reference_params=reference_values, n_joints=n_joints)
     except CosimError as exc:
         if out is not None and exc.partial is not None and len(exc.partial):
             path = Path(out).with_suffix(".incomplete.csv")

@@ -234,3 +234,15 @@ def test_cli_keeps_the_rows_before_a_failure_and_says_so(fmu_dir, tmp_path):
     assert not out.exists()
     partial = np.genfromtxt(tmp_path / "run.incomplete.csv", delimiter=",", names=True, deletechars="")
     assert len(partial) == 200
+
+
+def test_cli_simulate_with_a_reference_fmu(fmu_dir, tmp_path):
+    """The six-joint PPC-VGFESO FMU on the Elfin3 plant FMU, driven by the reference FMU (Case 1's cosine)."""
+    out = tmp_path / "elfin.csv"
+    r = _pcvg("simulate", "--controller", str(fmu_dir / "PcvgPpcVgfeso6.fmu"), "--plant", str(fmu_dir / "Elfin3Arm.fmu"),
+              "--reference", str(fmu_dir / "PcvgElfinReference.fmu"), "--set", "reference.trajectory=1",
+              "--set", "controller.b0[2]=1.354", "--stop-time", "0.3", "--out", str(out), "--quiet", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    data = np.genfromtxt(out, delimiter=",", names=True, deletechars="")
+    assert len(data) == 300 and "q_ref[2]" in data.dtype.names
+    assert data["q_ref[2]"][0] == pytest.approx(-math.pi / 12) and data["q_ref[2]"][-1] > data["q_ref[2]"][0]

@@ -79,3 +79,20 @@ def test_cli_rejects_bad_data_and_writes_nothing(tmp_path):
     out = tmp_path / "params.json"
     assert main(["identify-friction", str(bad), "--out", str(out)]) == 2
     assert not out.exists() and not out.with_suffix(".png").exists()
+
+
+def test_experiment_and_identification_on_the_six_joint_plant(fmu_dir, tmp_path):
+    """The procedure on the Elfin3 plant FMU's joint 2 (gravity-loaded, the others holding)."""
+    from pcvg_fmu.experiments import FrictionExperiment, run_friction_experiment
+    from pcvg_fmu.identification import identify_friction
+
+    csv = tmp_path / "elfin_j2.csv"
+    exp = FrictionExperiment(velocities=tuple(np.geomspace(0.005, 1.0, 6)), hold=1.0, min_span=0.01)
+    run_friction_experiment(fmu_dir / "Elfin3Arm.fmu", 2, exp, csv)
+    result = identify_friction(csv, tmp_path / "p.json", png=tmp_path / "p.png")
+    # the plant's true joint-2 friction (plant_models.six_dof default: s, a, b, c, k, d)
+    true = FrictionModel([[0.5, 150.0, 10.0, 2.5, 150.0, 2.0]])
+    v = np.linspace(-1.0, 1.0, 2001)[:, None]
+    v = v[np.abs(v[:, 0]) >= 0.005]
+    rms = np.sqrt(np.mean((FrictionModel([result.gamma])(v) - true(v)) ** 2))
+    assert rms < 0.05 * np.max(np.abs(true(v)))
