@@ -110,7 +110,9 @@ class ControllerSpec:
                       f"{KIND_TITLES[self.kind]} controller, {self.n_joints} joints",
                       "Joint controller of Chen et al., Symmetry 2024, 16(4), 423, as an FMI 2.0 co-simulation "
                       "FMU (pcvg-fmu). Inputs: measured q and the reference q_ref, dq_ref, ddq_ref; output: the "
-                      "saturated torque tau. Start values are the paper's Section 4 case.",
+                      "saturated torque tau. Start values: " + (
+                          "the gains tuned for the simulated six-joint Elfin3 (pcvg_fmu.elfin)."
+                          if self.n_joints == ELFIN_JOINTS else "the paper's Section 4 case (two-link arm)."),
                       EQUATIONS[self.kind], extra)
 
 
@@ -181,6 +183,30 @@ def plant_specs() -> list[PlantSpec]:
     return [PlantSpec(name) for name in PLANTS]
 
 
+#: Joint count of the Elfin3 FMUs, whose start values are the gains tuned for that arm.
+ELFIN_JOINTS = 6
+
+
+def default_start_values(kind: str, n_joints: int, friction=None, friction_joint=None) -> dict:
+    """Start values baked into a controller FMU beyond the parameter defaults.
+
+    Six-joint FMUs start with the gains tuned for the simulated Elfin3
+    (:func:`pcvg_fmu.elfin.elfin_controller_params`); a friction file
+    (``pcvg identify-friction``) sets the PPC-VGFESO's friction model.
+    """
+    values = {}
+    if n_joints == ELFIN_JOINTS:
+        from pcvg_fmu.elfin import elfin_controller_params
+        from pcvg_fmu.params import flat_params
+
+        values.update(flat_params(elfin_controller_params()[kind]))
+    if friction is not None and kind == "ppc_vgfeso":
+        from pcvg_fmu.fmu_study import friction_start_values
+
+        values.update(friction_start_values(friction, n_joints, friction_joint))
+    return values
+
+
 def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=tuple(KIND_IDS), plants=True, progress=None,
               friction=None, friction_joint=None) -> list[Path]:
     """Build the controller FMUs for ``joints`` x ``kinds`` and the plant FMUs into ``out``.
@@ -189,13 +215,8 @@ def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=tuple(KIND_IDS), plants=True
     values become the friction start values of the PPC-VGFESO FMUs.
     """
     out = Path(out)
-    start = None
-    if friction is not None:
-        from pcvg_fmu.fmu_study import friction_start_values
-
-        def start(kind, n):  # noqa: F811 - replaces the None above
-            return friction_start_values(friction, n, friction_joint) if kind == "ppc_vgfeso" else None
-    specs = controller_specs(joints, kinds, start) + (plant_specs() + [ReferenceSpec()] if plants else [])
+    specs = controller_specs(joints, kinds, lambda kind, n: default_start_values(kind, n, friction, friction_joint))
+    specs += plant_specs() + [ReferenceSpec()] if plants else []
     built = []
     for k, spec in enumerate(specs, start=1):
         if progress:

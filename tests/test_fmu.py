@@ -150,6 +150,13 @@ def test_start_values_are_the_paper_case(fmu_dir):
     assert start["mu0[1]"] == 0.51 and start["k2[2]"] == 40.0 and start["b0[1]"] == 0.5 and start["b0[2]"] == 1.0
     assert start["friction_g2[1]"] == 1000.0 and start["friction_g1[1]"] == pytest.approx(0.4)
     assert start["torque_limit[1]"] == 300.0 and start["sample_period"] == 1e-3
+    from pcvg_fmu.elfin import elfin_controller_params
+    from pcvg_fmu.params import flat_params
+
+    for kind, name in (("ppc_vgfeso", "PcvgPpcVgfeso6"), ("adrc", "PcvgAdrc6"), ("pid", "PcvgPid6")):
+        md = read_model_description(str(fmu_dir / f"{name}.fmu"))
+        start = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
+        assert start == pytest.approx(flat_params(elfin_controller_params()[kind]), rel=1e-15), name
     md = read_model_description(str(fmu_dir / "TwoLinkArm.fmu"))
     start = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
     assert start["m2"] == 2.0 and start["m2_after_step"] == 6.0 and start["q0[1]"] == 0.5
