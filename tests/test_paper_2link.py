@@ -95,3 +95,12 @@ def test_theorem1_diagnostic():
     assert d["c"][0] == pytest.approx(0.8 * (0.5 * 940 + 2500 + 3))
     assert d["bound"][0] == pytest.approx(4 * d["c"][0] * d["P_norm"])
     assert d["satisfied"] == [False, False]       # the sufficient condition is far from met at omegaT = 120
+
+
+@pytest.mark.parametrize("name", ["adrc", "pid"])
+def test_baselines_hit_the_actuator_limits(study, name):
+    """Section 4: 'the actuators in PID and ADRC may operate at the upper/lower saturation limits'."""
+    _, metrics = study
+    joints = metrics["controllers"][name]["joints"]
+    assert max(j["fraction_saturated"] for j in joints) > 0.0
+    assert joints[0]["max_abs_torque"] == pytest.approx(300.0)
