@@ -386,10 +386,10 @@ class Cosimulation:
             staged = [(inst, in_vrs, self._inputs_for(sources)) for inst, in_vrs, sources in self._stages]
         for k, (inst, in_vrs, sources) in enumerate(self._stages):
             values = staged[k][2] if jacobi else self._inputs_for(sources)
+            if ref_values is not None and inst.name == self.reference_target:
+                in_vrs, values = in_vrs + self._ref_vrs, values + ref_values     # one setReal for both
             if in_vrs:
                 self._call(inst, "setReal", in_vrs, values)
-            if ref_values is not None and inst.name == self.reference_target:
-                self._call(inst, "setReal", self._ref_vrs, ref_values)
             if not inst.sampled:
                 self._read(inst)
                 row_values = self._values[inst.name]
