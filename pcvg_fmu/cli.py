@@ -117,17 +117,14 @@ def cmd_simulate(args) -> int:
     pvals = dict(values.get("plant", {}))
     if args.params:
         cvals.update(friction_start_values(args.params, n, args.friction_joint))
+    rvals = dict(values.get("reference", {}))
+    targets = {"controller": cvals, "plant": pvals, "reference": rvals}
     for key, v in _parse_assignments(args.set, "--set").items():
         fmu, _, var = key.partition(".")
-        if fmu not in ("controller", "plant", "reference") or not var:
+        if fmu not in targets or not var:
             raise ValueError(f"--set {key}: expected controller.NAME=VALUE, plant.NAME=VALUE or reference.NAME=VALUE")
-        if fmu != "reference":
-            (cvals if fmu == "controller" else pvals)[var] = v
-    rvals = dict(values.get("reference", {}))
+        targets[fmu][var] = v
     ref_fmu = args.reference if args.reference and args.reference.endswith(".fmu") else None
-    for key, v in list(_parse_assignments(args.set, "--set").items()):
-        if key.startswith("reference."):
-            rvals[key.partition(".")[2]] = v
     result = simulate(args.controller, args.plant, None if ref_fmu else _reference(args, n), args.stop_time,
                       args.step, controller_values=cvals, plant_values=pvals, order=args.order, out=args.out,
                       progress=_progress(args), reference_fmu=ref_fmu, reference_values=rvals, n_joints=n)

@@ -107,9 +107,9 @@ class PPCVGFESO(Controller):
             e = q[i] - q_ref[i]
             z, r, inside = transform_scalar(e, mu, rho1, rho2)
             alpha[i] = -k1 * z * r + dq_ref[i] + e * dmu / mu
-            zr_terms.append((z, r, e, mu, rho1, rho2, inside))
+            zr_terms.append((z, r, e, mu, inside))
         a1dot = td.update(alpha)
-        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (z, r, e, mu, _, _, inside) in zip(
+        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (z, r, e, mu, inside) in zip(
                 self._joints, zr_terms):
             x2h = x2[i]
             fr, dfr = friction_and_slope(x2h, g)

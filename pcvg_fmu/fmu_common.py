@@ -3,21 +3,10 @@ from __future__ import annotations
 
 from pythonfmu import Real
 
-__all__ = ["own_float", "register_real", "fail_initialisation"]
+__all__ = ["register_real", "fail_initialisation"]
 
 #: Objects handed to pythonfmu's binary when an initialisation fails (see :func:`fail_initialisation`).
 _HELD_AFTER_FAILURE: list = []
-
-
-def own_float(value) -> float:
-    """A float object of our own with the value of ``value``.
-
-    pythonfmu's setReal hands the setter a float whose reference it also
-    releases, so keeping that very object (``float(x)`` returns ``x`` itself)
-    would leave a dangling reference.  Multiplying by 1.0 makes a new object
-    and keeps -0.0, inf and NaN.
-    """
-    return float(value) * 1.0
 
 
 def register_real(slave, name, causality, variability, unit, description, getter, setter=None, start=None,
@@ -40,10 +29,10 @@ def fail_initialisation(slave, exc: Exception) -> None:
     pythonfmu ignores the return value of ``exit_initialization_mode``, so
     only an exception makes the call fail (fmi2Fatal).  On that path its
     binary releases the slave instance, its class and its log queue once in
-    its error handler and once more when the instance is destroyed; one
-    extra reference to each, held for the life of the process, keeps those
-    objects valid (without it the process was seen to abort at exit with a
-    corrupted heap).
+    its error handler and once more if the instance is later freed (its
+    source shows both); one extra reference to each, held for the life of the
+    process, keeps those objects valid for a master that frees a failed
+    instance.  (Our master never calls a failed instance again.)
     """
     from pythonfmu.enums import Fmi2Status
 

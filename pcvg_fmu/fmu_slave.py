@@ -28,7 +28,7 @@ from pythonfmu.enums import Fmi2Status
 from pythonfmu.default_experiment import DefaultExperiment
 
 from .controllers import CONTROLLERS, make_controller
-from .fmu_common import fail_initialisation, own_float, register_real
+from .fmu_common import fail_initialisation, register_real
 from .params import ParameterError, default_params, flat_params, params_from_flat
 
 __all__ = ["ControllerSlave", "UNITS", "OUTPUTS", "INPUTS"]
@@ -161,7 +161,7 @@ class ControllerSlave(Fmi2Slave):
             for i in range(n):
                 self._register(f"{name}[{i + 1}]", Fmi2Causality.input, Fmi2Variability.continuous, unit,
                                f"{desc}, joint {i + 1}", getter=self._list_getter(self._in[name], i),
-                               setter=self._input_setter(self._in[name], i, f"{name}[{i + 1}]"), start=0.0)
+                               setter=self._input_setter(self._in[name], i), start=0.0)
         for name, unit, desc, deps in self._outputs:
             for i in range(n):
                 init_deps = [f"{p}[{i + 1}]" for p in ("mu0", "rho1", "rho2")] if name in ("e_upper", "e_lower") else None
@@ -178,16 +178,17 @@ class ControllerSlave(Fmi2Slave):
 
     def _par_setter(self, key):
         def set_(value):
-            self._par[key] = own_float(value)
+            self._par[key] = float(value)
         return set_
 
     @staticmethod
     def _list_getter(store, i):
         return lambda: store[i]
 
-    def _input_setter(self, store, i, name):
+    @staticmethod
+    def _input_setter(store, i):
         def set_(value):
-            store[i] = own_float(value)
+            store[i] = float(value)
         return set_
 
     # ----------------------------------------------------------- FMI interface

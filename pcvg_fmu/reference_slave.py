@@ -21,7 +21,7 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 
 from .cartesian import DEFAULT_START_POSE, CartesianSquareReference
-from .fmu_common import fail_initialisation, own_float, register_real
+from .fmu_common import fail_initialisation, register_real
 from .kinematics import forward_kinematics
 from .trajectories import CosineReference
 
@@ -64,7 +64,7 @@ class ReferenceSlave(Fmi2Slave):
             unit, desc = descs[base]
             self._add(key, Fmi2Causality.parameter, Fmi2Variability.fixed, unit,
                       desc + (f", joint {idx.rstrip(']')}" if idx else ""),
-                      getter=(lambda k=key: self.p[k]), setter=(lambda v, k=key: self.p.__setitem__(k, own_float(v))),
+                      getter=(lambda k=key: self.p[k]), setter=(lambda v, k=key: self.p.__setitem__(k, float(v))),
                       start=self.p[key])
         params = list(self.p)
         for name, unit, desc in (("q_ref", "rad", "reference joint position"),

@@ -9,7 +9,7 @@ from pathlib import Path
 from .controllers import make_controller
 from .metrics import Funnel, joint_metrics, metrics_table
 from .scenarios import CONTROLLER_ORDER, PaperTwoLinkCase
-from .simulation import run_closed_loop, with_lumped_uncertainty, with_replayed_observer
+from .simulation import run_closed_loop, with_lumped_uncertainty, with_replayed_observer, write_csv
 
 __all__ = ["run_paper_2link", "score", "write_outputs", "reproduce_paper_2link", "write_json"]
 
@@ -112,8 +112,6 @@ def write_outputs(results: dict, metrics: dict, case: PaperTwoLinkCase, out_dir)
                     extra_names.append(f"{base}[{j + 1}]")
                     extra_cols.append(arr[:, j])
         data = rfn.append_fields(res.data, extra_names, extra_cols, usemask=False) if extra_names else res.data
-        from .simulation import write_csv
-
         path = out / f"timeseries_{name}.csv"
         write_csv(data, path)
         written.append(path)

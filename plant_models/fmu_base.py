@@ -14,16 +14,11 @@ import math
 from pythonfmu import Fmi2Slave, Real
 from pythonfmu.enums import Fmi2Status
 
-__all__ = ["PlantSlave", "copy_float"]
+__all__ = ["PlantSlave"]
 
 #: Objects handed to pythonfmu's binary when an initialisation failed: its error path releases the
 #: instance, its class and its log queue twice (once in the handler, once on destruction).
 _KEEP_AFTER_FAILURE: list = []
-
-
-def copy_float(v) -> float:
-    """A new float equal to ``v``: pythonfmu releases the object it hands a setter, so keeping it is unsafe."""
-    return float(v) * 1.0
 
 
 class PlantSlave(Fmi2Slave):
@@ -45,11 +40,11 @@ class PlantSlave(Fmi2Slave):
         self.fmu_meta[name] = (unit, deps, init_deps)
 
     def _param_setter(self, key):
-        return lambda v: self.p.__setitem__(key, copy_float(v))
+        return lambda v: self.p.__setitem__(key, float(v))
 
     @staticmethod
     def _item_setter(store, i):
-        return lambda v: store.__setitem__(i, copy_float(v))
+        return lambda v: store.__setitem__(i, float(v))
 
     # ------------------------------------------------------------------ FMI
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):

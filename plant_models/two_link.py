@@ -186,26 +186,6 @@ class TwoLinkArm:
     def saturate(self, tau):
         return [min(max(float(u), -lim), lim) for u, lim in zip(tau, self.params.torque_limit)]
 
-    def acceleration(self, t, q, dq, tau_total):
-        """ddq from M ddq = tau_total - C dq - G - F(dq); tau_total = sat(tau) + tau_d + tau_ext."""
-        return self._derivative_parts(t, q[0], q[1], dq[0], dq[1], tau_total[0], tau_total[1])
-
-    def _derivative_parts(self, t, q1, q2, dq1, dq2, u1, u2):
-        p = self.params
-        m2 = p.m2_after_step if t >= p.payload_step_time - EVENT_TIME_TOLERANCE else p.m2
-        c2, s2 = math.cos(q2), math.sin(q2)
-        l1lc2 = p.l1 * p.lc2
-        m11 = p.m1 * p.lc1 * p.lc1 + m2 * (p.l1 * p.l1 + p.lc2 * p.lc2 + 2.0 * l1lc2 * c2) + p.I1 + p.I2
-        m12 = m2 * (p.lc2 * p.lc2 + l1lc2 * c2) + p.I2
-        m22 = m2 * p.lc2 * p.lc2 + p.I2
-        h = m2 * l1lc2 * s2
-        g12 = m2 * p.lc2 * p.gravity * math.cos(q1 + q2)
-        f1, f2 = self._fr
-        r1 = u1 + h * (2.0 * dq1 * dq2 + dq2 * dq2) - (p.m1 * p.lc1 + m2 * p.l1) * p.gravity * math.cos(q1) - g12 - _friction(dq1, *f1)
-        r2 = u2 - h * dq1 * dq1 - g12 - _friction(dq2, *f2)
-        det = m11 * m22 - m12 * m12
-        return [(m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det]
-
     def _rhs(self, u1, u2):
         """The state derivative f(t, x) for held inputs (u1, u2), on plain floats."""
         p = self.params
