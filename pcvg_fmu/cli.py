@@ -19,7 +19,7 @@ def _log(msg: str) -> None:
 
 
 def _report(metrics, written) -> None:
-    from .metrics import metrics_table
+    from .analysis.metrics import metrics_table
 
     print(metrics_table(metrics))
     obs = metrics.get("observer_comparison")
@@ -31,8 +31,8 @@ def _report(metrics, written) -> None:
 
 
 def cmd_demo(args) -> int:
-    from .fmu_study import ensure_fmus
-    from .reproduce import reproduce_paper_2link
+    from .fmi.loops import ensure_fmus
+    from .studies.paper_2link import reproduce_paper_2link
 
     ensure_fmus(args.fmu_dir, joints=(2,), log=_log)
     metrics, written = reproduce_paper_2link(args.out, progress=_progress(args), engine="fmu", fmu_dir=args.fmu_dir,
@@ -42,14 +42,14 @@ def cmd_demo(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from .reproduce import reproduce_paper_2link
+    from .studies.paper_2link import reproduce_paper_2link
 
     if args.study.startswith("elfin"):
-        from .elfin_study import reproduce_elfin
+        from .studies.elfin.study import reproduce_elfin
 
         engine = args.engine or "fmu"
         if engine == "fmu":
-            from .fmu_study import ensure_fmus
+            from .fmi.loops import ensure_fmus
 
             ensure_fmus(args.fmu_dir, joints=(6,), plants=("elfin3",), log=_log)
         metrics, written, table = reproduce_elfin(args.study, args.out, engine, args.fmu_dir, _progress(args))
@@ -58,7 +58,7 @@ def cmd_reproduce(args) -> int:
         return 0
     args.engine = args.engine or "python"
     if args.engine == "fmu":
-        from .fmu_study import ensure_fmus
+        from .fmi.loops import ensure_fmus
 
         ensure_fmus(args.fmu_dir, joints=(2,), log=_log)
     metrics, written = reproduce_paper_2link(args.out or f"results/{args.study}", progress=_progress(args),
@@ -68,7 +68,7 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_build(args) -> int:
-    from build_scripts.build_fmus import build_all
+    from .fmi.build import build_all
 
     for path in build_all(args.out, tuple(args.joints), progress=lambda k, n, name: _log(f"[{k}/{n}] {name}.fmu"),
                           friction=args.friction, friction_joint=args.friction_joint):
@@ -90,7 +90,7 @@ def _parse_assignments(items, what):
 
 
 def _reference(args, n_joints):
-    from .trajectories import ExpressionReference, PaperTwoLinkReference, TableReference
+    from .references.trajectories import ExpressionReference, PaperTwoLinkReference, TableReference
 
     ref = args.reference
     if ref is None or ref == "paper":
@@ -106,7 +106,7 @@ def _reference(args, n_joints):
 def cmd_simulate(args) -> int:
     from fmpy import read_model_description
 
-    from .fmu_study import friction_start_values, load_start_values, simulate
+    from .fmi.loops import friction_start_values, load_start_values, simulate
 
     md = read_model_description(args.controller)
     n = sum(1 for v in md.modelVariables if v.causality == "output" and v.name.startswith("tau["))
@@ -136,7 +136,7 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_identify(args) -> int:
-    from .identification import identify_friction
+    from .identification._all import identify_friction
 
     png = args.png or str(Path(args.out).with_suffix(".png"))
     result = identify_friction(args.data, args.out, joint=args.joint, png=png, seed=args.seed, method=args.method)
@@ -147,8 +147,8 @@ def cmd_identify(args) -> int:
 
 
 def cmd_experiment(args) -> int:
-    from .experiments import FrictionExperiment, run_friction_experiment
-    from .fmu_study import load_start_values
+    from .studies.friction_experiment import FrictionExperiment, run_friction_experiment
+    from .fmi.loops import load_start_values
 
     values = load_start_values(args.start_values).get("plant", {}) if args.start_values else {}
     values.update({k.partition(".")[2] or k: v for k, v in _parse_assignments(args.set, "--set").items()})
@@ -160,8 +160,8 @@ def cmd_experiment(args) -> int:
 
 
 def cmd_theorem1(args) -> int:
-    from .lyapunov import theorem1_diagnostic
-    from .params import paper_ppc_params
+    from .analysis.theorem1 import theorem1_diagnostic
+    from .core.params import paper_ppc_params
 
     d = theorem1_diagnostic(paper_ppc_params())
     print(f"||P|| = {d['P_norm']:.4f}  ({d['note']})")
@@ -171,7 +171,7 @@ def cmd_theorem1(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .benchmark import main as bench
+    from .bench import main as bench
 
     bench(fmu=args.fmu, fmu_dir=args.fmu_dir)
     return 0
@@ -260,7 +260,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    from .cosim import CosimError
+    from .fmi.master import CosimError
 
     try:
         return args.func(args)

@@ -6,8 +6,11 @@ import numpy as np
 __all__ = ["plot_errors_in_funnel", "plot_observer_errors", "plot_torques", "plot_joint_errors",
            "plot_cartesian_errors", "COLORS", "LABELS"]
 
-COLORS = {"ppc_vgfeso": "tab:red", "adrc": "tab:blue", "pid": "tab:green", "leso": "tab:blue"}
-LABELS = {"ppc_vgfeso": "PPC-VGFESO", "adrc": "ADRC", "pid": "PID"}
+from .core.controllers import KINDS
+
+#: Curve colour and legend label per controller, from the registry (plus the LESO of Figure 3).
+COLORS = {**{k: kind.color for k, kind in KINDS.items()}, "leso": "tab:blue"}
+LABELS = {k: kind.label for k, kind in KINDS.items()}
 #: Split between the "transient" and "steady-state" panels (s).
 TRANSIENT_END = 1.0
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .friction import FrictionModel
+from .core.friction import FrictionModel
 from .progress import null_progress
 
 __all__ = ["ClosedLoopResult", "run_closed_loop", "lumped_uncertainty", "write_csv", "with_columns",
@@ -77,9 +77,9 @@ def run_closed_loop(controller, plant, reference, duration: float, *, progress=N
 
     Parameters
     ----------
-    controller : pcvg_fmu.controllers.Controller
+    controller : pcvg_fmu.core.controllers.Controller
     plant : object with ``q``, ``dq``, ``step(tau, dt)`` and optionally ``acceleration_now(tau)``
-    reference : pcvg_fmu.trajectories.Reference
+    reference : pcvg_fmu.references.trajectories.Reference
     duration : float
         Samples at t = 0, Ts, ..., duration - Ts: each row is one full sample
         (controller step, then the plant over [t, t + Ts]), as in the FMU

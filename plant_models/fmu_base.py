@@ -37,7 +37,7 @@ class PlantSlave(Fmi2Slave):
         if start is not None:
             kw["start"] = start
         self.register_variable(Real(name, **kw), nested=False)
-        self.fmu_meta[name] = (unit, deps, init_deps)
+        self.fmu_meta[name] = dict(unit=unit, deps=deps, init_deps=init_deps, min=None, max=None)
 
     def _param_setter(self, key):
         return lambda v: self.p.__setitem__(key, float(v))

@@ -5,7 +5,7 @@ import pytest
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory):
     """Every FMU of the project, built into a temporary folder."""
-    from build_scripts.build_fmus import build_all
+    from pcvg_fmu.fmi.build import build_all
 
     out = tmp_path_factory.mktemp("fmus")
     build_all(out, joints=(2, 6))
@@ -15,8 +15,8 @@ def fmu_dir(tmp_path_factory):
 @pytest.fixture(scope="session")
 def python_study():
     """The paper's two-link study in pure Python: (results, metrics)."""
-    from pcvg_fmu.reproduce import run_paper_2link, score
-    from pcvg_fmu.scenarios import PaperTwoLinkCase
+    from pcvg_fmu.studies.paper_2link import run_paper_2link, score
+    from pcvg_fmu.studies.scenarios import PaperTwoLinkCase
 
     case = PaperTwoLinkCase()
     results = run_paper_2link(case)

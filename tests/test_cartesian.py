@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from pcvg_fmu.cartesian import (
+from pcvg_fmu.references.cartesian import (
     DEFAULT_START_POSE,
     PAPER_CASE_LIMITS,
     SQUARE_SIDE_M,
@@ -12,7 +12,7 @@ from pcvg_fmu.cartesian import (
     SCurveProfile,
     cartesian_errors,
 )
-from pcvg_fmu.kinematics import (
+from pcvg_fmu.references.kinematics import (
     KinematicChain,
     elfin3_chain,
     forward_kinematics,

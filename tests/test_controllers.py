@@ -4,9 +4,9 @@ import math
 
 import pytest
 
-from pcvg_fmu.controllers import ADRC, PID, PPCVGFESO, make_controller
-from pcvg_fmu.params import paper_adrc_params, paper_pid_params, paper_ppc_params
-from pcvg_fmu.trajectories import PaperTwoLinkReference
+from pcvg_fmu.core.controllers import ADRC, PID, PPCVGFESO, make_controller
+from pcvg_fmu.core.params import paper_adrc_params, paper_pid_params, paper_ppc_params
+from pcvg_fmu.references.trajectories import PaperTwoLinkReference
 from plant_models.two_link import TwoLinkArm, TwoLinkParams
 
 PARAMS = {"ppc_vgfeso": paper_ppc_params, "adrc": paper_adrc_params, "pid": paper_pid_params}

@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 
-from pcvg_fmu.differentiator import TrackingDifferentiator
+from pcvg_fmu.core.differentiator import TrackingDifferentiator
 
 TS = 1e-3
 R = 2000.0

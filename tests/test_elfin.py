@@ -1,10 +1,10 @@
-"""Six-joint Elfin3 cases of Section 5 and their fixed gains (pcvg_fmu.elfin)."""
+"""Six-joint Elfin3 cases of Section 5 and their fixed gains (pcvg_fmu.studies.elfin)."""
 import math
 
 import numpy as np
 import pytest
 
-from pcvg_fmu.elfin import (
+from pcvg_fmu.studies.elfin.cases import (
     CONTROLLER_ORDER,
     ELFIN_B0,
     ELFIN_CASES,
@@ -29,9 +29,9 @@ from pcvg_fmu.elfin import (
     run_case_python,
     score_case,
 )
-from pcvg_fmu.kinematics import forward_kinematics
-from pcvg_fmu.params import ADRCParams, PIDParams, PPCParams
-from pcvg_fmu.trajectories import HoldReference
+from pcvg_fmu.references.kinematics import forward_kinematics
+from pcvg_fmu.core.params import ADRCParams, PIDParams, PPCParams
+from pcvg_fmu.references.trajectories import HoldReference
 from plant_models.six_dof import Elfin3Params
 
 MOVING = (1, 2)                 # joints 2 and 3, 0-based

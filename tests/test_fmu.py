@@ -8,12 +8,12 @@ import zipfile
 import numpy as np
 import pytest
 
-from pcvg_fmu.controllers import make_controller
-from pcvg_fmu.cosim import Cosimulation, CosimError
-from pcvg_fmu.fmu_study import cosimulate_closed_loop
-from pcvg_fmu.params import paper_adrc_params, paper_ppc_params
-from pcvg_fmu.scenarios import PaperTwoLinkCase
-from pcvg_fmu.trajectories import PaperTwoLinkReference
+from pcvg_fmu.core.controllers import make_controller
+from pcvg_fmu.fmi.master import Cosimulation, CosimError
+from pcvg_fmu.fmi.loops import cosimulate_closed_loop
+from pcvg_fmu.core.params import paper_adrc_params, paper_ppc_params
+from pcvg_fmu.studies.scenarios import PaperTwoLinkCase
+from pcvg_fmu.references.trajectories import PaperTwoLinkReference
 
 CASE = PaperTwoLinkCase()
 ALL_FMUS = ["PcvgPpcVgfeso2", "PcvgAdrc2", "PcvgPid2", "PcvgPpcVgfeso6", "PcvgAdrc6", "PcvgPid6", "TwoLinkArm",
@@ -125,6 +125,11 @@ def test_every_fmu_passes_fmpy_validate(fmu_dir):
         assert validate_fmu(str(fmu_dir / f"{name}.fmu")) == [], name
 
 
+def zf_text(path, member):
+    with zipfile.ZipFile(path) as zf:
+        return zf.read(member).decode()
+
+
 def test_units_descriptions_documentation_and_capabilities(fmu_dir):
     from fmpy import read_model_description
 
@@ -132,8 +137,13 @@ def test_units_descriptions_documentation_and_capabilities(fmu_dir):
         path = fmu_dir / f"{name}.fmu"
         md = read_model_description(str(path))
         for v in md.modelVariables:
-            assert v.unit is not None and v.description, (name, v.name)
+            assert v.description, (name, v.name)
+            assert (v.unit is not None) == (v.type == "Real"), (name, v.name, v.type)
+        flags = [v for v in md.modelVariables if v.name.partition("[")[0] in ("inside", "saturated")]
+        assert name.startswith("Pcvg") == bool(flags) or name == "PcvgElfinReference", name
+        assert all(v.type == "Boolean" for v in flags), name
         assert md.defaultExperiment is not None and float(md.defaultExperiment.stepSize) == 1e-3
+        assert "Python 3" in zf_text(path, "documentation/index.html") and "numpy" in zf_text(path, "resources/requirements.txt")
         cs = md.coSimulation
         assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and cs.canHandleVariableCommunicationStepSize
         assert not cs.canInterpolateInputs
@@ -150,8 +160,8 @@ def test_start_values_are_the_paper_case(fmu_dir):
     assert start["mu0[1]"] == 0.51 and start["k2[2]"] == 40.0 and start["b0[1]"] == 0.5 and start["b0[2]"] == 1.0
     assert start["friction_g2[1]"] == 1000.0 and start["friction_g1[1]"] == pytest.approx(0.4)
     assert start["torque_limit[1]"] == 300.0 and start["sample_period"] == 1e-3
-    from pcvg_fmu.elfin import elfin_controller_params
-    from pcvg_fmu.params import flat_params
+    from pcvg_fmu.studies.elfin.cases import elfin_controller_params
+    from pcvg_fmu.core.params import flat_params
 
     for kind, name in (("ppc_vgfeso", "PcvgPpcVgfeso6"), ("adrc", "PcvgAdrc6"), ("pid", "PcvgPid6")):
         md = read_model_description(str(fmu_dir / f"{name}.fmu"))

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from pcvg_fmu.friction import FrictionModel
-from pcvg_fmu.params import PAPER_TRUE_FRICTION
+from pcvg_fmu.core.friction import FrictionModel
+from pcvg_fmu.core.params import PAPER_TRUE_FRICTION
 
 TABLE2_JOINT2 = (0.0386, 1500.0, 99.0837, 0.1970, 1500.0, 0.3320)
 

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from pcvg_fmu.cli import main
-from pcvg_fmu.fmu_study import cosimulate_closed_loop, friction_start_values
-from pcvg_fmu.friction import FrictionModel
-from pcvg_fmu.params import PAPER_TRUE_FRICTION, flat_params, paper_ppc_params
-from pcvg_fmu.trajectories import PaperTwoLinkReference
+from pcvg_fmu.fmi.loops import cosimulate_closed_loop, friction_start_values
+from pcvg_fmu.core.friction import FrictionModel
+from pcvg_fmu.core.params import PAPER_TRUE_FRICTION, flat_params, paper_ppc_params
+from pcvg_fmu.references.trajectories import PaperTwoLinkReference
 
 #: Quiet plant for the experiment: no disturbance, no payload step.
 QUIET = {"disturbance_amplitude[1,1]": 0.0, "disturbance_amplitude[1,2]": 0.0, "disturbance_amplitude[2,2]": 0.0,
@@ -58,7 +58,7 @@ def test_controller_with_identified_friction_tracks_at_least_as_well(identified,
 def test_build_bakes_friction_into_the_start_values(identified, tmp_path):
     from fmpy import read_model_description
 
-    from build_scripts.build_fmus import build_all
+    from pcvg_fmu.fmi.build import build_all
 
     build_all(tmp_path, joints=(2,), kinds=("ppc_vgfeso",), plants=False, friction=str(identified), friction_joint=2)
     md = read_model_description(str(tmp_path / "PcvgPpcVgfeso2.fmu"))
@@ -83,8 +83,8 @@ def test_cli_rejects_bad_data_and_writes_nothing(tmp_path):
 
 def test_experiment_and_identification_on_the_six_joint_plant(fmu_dir, tmp_path):
     """The procedure on the Elfin3 plant FMU's joint 2 (gravity-loaded, the others holding)."""
-    from pcvg_fmu.experiments import FrictionExperiment, run_friction_experiment
-    from pcvg_fmu.identification import identify_friction
+    from pcvg_fmu.studies.friction_experiment import FrictionExperiment, run_friction_experiment
+    from pcvg_fmu.identification._all import identify_friction
 
     csv = tmp_path / "elfin_j2.csv"
     exp = FrictionExperiment(velocities=tuple(np.geomspace(0.005, 1.0, 6)), hold=1.0, min_span=0.01)

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from pcvg_fmu.friction import FrictionModel, friction_value
-from pcvg_fmu.identification import (
+from pcvg_fmu.core.friction import FrictionModel, friction_value
+from pcvg_fmu.identification._all import (
     DEFAULT_BOUNDS,
     MIN_SPEEDS,
     FitResult,
@@ -359,7 +359,7 @@ def test_bad_data_raises_and_writes_nothing(case, good_log, tmp_path):
 
 def test_failure_while_writing_leaves_nothing(tmp_path, good_log, monkeypatch):
     """Outputs are moved into place only after both are complete."""
-    import pcvg_fmu.identification as ident
+    import pcvg_fmu.identification._all as ident
 
     def broken_plot(result, path, **kw):
         raise RuntimeError("plotting failed")

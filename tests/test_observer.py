@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from pcvg_fmu.friction import FrictionModel
-from pcvg_fmu.observer import ExtendedStateObserver, bandwidth, leso_params
-from pcvg_fmu.params import ObserverParams
+from pcvg_fmu.core.friction import FrictionModel
+from pcvg_fmu.core.observer import ExtendedStateObserver, bandwidth, leso_params
+from pcvg_fmu.core.params import ObserverParams
 
 TS = 1e-3
 

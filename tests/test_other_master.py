@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from pcvg_fmu.cosim import Cosimulation
-from pcvg_fmu.trajectories import HoldReference
+from pcvg_fmu.fmi.master import Cosimulation
+from pcvg_fmu.references.trajectories import HoldReference
 
 pytest.importorskip("libcosimpy")
 

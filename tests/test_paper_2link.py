@@ -4,10 +4,10 @@ import json
 import numpy as np
 import pytest
 
-from pcvg_fmu.lyapunov import lyapunov_matrix, theorem1_diagnostic
-from pcvg_fmu.params import paper_ppc_params
-from pcvg_fmu.reproduce import write_outputs
-from pcvg_fmu.scenarios import PaperTwoLinkCase
+from pcvg_fmu.analysis.theorem1 import lyapunov_matrix, theorem1_diagnostic
+from pcvg_fmu.core.params import paper_ppc_params
+from pcvg_fmu.studies.paper_2link import write_outputs
+from pcvg_fmu.studies.scenarios import PaperTwoLinkCase
 
 CASE = PaperTwoLinkCase()
 

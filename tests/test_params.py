@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from pcvg_fmu.params import (ADRCParams, ObserverParams, ParameterError, PIDParams, paper_adrc_params,
+from pcvg_fmu.core.params import (ADRCParams, ObserverParams, ParameterError, PIDParams, paper_adrc_params,
                              paper_pid_params, paper_ppc_params)
 
 
@@ -53,7 +53,7 @@ def test_baseline_params_rejected(factory, overrides, match):
 
 
 def test_friction_of_wrong_joint_count_rejected():
-    from pcvg_fmu.friction import FrictionModel
+    from pcvg_fmu.core.friction import FrictionModel
 
     with pytest.raises(ParameterError, match="friction: expected parameters for 2 joints, got 3"):
         paper_ppc_params(friction=FrictionModel([[1, 1, 1, 1, 1, 1]] * 3))

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from pcvg_fmu.performance import (FUNNEL_MARGIN, error_transform, inverse_transform, performance_function,
+from pcvg_fmu.core.performance import (FUNNEL_MARGIN, error_transform, inverse_transform, performance_function,
                                   transform_scalar)
 
 MU0, MU_INF, L, RHO1, RHO2 = 0.51, 0.005, 4.0, 1.1, 0.9

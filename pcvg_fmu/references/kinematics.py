@@ -31,7 +31,7 @@ floats is fine -- or a stack of shape (..., 6), and return numpy arrays.
 
 Examples
 --------
->>> from pcvg_fmu.kinematics import forward_kinematics
+>>> from pcvg_fmu.references.kinematics import forward_kinematics
 >>> [round(float(x), 6) for x in forward_kinematics([0.0] * 6)]
 [0.0, 0.0, 0.939]
 """
@@ -61,7 +61,7 @@ __all__ = [
 
 #: Package resource holding the robot's kinematic (and inertial) data.
 ELFIN3_DATA_FILE = "data/elfin3.json"
-_PACKAGE = __package__ or "pcvg_fmu"  # the bundled copy inside an FMU reads its own data
+_PACKAGE = (__package__ or "pcvg_fmu.references").rpartition(".")[0]  # the top package (a bundle inside an FMU reads its own data)
 
 #: Source angles within this distance of a multiple of pi/2 are taken as exact
 #: (1.5708 - pi/2 = 3.7e-6, 3.1416 - pi = 7.3e-6).

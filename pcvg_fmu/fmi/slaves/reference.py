@@ -20,10 +20,10 @@ import math
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 
-from .cartesian import DEFAULT_START_POSE, CartesianSquareReference
-from .fmu_common import fail_initialisation, register_real
-from .kinematics import forward_kinematics
-from .trajectories import CosineReference
+from ...references.cartesian import DEFAULT_START_POSE, CartesianSquareReference
+from ..compat import fail_initialisation, hold_entry_namespace, register_real
+from ...references.kinematics import forward_kinematics
+from ...references.trajectories import CosineReference
 
 __all__ = ["ReferenceSlave", "REFERENCE_UNITS"]
 
@@ -47,6 +47,7 @@ class ReferenceSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        hold_entry_namespace(self)
         self.fmu_meta = {}
         self.p = {"trajectory": float(JOINT_TRAJECTORY), "omega": math.pi}
         for i in range(N):

@@ -1,4 +1,4 @@
-"""Closed loops through FMUs: controller FMU + plant FMU co-simulated by :mod:`pcvg_fmu.cosim`.
+"""Closed loops through FMUs: controller FMU + plant FMU co-simulated by :mod:`pcvg_fmu.fmi.master`.
 
 The results come back as :class:`~pcvg_fmu.simulation.ClosedLoopResult` with
 the same column names as the pure-Python loop (``q[i]``, ``tau[i]``, ...),
@@ -9,33 +9,21 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .cosim import Cosimulation
-from .params import flat_params
-from .simulation import ClosedLoopResult, _structured
+from .build import PlantSpec, ensure_fmus, friction_start_values
+from .master import Cosimulation
+from .naming import fmu_file
+from ..core.params import flat_params
+from ..simulation import ClosedLoopResult, _structured
 
 __all__ = ["DEFAULT_FMU_DIR", "fmu_path", "ensure_fmus", "cosimulate_closed_loop", "cosimulate_case"]
 
 DEFAULT_FMU_DIR = Path("dist") / "fmus"
-PLANT_FMUS = {"two_link": "TwoLinkArm"}
+
 
 
 def fmu_path(fmu_dir, kind: str, n_joints: int) -> Path:
-    from build_scripts.build_fmus import model_identifier
-
-    return Path(fmu_dir) / f"{model_identifier(kind, n_joints)}.fmu"
-
-
-def ensure_fmus(fmu_dir=DEFAULT_FMU_DIR, kinds=("ppc_vgfeso", "adrc", "pid"), joints=(2,), plants=("two_link",),
-                log=None) -> None:
-    """Build the FMUs that are missing from ``fmu_dir``."""
-    from build_scripts.build_fmus import ControllerSpec, PlantSpec
-
-    specs = [ControllerSpec(k, n) for n in joints for k in kinds] + [PlantSpec(p) for p in plants]
-    missing = [s for s in specs if not (Path(fmu_dir) / f"{s.model_identifier}.fmu").is_file()]
-    for k, spec in enumerate(missing, start=1):
-        if log:
-            log(f"[{k}/{len(missing)}] building {Path(fmu_dir) / spec.model_identifier}.fmu")
-        spec.build(Path(fmu_dir))
+    """The controller FMU of ``kind`` for ``n_joints`` in ``fmu_dir``."""
+    return fmu_file(fmu_dir, kind, n_joints)
 
 
 def cosimulate_closed_loop(controller_fmu, plant_fmu, reference, duration: float, step_size: float = 1e-3, *,
@@ -105,7 +93,7 @@ def cosimulate_case(case, kind: str, fmu_dir=None, progress=None, label: str | N
     ensure_fmus(fmu_dir, kinds=(kind,), joints=(2,))
     params = case.controller_params()[kind]
     plant = {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep}
-    return cosimulate_closed_loop(fmu_path(fmu_dir, kind, 2), fmu_dir / f"{PLANT_FMUS['two_link']}.fmu",
+    return cosimulate_closed_loop(fmu_path(fmu_dir, kind, 2), fmu_dir / f"{PlantSpec('two_link').model_identifier}.fmu",
                                   case.reference(), case.duration, step_size or case.sample_period,
                                   controller_params=flat_params(params), plant_params=plant, order=order,
                                   progress=progress, label=label or f"{case.name} {kind} (fmu)",
@@ -123,38 +111,6 @@ def load_start_values(path) -> dict:
     return data
 
 
-def friction_start_values(path, n_joints: int, joint: int | None = None) -> dict:
-    """Controller parameters ``friction_g1[i]`` ... from a friction JSON (``pcvg identify-friction`` output).
-
-    A file with n joints sets every joint; a one-joint file sets ``joint``
-    (1-based), or the joint recorded in its fit section.
-    """
-    import json
-
-    from .friction import PARAMETER_NAMES, FrictionModel
-
-    with open(path, encoding="utf-8") as fh:
-        data = json.load(fh)
-    model = FrictionModel.from_dict(data)
-    rows = model.rows()
-    if model.n_joints == n_joints:
-        targets = list(range(1, n_joints + 1))
-    elif model.n_joints == 1:
-        joint = joint or (data.get("fit") or {}).get("joint")
-        if joint is None:
-            raise ValueError(f"{path} holds one joint's friction: say which joint it is for (--friction-joint N)")
-        if not 1 <= int(joint) <= n_joints:
-            raise ValueError(f"--friction-joint {joint}: must be between 1 and {n_joints}")
-        targets, rows = [int(joint)], rows
-    else:
-        raise ValueError(f"{path} holds {model.n_joints} joints' friction; the controller has {n_joints}")
-    out = {}
-    for j, row in zip(targets, rows):
-        for name, value in zip(PARAMETER_NAMES, row):
-            out[f"friction_{name}[{j}]"] = value
-    return out
-
-
 def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: float = 1e-3, *,
              controller_values: dict | None = None, plant_values: dict | None = None, order: str = "gauss-seidel",
              out=None, progress=None, reference_fmu=None, reference_values: dict | None = None,
@@ -164,8 +120,8 @@ def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: 
     On an FMU error the rows recorded so far are written to ``<out>.incomplete.csv``
     (and the error says so) before the error is raised again.
     """
-    from .cosim import CosimError
-    from .simulation import write_csv
+    from .master import CosimError
+    from ..simulation import write_csv
 
     try:
         result = cosimulate_closed_loop(controller_fmu, plant_fmu, reference, stop_time, step_size,

@@ -3,9 +3,14 @@
 pythonfmu writes a modelDescription.xml that ``fmpy validate`` rejects: no
 units, and a ModelStructure without dependencies or InitialUnknowns.  The
 slave classes of this project carry that information in ``fmu_meta``
-(variable name -> (unit, output dependencies, initial dependencies)), and
+(variable name -> dict of ``unit``, ``deps`` (output dependencies),
+``init_deps`` (initial dependencies), ``min``, ``max``), and
 :func:`complete_model_description` writes it into the FMU after pythonfmu
 has built it.
+
+Each FMU also carries ``resources/requirements.txt`` (what its Python host
+needs, for ``pythonfmu deploy``) and ``resources/pcvg_build.json`` (the
+digest of the sources it was built from, so a stale FMU is rebuilt).
 """
 from __future__ import annotations
 
@@ -21,7 +26,18 @@ from pathlib import Path
 from xml.dom.minidom import parseString
 from xml.etree import ElementTree as ET
 
-__all__ = ["source_digest", "bundle_package", "build_fmu", "complete_model_description", "documentation_html"]
+__all__ = ["source_digest", "bundle_package", "build_fmu", "complete_model_description", "documentation_html",
+           "read_build_info", "BUILD_INFO", "HOST_REQUIREMENTS"]
+
+#: Build record inside each FMU (under resources/).
+BUILD_INFO = "pcvg_build.json"
+#: What a Python host must provide to run these FMUs (resources/requirements.txt).
+HOST_REQUIREMENTS = "numpy>=1.24\n"
+#: The host note in every FMU's documentation.
+HOST_NOTE = ("This FMU is a pythonfmu FMU: its binary embeds the host's Python. The host needs a Python 3 (3.10 or "
+             "newer) whose shared library libpython is loadable by the FMU's binary, with numpy installed "
+             "(resources/requirements.txt; `pythonfmu deploy` installs it). Set PYTHONHOME if the tool does not "
+             "find that Python by itself.")
 
 BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
@@ -31,29 +47,48 @@ CAPABILITIES = dict(canHandleVariableCommunicationStepSize=True, canGetAndSetFMU
                     canBeInstantiatedOnlyOncePerProcess=False, needsExecutionTool=True)
 
 
-def source_digest(files) -> str:
-    """Eight hex digits of the SHA-256 of the given files' contents (in order)."""
+def source_digest(files, root=None, extra: str = "") -> str:
+    """Eight hex digits of the SHA-256 of the given files (their paths relative to ``root``, and contents) and ``extra``."""
     h = hashlib.sha256()
     for f in files:
-        h.update(Path(f).read_bytes())
+        f = Path(f)
+        h.update(str(f.relative_to(root) if root is not None else f.name).encode() + b"\0")
+        h.update(f.read_bytes())
+    h.update(extra.encode())
     return h.hexdigest()[:8]
 
 
-def bundle_package(src_dir: Path, modules, dest: Path, package_name: str, extra_files=()) -> Path:
-    """Copy ``modules`` (file names) of the package at ``src_dir`` into ``dest/package_name``.
+def read_build_info(fmu) -> dict | None:
+    """The build record of an FMU of ours, or None if the file is not one (or is unreadable)."""
+    import json
 
-    The copies keep their relative imports, so the bundle works under its new,
-    unique name: two FMUs in one process then never share a module.
+    try:
+        with zipfile.ZipFile(fmu) as zf:
+            return json.loads(zf.read(f"resources/{BUILD_INFO}"))
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile):
+        return None
+
+
+def bundle_package(src_dir: Path, modules, dest: Path, package_name: str, extra_files=()) -> Path:
+    """Copy ``modules`` (paths relative to the package at ``src_dir``) into ``dest/package_name``.
+
+    Sub-folders are kept; each folder of the bundle whose ``__init__.py`` is
+    not listed gets an empty one (a package's own ``__init__`` may import
+    what the bundle leaves out).  The copies keep their relative imports, so
+    the bundle works under its new, unique name: two FMUs in one process then
+    never share a module.
     """
+    src_dir = Path(src_dir)
     pkg = dest / package_name
     pkg.mkdir(parents=True)
-    (pkg / "__init__.py").write_text(f'"""Bundled copy of {src_dir.name} for one FMU."""\n', encoding="utf-8")
-    for m in modules:
-        shutil.copy2(src_dir / m, pkg / m)
-    for rel in extra_files:
+    for rel in list(modules) + list(extra_files):
         target = pkg / rel
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(src_dir / rel, target)
+    for folder in [pkg, *(d for d in pkg.rglob("*") if d.is_dir())]:
+        init = folder / "__init__.py"
+        if not init.exists() and folder.name != "data":
+            init.write_text(f'"""Bundled copy of {src_dir.name} for one FMU."""\n', encoding="utf-8")
     return pkg
 
 
@@ -72,7 +107,7 @@ def complete_model_description(xml_bytes: bytes, meta: dict, units: dict, doc_no
     Parameters
     ----------
     meta : dict
-        name -> (unit, output dependencies or None, initial dependencies or None).
+        name -> dict(unit, deps (output dependencies, or None), init_deps, min, max).
     units : dict
         unit name -> base-unit exponents (for UnitDefinitions).
     """
@@ -83,10 +118,17 @@ def complete_model_description(xml_bytes: bytes, meta: dict, units: dict, doc_no
     for k, sv in enumerate(variables.findall("ScalarVariable"), start=1):
         name = sv.get("name")
         index[name] = k
-        unit = meta.get(name, (None,))[0]
+        info = meta.get(name) or {}
+        real = sv.find("Real")
+        if real is None:
+            continue
+        unit = info.get("unit")
         if unit:
-            sv.find("Real").set("unit", unit)
+            real.set("unit", unit)
             used_units.add(unit)
+        for bound in ("min", "max"):
+            if info.get(bound) is not None:
+                real.set(bound, repr(float(info[bound])))
     missing = used_units - set(units)
     if missing:
         raise ValueError(f"units without a definition: {sorted(missing)}")
@@ -110,14 +152,14 @@ def complete_model_description(xml_bytes: bytes, meta: dict, units: dict, doc_no
     if outputs:
         out_node = ET.SubElement(structure, "Outputs")
         for sv in outputs:
-            _, deps, _ = meta[sv.get("name")]
+            deps = meta[sv.get("name")]["deps"]
             attrs = {"index": str(index[sv.get("name")])}
             if deps is not None:
                 attrs["dependencies"] = _deps(deps)
             ET.SubElement(out_node, "Unknown", attrs)
         init_node = ET.SubElement(structure, "InitialUnknowns")
         for sv in outputs:
-            _, _, init_deps = meta[sv.get("name")]
+            init_deps = meta[sv.get("name")]["init_deps"]
             ET.SubElement(init_node, "Unknown", {"index": str(index[sv.get("name")]),
                                                   "dependencies": _deps(init_deps or [])})
     return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
@@ -128,26 +170,31 @@ def documentation_html(title: str, summary: str, equations: str, meta: dict, xml
     root = ET.fromstring(xml_bytes)
     rows = []
     for sv in root.find("ModelVariables").findall("ScalarVariable"):
-        real = sv.find("Real")
-        start = real.get("start", "") if real is not None else ""
+        typed = sv[0] if len(sv) else None
+        start = typed.get("start", "") if typed is not None else ""
+        unit = (meta.get(sv.get("name")) or {}).get("unit") or ""
+        bounds = " .. ".join(typed.get(b, "") for b in ("min", "max")) if typed is not None and (
+            typed.get("min") or typed.get("max")) else ""
         rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
-            sv.get("name"), sv.get("causality"), sv.get("variability"), meta.get(sv.get("name"), ("",))[0] or "",
-            start, sv.get("description", ""))) + "</tr>")
+            sv.get("name"), typed.tag if typed is not None else "", sv.get("causality"), sv.get("variability"),
+            unit, start, bounds, sv.get("description", ""))) + "</tr>")
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
 <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}
 table{{border-collapse:collapse}}pre{{background:#f6f6f6;padding:1em}}</style></head>
 <body><h1>{html.escape(title)}</h1><p>{html.escape(summary)}</p>
+<h2>Host</h2><p>{html.escape(HOST_NOTE)}</p>
 <h2>Equations</h2><pre>{html.escape(equations)}</pre>
-<h2>Variables</h2><table><tr><th>name</th><th>causality</th><th>variability</th><th>unit</th><th>start</th>
-<th>description</th></tr>
+<h2>Variables</h2><table><tr><th>name</th><th>type</th><th>causality</th><th>variability</th><th>unit</th>
+<th>start</th><th>min .. max</th><th>description</th></tr>
 {chr(10).join(rows)}
 </table></body></html>
 """
 
 
 def build_fmu(model_identifier: str, slave_source: str, src_dir: Path, modules, package_name: str, dest: Path,
-              units: dict, title: str, summary: str, equations: str, extra_files=(), generated_files=None) -> Path:
+              units: dict, title: str, summary: str, equations: str, extra_files=(), generated_files=None,
+              build_info: dict | None = None) -> Path:
     """Build ``dest/<model_identifier>.fmu`` from a slave script and a bundled copy of ``modules``.
 
     The slave class (named ``model_identifier``) is instantiated once from the
@@ -164,13 +211,20 @@ def build_fmu(model_identifier: str, slave_source: str, src_dir: Path, modules, 
             (bundle / rel).write_text(text, encoding="utf-8")
         script = tmp / f"{model_identifier}.py"
         script.write_text(slave_source, encoding="utf-8")
+        import json
+
+        requirements = tmp / "requirements.txt"
+        requirements.write_text(HOST_REQUIREMENTS, encoding="utf-8")
+        info = tmp / BUILD_INFO
+        info.write_text(json.dumps({"model_identifier": model_identifier, "package": package_name,
+                                    **(build_info or {})}, indent=1, sort_keys=True), encoding="utf-8")
         docs = tmp / "documentation"
         docs.mkdir()
         (docs / "index.html").write_text("<html><body>placeholder</body></html>", encoding="utf-8")
         before = set(sys.modules)
         sys.path.insert(0, str(tmp))
         try:
-            fmu = FmuBuilder.build_FMU(script, dest=tmp / "out", project_files=[bundle],
+            fmu = FmuBuilder.build_FMU(script, dest=tmp / "out", project_files=[bundle, requirements, info],
                                        documentation_folder=docs, **CAPABILITIES)
             slave_class = getattr(importlib.import_module(model_identifier), model_identifier)
             meta = slave_class(instance_name="build", resources=str(tmp)).fmu_meta

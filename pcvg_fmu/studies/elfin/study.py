@@ -1,6 +1,6 @@
 """`pcvg reproduce elfin-joint | elfin-cartesian`: the paper's Section 5 experiments on the simulated Elfin3.
 
-Cases and gains are those of :mod:`pcvg_fmu.elfin` (tuned once on Case 1,
+Cases and gains are those of :mod:`pcvg_fmu.studies.elfin` (tuned once on Case 1,
 then fixed).  With ``engine="fmu"`` (the default) every run is the six-joint
 controller FMU co-simulated with the Elfin3 plant FMU; the controllers see
 joint positions from the home pose (an offset on the q connection, as a
@@ -12,10 +12,10 @@ from __future__ import annotations
 from pathlib import Path
 
 
-from .elfin import CONTROLLER_ORDER, PAPER_TABLE4_MM, elfin_case, elfin_controller_params, run_case_python, score_case
-from .fmu_study import DEFAULT_FMU_DIR, cosimulate_closed_loop, ensure_fmus, fmu_path
-from .params import flat_params
-from .simulation import ClosedLoopResult, with_columns, write_csv
+from .cases import CONTROLLER_ORDER, PAPER_TABLE4_MM, elfin_case, elfin_controller_params, run_case_python, score_case
+from ...fmi.loops import DEFAULT_FMU_DIR, cosimulate_closed_loop, ensure_fmus, fmu_path
+from ...core.params import flat_params
+from ...simulation import ClosedLoopResult, with_columns, write_csv
 
 __all__ = ["STUDIES", "cosimulate_elfin_case", "run_elfin_cases", "reproduce_elfin", "table4_markdown"]
 
@@ -98,9 +98,9 @@ def table4_markdown(cartesian: dict) -> str:
 
 def reproduce_elfin(study: str, out_dir=None, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progress=None):
     """Run, score and write one Section 5 study; returns (metrics, written paths)."""
-    from .metrics import metrics_table
-    from .plots import plot_cartesian_errors, plot_joint_errors
-    from .reproduce import write_json
+    from ...analysis.metrics import metrics_table
+    from ...plots import plot_cartesian_errors, plot_joint_errors
+    from ..paper_2link import write_json
 
     if study not in STUDIES:
         raise ValueError(f"study {study!r}: choose from {sorted(STUDIES)}")

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .cosim import Cosimulation
-from .progress import null_progress
+from ..fmi.master import Cosimulation
+from ..progress import null_progress
 
 __all__ = ["FrictionExperiment", "run_friction_experiment", "velocity_profile"]
 
@@ -128,7 +128,7 @@ def run_friction_experiment(plant_fmu, joint: int, exp: FrictionExperiment, out_
                 if not k % 500:
                     bar.update(k)
     if out_csv is not None:
-        from .simulation import write_csv
+        from ..simulation import write_csv
 
         table = np.empty(steps, dtype=[("t", float), ("q", float), ("tau", float)])
         for c in ("t", "q", "tau"):

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from .performance import performance_function
+from ..core.performance import performance_function
 
 __all__ = ["Funnel", "joint_metrics", "ERROR_WINDOWS", "RMS_WINDOW", "X3_PEAK_WINDOW", "metrics_table"]
 

@@ -18,7 +18,7 @@ from .friction import FrictionModel
 
 __all__ = ["ParameterError", "PPCParams", "ADRCParams", "PIDParams", "ObserverParams",
            "paper_ppc_params", "paper_adrc_params", "paper_pid_params", "paper_friction_model",
-           "PAPER_TRUE_FRICTION", "PAPER_SAMPLE_PERIOD", "default_params", "params_from_flat", "flat_params"]
+           "PAPER_TRUE_FRICTION", "PAPER_SAMPLE_PERIOD", "flat_params"]
 
 PerJoint = Union[float, Sequence[float]]
 
@@ -283,74 +283,9 @@ def paper_pid_params(**overrides) -> PIDParams:
     return PIDParams(**kw)
 
 
-PAPER_FACTORIES = {"ppc_vgfeso": paper_ppc_params, "adrc": paper_adrc_params, "pid": paper_pid_params}
-
-
-def default_params(kind: str, n_joints: int = 2):
-    """Default parameters of a controller for ``n_joints`` joints.
-
-    For two joints: the paper's Section 4 case.  For any other count, the
-    paper's values are repeated per joint, joint 1's values on joint 1 and joint
-    2's on the others (a start, not a tuning: see the Elfin3 scenario).
-    """
-    try:
-        factory = PAPER_FACTORIES[kind]
-    except KeyError:
-        raise ValueError(f"unknown controller {kind!r}: choose from {sorted(PAPER_FACTORIES)}") from None
-    base = factory()
-    if n_joints == 2:
-        return base
-    kw = {}
-    for f in fields(base):
-        value = getattr(base, f.name)
-        if f.name == "n_joints":
-            kw[f.name] = n_joints
-        elif isinstance(value, tuple):
-            kw[f.name] = (value[0],) + (value[1],) * (n_joints - 1) if n_joints > 1 else (value[0],)
-        elif isinstance(value, FrictionModel):
-            kw[f.name] = FrictionModel.repeat(value.gamma[0], n_joints)
-        else:
-            kw[f.name] = value
-    return type(base)(**kw)
-
-
-def params_from_flat(kind: str, n_joints: int, values: dict):
-    """Build a parameter set from FMI-style flat values: ``{"k2[1]": 40.0, "friction_g1[2]": ..., "sample_period": ...}``.
-
-    Missing entries take their defaults; unknown names raise ParameterError.
-    """
-    base = default_params(kind, n_joints)
-    cls = type(base)
-    kw = {f.name: getattr(base, f.name) for f in fields(base)}
-    per_joint = {name: list(kw[name]) for name in cls._per_joint_fields}
-    gamma = kw["friction"].gamma.copy() if kw.get("friction") is not None else None
-    for key, value in values.items():
-        name, _, index = key.partition("[")
-        if not index:
-            if name == "sample_period":
-                kw[name] = float(value)
-                continue
-            raise ParameterError(f"unknown parameter {key!r} for {kind}")
-        try:
-            i = int(index.rstrip("]")) - 1
-        except ValueError:
-            raise ParameterError(f"bad parameter index in {key!r}") from None
-        if not 0 <= i < n_joints:
-            raise ParameterError(f"{key}: joint index out of range 1..{n_joints}")
-        if name in per_joint:
-            per_joint[name][i] = float(value)
-        elif name.startswith("friction_g") and gamma is not None and name[-1] in "123456":
-            gamma[i, int(name[-1]) - 1] = float(value)
-        else:
-            raise ParameterError(f"unknown parameter {key!r} for {kind}")
-    kw.update({k: tuple(v) for k, v in per_joint.items()})
-    if gamma is not None:
-        kw["friction"] = FrictionModel(gamma)
-    return cls(**kw)
-
-
 def flat_params(params) -> dict:
-    """The inverse of :func:`params_from_flat`: FMI-style names -> float values."""
+    """FMI-style names -> float values (the inverse of
+    :func:`pcvg_fmu.core.controllers.params_from_flat`)."""
     out = {}
     for name in type(params)._per_joint_fields:
         for i, v in enumerate(getattr(params, name)):

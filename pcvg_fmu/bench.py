@@ -8,8 +8,8 @@ __all__ = ["bench_controller_steps", "bench_paper_case", "main"]
 
 
 def _six_joint_params():
-    from .friction import FrictionModel
-    from .params import PAPER_TRUE_FRICTION, PPCParams, ADRCParams, PIDParams
+    from .core.friction import FrictionModel
+    from .core.params import PAPER_TRUE_FRICTION, PPCParams, ADRCParams, PIDParams
 
     n = 6
     fr = FrictionModel.repeat(PAPER_TRUE_FRICTION, n).scaled(0.8)
@@ -22,8 +22,8 @@ def _six_joint_params():
 
 def bench_controller_steps(repeat: int = 5, number: int = 2000) -> list[tuple[str, int, float]]:
     """Microseconds per controller step for 2 and 6 joints (best of ``repeat``)."""
-    from .controllers import make_controller
-    from .params import paper_adrc_params, paper_pid_params, paper_ppc_params
+    from .core.controllers import make_controller
+    from .core.params import paper_adrc_params, paper_pid_params, paper_ppc_params
 
     rows = []
     for n, params in ((2, {"ppc_vgfeso": paper_ppc_params(), "adrc": paper_adrc_params(),
@@ -45,8 +45,8 @@ def bench_controller_steps(repeat: int = 5, number: int = 2000) -> list[tuple[st
 
 def bench_paper_case() -> list[tuple[str, float, float]]:
     """Wall seconds of the 10 s paper case per controller, and of the plant alone."""
-    from .reproduce import run_paper_2link
-    from .scenarios import PaperTwoLinkCase
+    from .studies.paper_2link import run_paper_2link
+    from .studies.scenarios import PaperTwoLinkCase
 
     case = PaperTwoLinkCase()
     rows = []
@@ -66,9 +66,9 @@ def bench_fmu_loop(fmu_dir="dist/fmus", duration: float = 10.0) -> list[dict]:
     """The paper case through FMUs per controller: wall time and its split per FMI call."""
     from collections import defaultdict
 
-    from . import cosim
-    from .fmu_study import cosimulate_case, ensure_fmus
-    from .scenarios import PaperTwoLinkCase
+    from .fmi import master as cosim
+    from .fmi.loops import cosimulate_case, ensure_fmus
+    from .studies.scenarios import PaperTwoLinkCase
 
     ensure_fmus(fmu_dir, joints=(2,))
     case = PaperTwoLinkCase(duration=duration)
@@ -103,8 +103,8 @@ def bench_fmu_loop(fmu_dir="dist/fmus", duration: float = 10.0) -> list[dict]:
 
 def bench_elfin_fmu(fmu_dir="dist/fmus", case_number: int = 3) -> list[tuple[str, float, float]]:
     """Six-joint closed loop through FMUs (Elfin3 plant FMU): wall seconds per simulated second per controller."""
-    from .elfin import CONTROLLER_ORDER, elfin_case
-    from .elfin_study import cosimulate_elfin_case
+    from .studies.elfin.cases import CONTROLLER_ORDER, elfin_case
+    from .studies.elfin.study import cosimulate_elfin_case
 
     case = elfin_case(case_number)
     rows = []

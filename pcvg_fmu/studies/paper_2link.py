@@ -6,10 +6,10 @@ import os
 import tempfile
 from pathlib import Path
 
-from .controllers import make_controller
-from .metrics import Funnel, joint_metrics, metrics_table
+from ..core.controllers import make_controller
+from ..analysis.metrics import Funnel, joint_metrics, metrics_table
 from .scenarios import CONTROLLER_ORDER, PaperTwoLinkCase
-from .simulation import run_closed_loop, with_lumped_uncertainty, with_replayed_observer, write_csv
+from ..simulation import run_closed_loop, with_lumped_uncertainty, with_replayed_observer, write_csv
 
 __all__ = ["run_paper_2link", "score", "write_outputs", "reproduce_paper_2link", "write_json"]
 
@@ -49,7 +49,7 @@ def run_paper_2link(case: PaperTwoLinkCase | None = None, controllers=CONTROLLER
             res = run_closed_loop(make_controller(name, params[name]), case.make_plant(), case.reference(),
                                   case.duration, progress=progress, label=label)
         elif engine == "fmu":
-            from .fmu_study import cosimulate_case
+            from ..fmi.loops import cosimulate_case
 
             res = cosimulate_case(case, name, fmu_dir=fmu_dir, progress=progress, label=label)
         else:
@@ -94,7 +94,7 @@ def write_outputs(results: dict, metrics: dict, case: PaperTwoLinkCase, out_dir)
     """metrics.json, one CSV per controller (with bounds), Figures 2-4 as PNG. Returns the paths."""
     from numpy.lib import recfunctions as rfn
 
-    from .plots import plot_errors_in_funnel, plot_observer_errors, plot_torques
+    from ..plots import plot_errors_in_funnel, plot_observer_errors, plot_torques
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

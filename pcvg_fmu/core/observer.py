@@ -58,7 +58,7 @@ class ExtendedStateObserver:
 
     Examples
     --------
-    >>> from pcvg_fmu.params import ObserverParams
+    >>> from pcvg_fmu.core.params import ObserverParams
     >>> obs = ExtendedStateObserver(ObserverParams(n_joints=1, b0=1.0, omegaT=50.0))
     >>> for k in range(3000):            # a unit-mass joint at rest under f = -2
     ...     obs.update(k * 1e-3, [0.0], [2.0])
@@ -68,7 +68,8 @@ class ExtendedStateObserver:
 
     def __init__(self, params: ObserverParams):
         self.params = params
-        self._g = params.friction.rows() if params.friction is not None else [None] * params.n_joints
+        #: Per joint, the friction model's (g1..g6) row, or None without a friction model.
+        self.friction_rows = params.friction.rows() if params.friction is not None else [None] * params.n_joints
         self.reset()
 
     def reset(self):
@@ -83,7 +84,7 @@ class ExtendedStateObserver:
         ts = p.sample_period
         for i in range(p.n_joints):
             w = bandwidth(t, p.omega0[i], p.omegaT[i], p.tL[i])
-            fr, dfr = friction_and_slope(self.x2[i], self._g[i])
+            fr, dfr = friction_and_slope(self.x2[i], self.friction_rows[i])
             self.omega[i] = w
             self.x1[i], self.x2[i], self.x3[i] = eso_kernel(
                 self.x1[i], self.x2[i], self.x3[i], y[i], u[i], w, p.b0[i], fr, dfr, ts)

@@ -47,7 +47,7 @@ from typing import Callable, Mapping, Optional, Sequence
 
 import numpy as np
 
-from .friction import PARAMETER_NAMES, FrictionModel, friction_value
+from ..core.friction import PARAMETER_NAMES, FrictionModel, friction_value
 
 __all__ = [
     "IdentificationError",

@@ -3,13 +3,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .observer import ExtendedStateObserver, leso_params
-from .params import (PAPER_SAMPLE_PERIOD, paper_adrc_params, paper_pid_params, paper_ppc_params)
-from .trajectories import PaperTwoLinkReference
+from ..core.controllers import KIND_ORDER
+from ..core.observer import ExtendedStateObserver, leso_params
+from ..core.params import (PAPER_SAMPLE_PERIOD, paper_adrc_params, paper_pid_params, paper_ppc_params)
+from ..references.trajectories import PaperTwoLinkReference
 
 __all__ = ["PaperTwoLinkCase", "CONTROLLER_ORDER"]
 
-CONTROLLER_ORDER = ("ppc_vgfeso", "adrc", "pid")
+CONTROLLER_ORDER = KIND_ORDER
 
 
 @dataclass(frozen=True)

@@ -54,7 +54,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .progress import null_progress
+from ..progress import null_progress
 
 __all__ = ["Cosimulation", "CosimError", "FmuInstance"]
 
@@ -145,6 +145,7 @@ class FmuInstance:
     vr: dict
     causality: dict
     sampled: bool
+    booleans: set = field(default_factory=set)
     messages: list = field(default_factory=list)
     failed: bool = False
     initialised: bool = False
@@ -220,14 +221,15 @@ class Cosimulation:
         tmp = tempfile.mkdtemp(prefix=f"pcvg_{name}_")
         self._tmpdirs.append(tmp)
         unzip = extract(path, unzipdir=tmp)
-        vr = {v.name: v.valueReference for v in md.modelVariables if v.type == "Real"}
+        vr = {v.name: v.valueReference for v in md.modelVariables if v.type in ("Real", "Boolean")}
+        booleans = {v.valueReference for v in md.modelVariables if v.type == "Boolean"}
         causality = {v.name: v.causality for v in md.modelVariables}
         if sampled is None:
             sampled = "sample_period" in vr
         _preload_slave_module(unzip)
         slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
                           instanceName=name)
-        inst = FmuInstance(name, path, md, slave, unzip, vr, causality, sampled)
+        inst = FmuInstance(name, path, md, slave, unzip, vr, causality, sampled, booleans)
         self.fmus[name] = inst
         try:
             slave.instantiate(callbacks=self._logger_callbacks(), loggingOn=True)
@@ -358,9 +360,17 @@ class Cosimulation:
             vr = self.fmus[f].vr[v]
             if vr not in needed[f]:
                 needed[f].append(vr)
-        self._read_vrs = needed
+        # Reals first, then Booleans (read as 0.0 / 1.0): one getReal and at most one getBoolean per read.
+        for name, vrs in needed.items():
+            bools = self.fmus[name].booleans
+            needed[name] = [v for v in vrs if v not in bools] + [v for v in vrs if v in bools]
+        self._read_vrs = {name: [v for v in vrs if v not in self.fmus[name].booleans] for name, vrs in needed.items()}
+        self._read_bools = {name: [v for v in vrs if v in self.fmus[name].booleans] for name, vrs in needed.items()}
         self._pos = {name: {vr: k for k, vr in enumerate(vrs)} for name, vrs in needed.items()}
-        self._values = {name: self._call(self.fmus[name], "getReal", vrs) if vrs else [] for name, vrs in needed.items()}
+        self._values = {}
+        for inst in self.fmus.values():
+            self._values[inst.name] = []
+            self._read(inst)
         self._rec_index = []
         for s in self.recorded:
             f, v = _split(s)
@@ -370,8 +380,11 @@ class Cosimulation:
         return [self._values[sf][self._pos[sf][vr]] + off for sf, vr, off in sources]
 
     def _read(self, inst):
-        vrs = self._read_vrs[inst.name]
-        if vrs:
+        vrs, bools = self._read_vrs[inst.name], self._read_bools[inst.name]
+        if bools:
+            values = self._call(inst, "getReal", vrs) if vrs else []
+            self._values[inst.name] = list(values) + [float(b) for b in self._call(inst, "getBoolean", bools)]
+        elif vrs:
             self._values[inst.name] = self._call(inst, "getReal", vrs)
 
     def step(self) -> list[float]:

@@ -9,7 +9,7 @@ and the search that chose the gains (:func:`tune_on_case1`).
 The cases
 ---------
 Home pose ``HOME_POSE`` = the Cartesian start pose
-(:data:`pcvg_fmu.cartesian.DEFAULT_START_POSE`: q2 = -15 deg, q3 = 75 deg,
+(:data:`pcvg_fmu.references.cartesian.DEFAULT_START_POSE`: q2 = -15 deg, q3 = 75 deg,
 q5 = 90 deg), where gravity loads joints 2 and 3 (10.1 and -7.1 N m at rest,
 13.9 and -10.2 N m with 1 kg at the tool).
 
@@ -18,7 +18,7 @@ q5 = 90 deg), where gravity loads joints 2 and 3 (10.1 and -7.1 N m at rest,
   2 and 3 (``e(0) = +0.0175`` rad there, 0 elsewhere); no load; 6 s.
 * Case 2: as Case 1 with ``2 pi`` and 1 kg at the tool; 6 s.
 * Cases 3-5: the 100 mm square of
-  :meth:`pcvg_fmu.cartesian.CartesianSquareReference.case` from ``HOME``
+  :meth:`pcvg_fmu.references.cartesian.CartesianSquareReference.case` from ``HOME``
   (Case 5 with 1 kg).  The arm starts at rest on the path, is held at the start
   pose for ``CARTESIAN_LEAD_IN`` = 1 s (on the robot the drives hold the arm
   before a motion starts; here that lets the observers, whose gain ramps up
@@ -172,14 +172,14 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .cartesian import DEFAULT_START_POSE, CartesianSquareReference, cartesian_errors
-from .controllers import make_controller
-from .friction import FrictionModel
-from .kinematics import forward_kinematics
-from .metrics import Funnel, joint_metrics
-from .params import ADRCParams, PAPER_SAMPLE_PERIOD, PIDParams, PPCParams
-from .simulation import ClosedLoopResult, run_closed_loop, with_columns
-from .trajectories import CosineReference
+from ...references.cartesian import DEFAULT_START_POSE, CartesianSquareReference, cartesian_errors
+from ...core.controllers import KIND_ORDER, make_controller
+from ...core.friction import FrictionModel
+from ...references.kinematics import forward_kinematics
+from ...analysis.metrics import Funnel, joint_metrics
+from ...core.params import ADRCParams, PAPER_SAMPLE_PERIOD, PIDParams, PPCParams
+from ...simulation import ClosedLoopResult, run_closed_loop, with_columns
+from ...references.trajectories import CosineReference
 
 __all__ = [
     "N_JOINTS", "HOME_POSE", "CONTROLLER_ORDER", "ELFIN_FUNNEL", "ELFIN_B0", "PAPER_TABLE4_MM",
@@ -193,7 +193,7 @@ __all__ = [
 #: Number of joints of the Elfin3.
 N_JOINTS = 6
 #: Controllers in the order of the paper's tables.
-CONTROLLER_ORDER = ("ppc_vgfeso", "adrc", "pid")
+CONTROLLER_ORDER = KIND_ORDER
 
 # ----------------------------------------------------------------- the cases
 #: Home pose of every case (rad, absolute): the Cartesian start pose.
@@ -411,7 +411,7 @@ class ElfinCase:
         return {k: (float(v),) * N_JOINTS for k, v in ELFIN_FUNNEL.items()}
 
     def funnel(self) -> Funnel:
-        """:class:`pcvg_fmu.metrics.Funnel` of :attr:`funnel_params`."""
+        """:class:`pcvg_fmu.analysis.metrics.Funnel` of :attr:`funnel_params`."""
         return Funnel(**self.funnel_params)
 
     def to_dict(self) -> dict:
@@ -560,7 +560,7 @@ def elfin_controller_params(sample_period: float = PAPER_SAMPLE_PERIOD) -> dict:
     -------
     dict
         Six-joint parameter sets (see the module docstring for the values and
-        how they were chosen).  ``pcvg_fmu.params.flat_params`` turns each into
+        how they were chosen).  ``pcvg_fmu.core.params.flat_params`` turns each into
         FMU start values.
     """
     return {"ppc_vgfeso": ppc_params_from_gains(**PPC_GAINS, sample_period=sample_period),
@@ -678,7 +678,7 @@ def score_case(results_by_controller: dict, case: ElfinCase) -> dict:
     -------
     dict
         ``{"case", "title", "payload_mass", "funnel", "controllers": {name:
-        {"joints": [pcvg_fmu.metrics.joint_metrics per joint], "Me_mm",
+        {"joints": [pcvg_fmu.analysis.metrics.joint_metrics per joint], "Me_mm",
         "Ae_mm"}}}``.  Cartesian cases add ``"score_window"`` and, when
         PPC-VGFESO and PID are both present, ``"ratios_ppc_vgfeso_over_pid"``
         and ``"paper_ratios_ppc_vgfeso_over_pid"`` (``{"Me", "Ae"}``, the latter

@@ -7,7 +7,7 @@ kinematics.  This module holds
 
 * :class:`SCurveProfile` -- the seven-phase constant-jerk profile s(t),
 * :class:`CartesianSquareReference` -- the square, as a joint-space reference
-  (the ``Reference`` protocol of :mod:`pcvg_fmu.trajectories`),
+  (the ``Reference`` protocol of :mod:`pcvg_fmu.references.trajectories`),
 * :func:`cartesian_errors` -- the paper's end-point error metric Me / Ae.
 
 Note on the paper's limits: a 100 mm side is too short to reach the nominal

@@ -1,0 +1,54 @@
+"""ADRC (34) on a linear extended state observer: the paper's first baseline."""
+from __future__ import annotations
+
+from ..observer import ExtendedStateObserver, bandwidth, eso_kernel
+from ..params import ADRCParams
+from .base import Controller, clip
+
+__all__ = ["ADRC"]
+
+
+class ADRC(Controller):
+    """Active disturbance rejection control (34) on a LESO:
+
+    u = [kp (q_d - x1h) + kv (dq_d - x2h) + ddq_d - x3h] / b0, then saturated;
+    the LESO advances with q and the saturated torque.
+    """
+
+    name = "adrc"
+    SIGNALS = ("tau", "tau_command", "saturated", "x1_hat", "x2_hat", "x3_hat", "omega")
+
+    def __init__(self, params: ADRCParams):
+        if not isinstance(params, ADRCParams):
+            raise TypeError(f"ADRC needs ADRCParams, got {type(params).__name__}")
+        self.observer = ExtendedStateObserver(params.observer_params())
+        p = params
+        self._joints = list(zip(range(p.n_joints), p.kp, p.kv, p.b0, p.torque_limit, p.omega0, p.omegaT, p.tL))
+        super().__init__(params)
+
+    def reset(self) -> None:
+        super().reset()
+        self.observer.reset()
+
+    def step(self, t, q, q_ref, dq_ref, ddq_ref):
+        obs, s = self.observer, self.signals
+        ts = self.params.sample_period
+        x1, x2, x3 = obs.x1, obs.x2, obs.x3
+        for i, kp, kv, b0, lim, w0, wT, tL in self._joints:
+            u = (kp * (q_ref[i] - x1[i]) + kv * (dq_ref[i] - x2[i]) + ddq_ref[i] - x3[i]) / b0
+            tau = clip(u, lim)
+            w = bandwidth(t, w0, wT, tL)
+            s["x1_hat"][i], s["x2_hat"][i], s["x3_hat"][i] = x1[i], x2[i], x3[i]
+            x1[i], x2[i], x3[i] = eso_kernel(x1[i], x2[i], x3[i], q[i], tau, w, b0, 0.0, 0.0, ts)
+            s["tau"][i], s["tau_command"][i], s["saturated"][i], s["omega"][i] = tau, u, float(tau != u), w
+            obs.omega[i] = w
+        return list(s["tau"])
+
+    def get_state(self) -> dict:
+        state = super().get_state()
+        state["observer"] = self.observer.get_state()
+        return state
+
+    def set_state(self, state: dict) -> None:
+        super().set_state(state)
+        self.observer.set_state(state["observer"])

@@ -1,0 +1,294 @@
+"""One record per controller kind: everything the slaves, the build, the docs, the plots and the studies read.
+
+A new controller is one module with its law (a :class:`~.base.Controller`
+subclass and a frozen parameter dataclass) plus one :class:`ControllerKind`
+entry in :data:`KINDS`.  Nothing else in the package lists the controllers.
+
+Variable metadata is data here, not code in an adapter: :data:`PARAMETERS`
+gives the unit and description of every parameter name (without the joint
+index) that any parameter class can have, and each kind's ``outputs`` give
+its FMU outputs.  A parameter without an entry is an error at FMU
+construction, never a silent default.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import Callable
+
+from ..friction import FrictionModel
+from ..params import (ADRCParams, ParameterError, PIDParams, PPCParams, paper_adrc_params, paper_pid_params,
+                      paper_ppc_params)
+from .adrc import ADRC
+from .base import Controller
+from .pid import PID
+from .ppc_vgfeso import PPCVGFESO
+
+__all__ = ["Signal", "ControllerKind", "KINDS", "KIND_ORDER", "PARAMETERS", "INPUTS", "PARAMETER_BOUNDS", "get_kind",
+           "make_controller", "default_params", "params_from_flat", "parameter_info"]
+
+
+@dataclass(frozen=True)
+class Signal:
+    """One per-joint variable of a controller FMU.
+
+    ``depends_on`` names the inputs whose value at a communication point the
+    output depends on *at that same point* (FMI's ``dependencies``): the
+    controllers compute their outputs only in doStep, so none do.
+    ``boolean`` outputs are FMI Booleans (the core signal is 0.0 / 1.0).
+    """
+
+    name: str
+    unit: str
+    description: str
+    boolean: bool = False
+    depends_on: tuple[str, ...] = ()
+
+
+#: Inputs of every controller FMU.
+INPUTS = (Signal("q", "rad", "measured joint position"),
+          Signal("q_ref", "rad", "reference joint position"),
+          Signal("dq_ref", "rad/s", "reference joint velocity"),
+          Signal("ddq_ref", "rad/s2", "reference joint acceleration"))
+
+#: Unit and description of every parameter name (FMI name without the joint index).
+PARAMETERS = {
+    "mu0": ("rad", "initial value mu0 of the performance function (eq. 5)"),
+    "mu_inf": ("rad", "final value mu_inf of the performance function (eq. 5)"),
+    "l": ("1/s", "decay rate l of the performance function (eq. 5)"),
+    "rho1": ("1", "lower funnel factor rho1 (eq. 4)"),
+    "rho2": ("1", "upper funnel factor rho2 (eq. 4)"),
+    "k1": ("rad2/s", "virtual-control gain k1 (eq. 21)"),
+    "k2": ("1/s", "control gain k2 (eq. 26)"),
+    "omegaT": ("rad/s", "final observer bandwidth omegaT (eq. 14)"),
+    "omega0": ("rad/s", "initial observer bandwidth omega0 (eq. 14)"),
+    "tL": ("s", "time tL at which the bandwidth reaches omegaT (eq. 14)"),
+    "b0": ("rad/(N.m.s2)", "input gain b0 (eq. 2)"),
+    "R": ("rad/s3", "tracking-differentiator acceleration bound R (eq. 25)"),
+    "torque_limit": ("N.m", "actuator torque limit |tau| <= torque_limit"),
+    "sample_period": ("s", "controller sample period Ts (inputs sampled and tau held every Ts)"),
+    "friction_g1": ("N.m", "friction model g1: Stribeck amplitude (eq. 10)"),
+    "friction_g2": ("s/rad", "friction model g2: fast Stribeck rate (eq. 10)"),
+    "friction_g3": ("s/rad", "friction model g3: slow Stribeck rate (eq. 10)"),
+    "friction_g4": ("N.m", "friction model g4: Coulomb amplitude (eq. 10)"),
+    "friction_g5": ("s/rad", "friction model g5: Coulomb rate (eq. 10)"),
+    "friction_g6": ("N.m.s/rad", "friction model g6: viscous coefficient (eq. 10)"),
+}
+
+#: Inclusive bounds (min, max; None: unbounded) that the parameter rules imply, written into the model
+#: description.  A rule "> 0" appears as min 0: the strict part is checked at initialisation.
+PARAMETER_BOUNDS = {
+    "mu0": (0.0, None), "mu_inf": (0.0, None), "l": (0.0, None), "rho1": (0.0, None), "rho2": (0.0, None),
+    "k1": (0.0, None), "k2": (0.0, None), "omegaT": (0.0, None), "omega0": (0.0, None), "tL": (0.0, None),
+    "R": (0.0, None), "torque_limit": (0.0, None), "sample_period": (0.0, None),
+    "kp": (0.0, None), "kv": (0.0, None), "ki": (0.0, None), "kd": (0.0, None), "derivative_filter": (0.0, None),
+}
+
+_EQ_PPC = """Per joint, sampled every sample_period (zero-order hold), e = q - q_ref:
+  mu(t) = (mu0 - mu_inf) exp(-l t) + mu_inf                                  (5)
+  -rho1 mu < e < rho2 mu ;  z = 0.5 ln((lam + rho1)/(rho2 - lam)), lam = e/mu  (4), (8)
+  r = (1/(2 mu)) [1/(lam + rho1) - 1/(lam - rho2)]                          (9)
+  alpha1 = -k1 z r + dq_ref + e mu'/mu                                       (21)
+  alpha1' estimated by Han's discrete tracking differentiator, bound R      (25)
+  tau = sat( (-x3h + alpha1'_hat - z r - k2 (x2h - alpha1)) / b0 + Ff(x2h) ) (26)
+  VGFESO, omega(t) = omega0 + (omegaT - omega0)(t/tL)^3 (t <= tL):           (14)
+    x1h' = x2h + 3 omega (q - x1h)
+    x2h' = x3h + 3 omega^2 (q - x1h) - b0 Ff(x2h) + b0 tau
+    x3h' = omega^3 (q - x1h)                                                (15)
+  Ff(v) = g1 (tanh(g2 v) - tanh(g3 v)) + g4 tanh(g5 v) + g6 v               (10)"""
+
+_EQ_ADRC = """Per joint, sampled every sample_period (zero-order hold):
+  u = [kp (q_ref - x1h) + kv (dq_ref - x2h) + ddq_ref - x3h] / b0, tau = sat(u)   (34)
+  LESO (15) without friction model, bandwidth omega(t) of (14) (constant when tL = 0)"""
+
+_EQ_PID = """Per joint, sampled every sample_period (zero-order hold), e = q - q_ref:
+  u = -(kp e + ki sum(e) Ts + kd de),  de = backward difference of e (optionally low-passed), tau = sat(u)"""
+
+_SUMMARY = ("Joint controller of Chen et al., Symmetry 2024, 16(4), 423, as an FMI 2.0 co-simulation FMU (pcvg-fmu). "
+            "Inputs: measured q and the reference q_ref, dq_ref, ddq_ref; output: the saturated torque tau.")
+
+
+@dataclass(frozen=True)
+class ControllerKind:
+    """Everything about one controller kind.
+
+    Attributes
+    ----------
+    key : str
+        Short name (``"ppc_vgfeso"``) used on the command line, in results and in files.
+    title : str
+        Human name (``"PPC-VGFESO"``): FMU titles, tables and plot legends.
+    fmu_id : str
+        CamelCase stem of the FMU's model identifier (``Pcvg<fmu_id><n>``).
+    controller, params : type
+        The law (a :class:`Controller`) and its frozen parameter dataclass.
+    paper_defaults : callable
+        ``() -> params``: the paper's Section 4 values (two joints).
+    outputs : tuple of Signal
+        The FMU outputs, per joint, named as the core's signals.
+    parameter_overrides : dict
+        Parameter name -> (unit, description) where this kind's parameter of
+        a shared name means something else (the PID's ``kp``).
+    equations : str
+        Plain-text equations for the FMU's documentation.
+    color : str
+        Matplotlib colour of its curves.
+    """
+
+    key: str
+    title: str
+    fmu_id: str
+    controller: type
+    params: type
+    paper_defaults: Callable[[], object]
+    outputs: tuple[Signal, ...]
+    equations: str
+    color: str
+    parameter_overrides: dict = field(default_factory=dict)
+    summary: str = _SUMMARY
+
+    @property
+    def label(self) -> str:
+        """Plot legend label."""
+        return self.title
+
+    def model_identifier(self, n_joints: int) -> str:
+        return f"Pcvg{self.fmu_id}{n_joints}"
+
+    def parameter_info(self, name: str) -> tuple[str, str]:
+        """(unit, description) of parameter ``name`` (without its joint index); KeyError names it."""
+        base = name.partition("[")[0]
+        if base in self.parameter_overrides:
+            return self.parameter_overrides[base]
+        try:
+            return PARAMETERS[base]
+        except KeyError:
+            raise KeyError(f"{self.key}: parameter {base!r} has no unit and description in the registry "
+                           "(pcvg_fmu.core.controllers.registry.PARAMETERS)") from None
+
+
+KINDS: dict[str, ControllerKind] = {k.key: k for k in (
+    ControllerKind(
+        key="ppc_vgfeso", title="PPC-VGFESO", fmu_id="PpcVgfeso", controller=PPCVGFESO, params=PPCParams,
+        paper_defaults=paper_ppc_params, equations=_EQ_PPC, color="tab:red",
+        outputs=(Signal("tau", "N.m", "joint torque command, saturated (eq. 26)"),
+                 Signal("x1_hat", "rad", "VGFESO estimate of the joint position"),
+                 Signal("x2_hat", "rad/s", "VGFESO estimate of the joint velocity"),
+                 Signal("x3_hat", "rad/s2", "VGFESO estimate of the lumped uncertainty f (eq. 3)"),
+                 Signal("e_upper", "rad", "upper prescribed bound rho2 mu(t) (eqs. 4-5)"),
+                 Signal("e_lower", "rad", "lower prescribed bound -rho1 mu(t) (eqs. 4-5)"),
+                 Signal("z", "1", "transformed error (eq. 8)"),
+                 Signal("omega", "rad/s", "current observer bandwidth omega(t) (eq. 14)"),
+                 Signal("inside", "", "true if the error is inside the prescribed bounds", boolean=True),
+                 Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True))),
+    ControllerKind(
+        key="adrc", title="ADRC", fmu_id="Adrc", controller=ADRC, params=ADRCParams,
+        paper_defaults=paper_adrc_params, equations=_EQ_ADRC, color="tab:blue",
+        parameter_overrides={"kp": ("1/s2", "ADRC position gain kp (eq. 34)"),
+                             "kv": ("1/s", "ADRC velocity gain kv (eq. 34)")},
+        outputs=(Signal("tau", "N.m", "joint torque command, saturated (eq. 34)"),
+                 Signal("x1_hat", "rad", "LESO estimate of the joint position"),
+                 Signal("x2_hat", "rad/s", "LESO estimate of the joint velocity"),
+                 Signal("x3_hat", "rad/s2", "LESO estimate of the lumped uncertainty"),
+                 Signal("omega", "rad/s", "current observer bandwidth"),
+                 Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True))),
+    ControllerKind(
+        key="pid", title="PID", fmu_id="Pid", controller=PID, params=PIDParams,
+        paper_defaults=paper_pid_params, equations=_EQ_PID, color="tab:green",
+        parameter_overrides={"kp": ("N.m/rad", "PID proportional gain"),
+                             "ki": ("N.m/(rad.s)", "PID integral gain"),
+                             "kd": ("N.m.s/rad", "PID derivative gain"),
+                             "derivative_filter": ("s", "PID derivative low-pass time constant (0: none)")},
+        outputs=(Signal("tau", "N.m", "joint torque command, saturated"),
+                 Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True))),
+)}
+
+#: The order in which studies, tables and figures list the controllers.
+KIND_ORDER = tuple(KINDS)
+
+
+def get_kind(key: str) -> ControllerKind:
+    """The record of controller ``key``; ValueError lists the known ones."""
+    try:
+        return KINDS[key]
+    except KeyError:
+        raise ValueError(f"unknown controller {key!r}: choose from {sorted(KINDS)}") from None
+
+
+def make_controller(key: str, params) -> Controller:
+    """Controller by its short name (``ppc_vgfeso``, ``adrc``, ``pid``)."""
+    return get_kind(key).controller(params)
+
+
+def parameter_info(key: str, name: str) -> tuple[str, str]:
+    """(unit, description) of parameter ``name`` of controller ``key``."""
+    return get_kind(key).parameter_info(name)
+
+
+def default_params(key: str, n_joints: int = 2):
+    """Default parameters of a controller for ``n_joints`` joints.
+
+    For two joints: the paper's Section 4 case.  For any other count, the
+    paper's values are repeated per joint, joint 1's values on joint 1 and joint
+    2's on the others (a start, not a tuning: see the Elfin3 study).
+    """
+    base = get_kind(key).paper_defaults()
+    if n_joints == 2:
+        return base
+    kw = {}
+    for f in fields(base):
+        value = getattr(base, f.name)
+        if f.name == "n_joints":
+            kw[f.name] = n_joints
+        elif isinstance(value, tuple):
+            kw[f.name] = (value[0],) + (value[1],) * (n_joints - 1) if n_joints > 1 else (value[0],)
+        elif isinstance(value, FrictionModel):
+            kw[f.name] = FrictionModel.repeat(value.gamma[0], n_joints)
+        else:
+            kw[f.name] = value
+    return type(base)(**kw)
+
+
+def _flat_key(key: str) -> tuple[str, int | None]:
+    """``"k2[1]"`` -> ("k2", 0); ``"sample_period"`` -> ("sample_period", None); anything else: ParameterError."""
+    name, bracket, index = key.partition("[")
+    if not bracket:
+        return name, None
+    if not index.endswith("]") or not index[:-1].isdigit():
+        raise ParameterError(f"bad parameter index in {key!r}: expected name[joint], joint 1, 2, ...")
+    return name, int(index[:-1]) - 1
+
+
+_FRICTION_NAMES = tuple(f"friction_g{k}" for k in range(1, 7))
+
+
+def params_from_flat(key: str, n_joints: int, values: dict):
+    """A parameter set from FMI-style flat values: ``{"k2[1]": 40.0, "friction_g1[2]": ..., "sample_period": ...}``.
+
+    Missing entries take their defaults; a name the controller does not
+    have (``friction_gX2[1]``, ``k3[1]``, ``k2`` without an index) raises
+    :class:`ParameterError` naming it.
+    """
+    base = default_params(key, n_joints)
+    cls = type(base)
+    kw = {f.name: getattr(base, f.name) for f in fields(base)}
+    per_joint = {name: list(kw[name]) for name in cls._per_joint_fields}
+    gamma = kw["friction"].gamma.copy() if kw.get("friction") is not None else None
+    for flat, value in values.items():
+        name, i = _flat_key(flat)
+        if i is None:
+            if name == "sample_period":
+                kw[name] = float(value)
+                continue
+            raise ParameterError(f"unknown parameter {flat!r} for {key}")
+        if not 0 <= i < n_joints:
+            raise ParameterError(f"{flat}: joint index out of range 1..{n_joints}")
+        if name in per_joint:
+            per_joint[name][i] = float(value)
+        elif gamma is not None and name in _FRICTION_NAMES:
+            gamma[i, _FRICTION_NAMES.index(name)] = float(value)
+        else:
+            raise ParameterError(f"unknown parameter {flat!r} for {key}")
+    kw.update({k: tuple(v) for k, v in per_joint.items()})
+    if gamma is not None:
+        kw["friction"] = FrictionModel(gamma)
+    return cls(**kw)

@@ -1,0 +1,278 @@
+"""Build the project's FMUs: one set of specs, one build path, rebuilt when their sources change.
+
+Controller FMUs (this package): one per controller kind of the registry
+(:mod:`pcvg_fmu.core.controllers.registry`) and joint count.  Plant FMUs
+(the independent ``plant_models`` package): one per plant spec of
+``plant_models.fmi.specs``.  The reference-trajectory FMU of the Elfin3
+experiments.  Each FMU bundles its own copy of the code it runs under a
+package name unique to that FMU and that version of the sources, and records
+the sources' digest (``resources/pcvg_build.json``): :func:`ensure_fmus`
+rebuilds an FMU whose digest no longer matches.
+
+Start values: two-joint controller FMUs start with the paper's Section 4
+case; six-joint ones with the gains tuned for the simulated Elfin3
+(:func:`pcvg_fmu.studies.elfin.gains.elfin_controller_params`), whichever
+path builds them; other joint counts repeat the paper's values per joint.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..core.controllers.registry import KIND_ORDER, get_kind
+from . import packaging
+from .naming import REFERENCE_MODEL_IDENTIFIER, UNITS, model_identifier
+
+__all__ = ["ControllerSpec", "PlantSpec", "ReferenceSpec", "fmu_specs", "build_all", "ensure_fmus",
+           "default_start_values", "friction_start_values", "DEFAULT_OUT", "ELFIN_JOINTS", "main"]
+
+DEFAULT_OUT = Path("dist") / "fmus"
+#: The package folders whose files the FMUs bundle.
+PACKAGE_DIR = Path(__file__).resolve().parent.parent
+PLANT_DIR = Path(__import__("plant_models").__file__).resolve().parent
+#: Joint count of the Elfin3 FMUs, whose start values are the gains tuned for that arm.
+ELFIN_JOINTS = 6
+
+#: What a controller FMU bundles (paths relative to pcvg_fmu/): the whole core, the compat module, the slave.
+CONTROLLER_FILES = ("fmi/compat.py", "fmi/slaves/controller.py")
+#: What the reference FMU bundles.
+REFERENCE_FILES = ("references/trajectories.py", "references/kinematics.py", "references/cartesian.py",
+                   "fmi/compat.py", "fmi/slaves/reference.py")
+REFERENCE_DATA = ("data/elfin3.json",)
+REFERENCE_EQUATIONS = """trajectory = 1: q_ref,i(t) = start_i + amplitude_i (1 - cos(omega t))
+  trajectory = 3, 4, 5: 100 mm square in a horizontal plane from the tool point of the start pose, each side a
+  seven-phase jerk-limited S-curve (Case 3: 0.3 m/s, 0.6 m/s^2, 4 m/s^3; Cases 4-5: 0.6, 1.2, 8);
+  joints 1-3 by inverse kinematics (wrist held), dq_ref = J^-1 p_d', ddq_ref = J^-1 (p_d'' - J' dq_ref)"""
+#: The build code itself shapes every FMU: its changes make FMUs stale too.
+_BUILD_CODE = (Path(__file__), Path(packaging.__file__))
+
+
+def _core_files() -> tuple[str, ...]:
+    return tuple(sorted(str(p.relative_to(PACKAGE_DIR)) for p in (PACKAGE_DIR / "core").rglob("*.py")))
+
+
+def _digest(root: Path, files, data_files=(), extra: str = "") -> str:
+    paths = [root / f for f in (*files, *data_files)]
+    build = "".join(p.read_text(encoding="utf-8") for p in _BUILD_CODE)
+    return packaging.source_digest(paths, root, extra + build)
+
+
+def _entry(package: str, module: str, base: str, model_id: str, doc: str, body: str = "    pass\n") -> str:
+    return (f'"""FMU entry point: {doc} (generated)."""\n'
+            f"from {package}.{module} import {base} as _Base\n\n\n"
+            f"class {model_id}(_Base):\n{body}")
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """A controller FMU: ``kind`` for ``n_joints``, with baked-in start values (sorted (name, value) pairs)."""
+
+    kind: str
+    n_joints: int
+    start_values: tuple = ()
+
+    @property
+    def model_identifier(self) -> str:
+        return model_identifier(self.kind, self.n_joints)
+
+    @property
+    def files(self) -> tuple[str, ...]:
+        return _core_files() + CONTROLLER_FILES
+
+    @property
+    def digest(self) -> str:
+        return _digest(PACKAGE_DIR, self.files, extra=json.dumps(dict(self.start_values), sort_keys=True)
+                       + f"{self.kind}{self.n_joints}")
+
+    def build(self, out: Path) -> Path:
+        kind = get_kind(self.kind)
+        digest = self.digest
+        pkg = f"pcvgcore_{self.model_identifier.lower()}_{digest}"
+        source = _entry(pkg, "fmi.slaves.controller", "ControllerSlave", self.model_identifier,
+                        f"{kind.title} for {self.n_joints} joints",
+                        f"    KIND = {self.kind!r}\n    N_JOINTS = {self.n_joints}\n")
+        values = dict(self.start_values)
+        extra = {"start_values.json": json.dumps(values, indent=1)} if values else {}
+        origin = ("the gains tuned for the simulated six-joint Elfin3 (pcvg_fmu.studies.elfin.gains)"
+                  if self.n_joints == ELFIN_JOINTS else "the paper's Section 4 case (two-link arm)"
+                  if self.n_joints == 2 else "the paper's Section 4 values repeated per joint")
+        return packaging.build_fmu(self.model_identifier, source, PACKAGE_DIR, self.files, pkg, out, UNITS,
+                                   f"{kind.title} controller, {self.n_joints} joints",
+                                   f"{kind.summary} Start values: {origin}.", kind.equations,
+                                   generated_files=extra, build_info={"digest": digest})
+
+
+@dataclass(frozen=True)
+class PlantSpec:
+    """A plant FMU from plant_models, by the name of its spec in ``plant_models.fmi.specs.PLANTS``."""
+
+    name: str = "two_link"
+
+    @property
+    def spec(self):
+        from plant_models.fmi.specs import PLANTS
+
+        try:
+            return PLANTS[self.name]
+        except KeyError:
+            raise ValueError(f"unknown plant {self.name!r}: choose from {sorted(PLANTS)}") from None
+
+    @property
+    def model_identifier(self) -> str:
+        return self.spec.model_identifier
+
+    @property
+    def digest(self) -> str:
+        s = self.spec
+        return _digest(PLANT_DIR, s.modules, s.data_files)
+
+    def build(self, out: Path) -> Path:
+        s = self.spec
+        digest = self.digest
+        pkg = f"plantmodels_{s.model_identifier.lower()}_{digest}"
+        module, _, cls = s.slave.partition(":")
+        source = _entry(pkg, module, cls, s.model_identifier, f"plant {s.name}")
+        return packaging.build_fmu(s.model_identifier, source, PLANT_DIR, s.modules, pkg, out, s.units, s.title,
+                                   s.summary, s.equations, extra_files=s.data_files, build_info={"digest": digest})
+
+
+@dataclass(frozen=True)
+class ReferenceSpec:
+    """The reference-trajectory FMU of the Elfin3 experiments (pcvg_fmu side)."""
+
+    model_identifier: str = REFERENCE_MODEL_IDENTIFIER
+
+    @property
+    def digest(self) -> str:
+        return _digest(PACKAGE_DIR, REFERENCE_FILES, REFERENCE_DATA)
+
+    def build(self, out: Path) -> Path:
+        digest = self.digest
+        pkg = f"pcvgref_{self.model_identifier.lower()}_{digest}"
+        source = _entry(pkg, "fmi.slaves.reference", "ReferenceSlave", self.model_identifier,
+                        "Elfin3 reference trajectories")
+        return packaging.build_fmu(self.model_identifier, source, PACKAGE_DIR, REFERENCE_FILES, pkg, out, UNITS,
+                                   "Elfin3 reference trajectories",
+                                   "Reference trajectories of the paper's Elfin3 experiments (Cases 1-5) as an FMI 2.0 "
+                                   "co-simulation FMU: outputs q_ref, dq_ref, ddq_ref for six joints and the desired "
+                                   "tool point.", REFERENCE_EQUATIONS, extra_files=REFERENCE_DATA,
+                                   build_info={"digest": digest})
+
+
+def friction_start_values(path, n_joints: int, joint: int | None = None) -> dict:
+    """Controller parameters ``friction_g1[i]`` ... from a friction JSON (``pcvg identify-friction`` output).
+
+    A file with n joints sets every joint; a one-joint file sets ``joint``
+    (1-based), or the joint recorded in its fit section.
+    """
+    from ..core.friction import PARAMETER_NAMES, FrictionModel
+
+    with open(path, encoding="utf-8") as fh:
+        data = json.load(fh)
+    model = FrictionModel.from_dict(data)
+    rows = model.rows()
+    if model.n_joints == n_joints:
+        targets = list(range(1, n_joints + 1))
+    elif model.n_joints == 1:
+        joint = joint or (data.get("fit") or {}).get("joint")
+        if joint is None:
+            raise ValueError(f"{path} holds one joint's friction: say which joint it is for (--friction-joint N)")
+        if not 1 <= int(joint) <= n_joints:
+            raise ValueError(f"--friction-joint {joint}: must be between 1 and {n_joints}")
+        targets = [int(joint)]
+    else:
+        raise ValueError(f"{path} holds {model.n_joints} joints' friction; the controller has {n_joints}")
+    out = {}
+    for j, row in zip(targets, rows):
+        for name, value in zip(PARAMETER_NAMES, row):
+            out[f"friction_{name}[{j}]"] = value
+    return out
+
+
+def default_start_values(kind: str, n_joints: int, friction=None, friction_joint=None) -> dict:
+    """Start values baked into a controller FMU beyond the parameter defaults.
+
+    Six-joint FMUs start with the gains tuned for the simulated Elfin3; a
+    friction file (``pcvg identify-friction``) sets the PPC-VGFESO's friction
+    model.
+    """
+    values = {}
+    if n_joints == ELFIN_JOINTS:
+        from ..core.params import flat_params
+        from ..studies.elfin.cases import elfin_controller_params
+
+        values.update(flat_params(elfin_controller_params()[kind]))
+    if friction is not None and kind == "ppc_vgfeso":
+        values.update(friction_start_values(friction, n_joints, friction_joint))
+    return values
+
+
+def fmu_specs(joints=(2, 6), kinds=KIND_ORDER, plants=("two_link", "elfin3"), reference=True, friction=None,
+              friction_joint=None) -> list:
+    """The specs of the FMUs to build: ``kinds`` x ``joints`` controllers, then ``plants`` and the reference."""
+    specs = [ControllerSpec(k, n, tuple(sorted(default_start_values(k, n, friction, friction_joint).items())))
+             for n in joints for k in kinds]
+    specs += [PlantSpec(p) for p in plants]
+    if reference:
+        specs.append(ReferenceSpec())
+    return specs
+
+
+def _is_current(spec, fmu_dir: Path) -> bool:
+    info = packaging.read_build_info(fmu_dir / f"{spec.model_identifier}.fmu")
+    return info is not None and info.get("digest") == spec.digest
+
+
+def ensure_fmus(fmu_dir=DEFAULT_OUT, kinds=KIND_ORDER, joints=(2,), plants=("two_link",), reference=False,
+                log=None) -> list[Path]:
+    """Build the FMUs that are missing from ``fmu_dir`` or stale (built from other sources); return those built."""
+    fmu_dir = Path(fmu_dir)
+    specs = fmu_specs(joints, kinds, plants, reference)
+    todo = [s for s in specs if not _is_current(s, fmu_dir)]
+    built = []
+    for k, spec in enumerate(todo, start=1):
+        if log:
+            log(f"[{k}/{len(todo)}] building {fmu_dir / spec.model_identifier}.fmu")
+        built.append(spec.build(fmu_dir))
+    return built
+
+
+def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=KIND_ORDER, plants=True, progress=None,
+              friction=None, friction_joint=None) -> list[Path]:
+    """Build the controller FMUs for ``joints`` x ``kinds`` and (``plants``) the plant and reference FMUs into ``out``.
+
+    ``friction``: a friction parameters JSON (``pcvg identify-friction``) whose
+    values become the friction start values of the PPC-VGFESO FMUs.
+    """
+    out = Path(out)
+    from plant_models.fmi.specs import PLANTS
+
+    specs = fmu_specs(joints, kinds, tuple(PLANTS) if plants else (), bool(plants), friction, friction_joint)
+    built = []
+    for k, spec in enumerate(specs, start=1):
+        if progress:
+            progress(k, len(specs), spec.model_identifier)
+        built.append(spec.build(out))
+    return built
+
+
+def _print_progress(k, total, name):
+    print(f"[{k}/{total}] building {name}.fmu", file=sys.stderr, flush=True)
+
+
+def main(argv=None) -> int:
+    """``python -m build_scripts.build_fmus``: the same as ``pcvg build``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Build every FMU of pcvg-fmu")
+    parser.add_argument("--joints", type=int, nargs="+", default=[2, 6], help="joint counts of the controller FMUs")
+    parser.add_argument("--out", default=str(DEFAULT_OUT), help="output folder (default dist/fmus)")
+    parser.add_argument("--friction", help="friction parameters JSON for the PPC-VGFESO FMUs' start values")
+    parser.add_argument("--friction-joint", type=int, help="joint of a one-joint friction file")
+    args = parser.parse_args(argv)
+    for path in build_all(args.out, tuple(args.joints), progress=_print_progress, friction=args.friction,
+                          friction_joint=args.friction_joint):
+        print(path)
+    return 0

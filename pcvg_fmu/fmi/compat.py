@@ -1,0 +1,83 @@
+"""Every pythonfmu workaround of the controller side, in one place (bundled into each FMU that needs it).
+
+pythonfmu 0.7 falls short in four ways that this module answers:
+
+1. Its model description has no units, no dependencies and no
+   InitialUnknowns.  :func:`register` records each variable's unit,
+   bounds and dependencies in ``slave.fmu_meta`` for the build
+   (:mod:`pcvg_fmu.fmi.packaging`), which writes them.
+2. Its binary's ``findClass`` releases the borrowed namespace dict of the
+   FMU's entry module once per instantiation.  A generated entry module
+   defines no functions, so nothing else holds that dict: it dies on the
+   second instantiation ("module has no attribute ...", then a crash).
+   :func:`hold_entry_namespace`, called from each slave's ``__init__`` (once
+   per instantiation), keeps one strong reference per instantiation, so every
+   host (fmpy, libcosim, Ecos) gets the balance, not only our master.
+3. It ignores the return value of ``exit_initialization_mode``: only an
+   exception fails the call (as fmi2Fatal).  :func:`fail_initialisation`
+   logs the reason and raises, and holds the objects that the binary's error
+   path releases twice.
+4. Its default FMU state does not restore our variables: each slave writes
+   its own ``_get_fmu_state`` / ``_set_fmu_state``.
+"""
+from __future__ import annotations
+
+import sys
+
+from pythonfmu import Boolean, Real
+
+__all__ = ["register", "register_real", "fail_initialisation", "hold_entry_namespace"]
+
+#: Objects handed to pythonfmu's binary when an initialisation fails (see :func:`fail_initialisation`).
+_HELD_AFTER_FAILURE: list = []
+#: One reference to the entry module's namespace per instantiation (see :func:`hold_entry_namespace`).
+_ENTRY_NAMESPACES: list = []
+
+
+def hold_entry_namespace(slave) -> None:
+    """Balance pythonfmu's release of the entry module's namespace (workaround 2 of the module docstring)."""
+    module = sys.modules.get(type(slave).__module__)
+    if module is not None:
+        _ENTRY_NAMESPACES.append(module.__dict__)
+
+
+def register(slave, name, causality, variability, unit, description, getter, setter=None, start=None,
+             deps=None, init_deps=None, boolean=False, bounds=(None, None)) -> None:
+    """Register a Real (or a Boolean) on ``slave`` and record its build metadata in ``slave.fmu_meta``.
+
+    ``fmu_meta[name]`` is a dict: ``unit``, ``deps`` (the inputs an output
+    depends on at the same communication point, or None for "not
+    declared"), ``init_deps`` (for InitialUnknowns), ``min`` and ``max``.
+    """
+    if not description or not isinstance(description, str):
+        raise ValueError(f"{name}: a variable needs a description")
+    if not boolean and not unit:
+        raise ValueError(f"{name}: a Real needs a unit")
+    kw = dict(causality=causality, variability=variability, description=description, getter=getter, setter=setter)
+    if start is not None:
+        kw["start"] = start
+    slave.register_variable((Boolean if boolean else Real)(name, **kw), nested=False)
+    lo, hi = bounds
+    slave.fmu_meta[name] = dict(unit=None if boolean else unit, deps=deps, init_deps=init_deps, min=lo, max=hi)
+
+
+def register_real(slave, name, causality, variability, unit, description, getter, setter=None, start=None,
+                  deps=None, init_deps=None) -> None:
+    """:func:`register` for a Real without bounds."""
+    register(slave, name, causality, variability, unit, description, getter, setter, start, deps, init_deps)
+
+
+def fail_initialisation(slave, exc: Exception) -> None:
+    """Log ``exc`` as the reason initialisation failed and raise it (pythonfmu's only non-OK status here).
+
+    On that path pythonfmu's binary releases the slave instance, its class and
+    its log queue once in its error handler and once more if the instance is
+    later freed (its source shows both); one extra reference to each, held for
+    the life of the process, keeps those objects valid for a master that frees
+    a failed instance.
+    """
+    from pythonfmu.enums import Fmi2Status
+
+    slave.log(f"invalid parameter: {exc}", Fmi2Status.error)
+    _HELD_AFTER_FAILURE.append((slave, type(slave), slave.log_queue))
+    raise exc

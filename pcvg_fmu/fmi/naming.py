@@ -1,0 +1,43 @@
+"""FMI naming of the controller side: model identifiers, FMU file names, array-notation variables, units.
+
+Variables use FMI array notation, 1-based: ``q[1]`` .. ``q[n]``.  Every unit a
+controller-side FMU may use is in :data:`UNITS` with its SI base-unit
+exponents; a unit that is not there is a build error.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..core.controllers.registry import get_kind
+
+__all__ = ["UNITS", "model_identifier", "fmu_file", "indexed", "base_name", "REFERENCE_MODEL_IDENTIFIER"]
+
+#: Every unit a controller-side FMU uses, with its SI base-unit exponents (kg, m, s, rad).
+UNITS = {"rad": dict(rad=1), "rad/s": dict(rad=1, s=-1), "rad/s2": dict(rad=1, s=-2), "rad/s3": dict(rad=1, s=-3),
+         "N.m": dict(kg=1, m=2, s=-2), "1": {}, "1/s": dict(s=-1), "1/s2": dict(s=-2), "s": dict(s=1),
+         "rad2/s": dict(rad=2, s=-1), "s/rad": dict(s=1, rad=-1), "N.m.s/rad": dict(kg=1, m=2, s=-1, rad=-1),
+         "N.m/rad": dict(kg=1, m=2, s=-2, rad=-1), "N.m/(rad.s)": dict(kg=1, m=2, s=-3, rad=-1),
+         "rad/(N.m.s2)": dict(kg=-1, m=-2, rad=1), "m": dict(m=1)}
+
+#: The reference-trajectory FMU of the Elfin3 experiments.
+REFERENCE_MODEL_IDENTIFIER = "PcvgElfinReference"
+
+
+def model_identifier(kind: str, n_joints: int) -> str:
+    """``Pcvg<Kind><n>``, e.g. ``PcvgPpcVgfeso2``."""
+    return get_kind(kind).model_identifier(n_joints)
+
+
+def fmu_file(fmu_dir, kind: str, n_joints: int) -> Path:
+    """Path of the controller FMU of ``kind`` for ``n_joints`` joints in ``fmu_dir``."""
+    return Path(fmu_dir) / f"{model_identifier(kind, n_joints)}.fmu"
+
+
+def indexed(name: str, joint: int) -> str:
+    """``indexed("q", 1)`` -> ``"q[1]"`` (1-based joint)."""
+    return f"{name}[{joint}]"
+
+
+def base_name(variable: str) -> str:
+    """``"q[1]"`` -> ``"q"``."""
+    return variable.partition("[")[0]
