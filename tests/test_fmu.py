@@ -10,7 +10,7 @@ import pytest
 
 from pcvg_fmu.core.controllers import make_controller
 from pcvg_fmu.fmi.master import Cosimulation, CosimError
-from pcvg_fmu.fmi.loops import cosimulate_closed_loop
+from pcvg_fmu.fmi.loops import LoopConfig, cosimulate_closed_loop
 from pcvg_fmu.core.params import paper_adrc_params, paper_ppc_params
 from pcvg_fmu.studies.scenarios import PaperTwoLinkCase
 from pcvg_fmu.references.trajectories import PaperTwoLinkReference
@@ -21,8 +21,9 @@ ALL_FMUS = ["PcvgPpcVgfeso2", "PcvgAdrc2", "PcvgPid2", "PcvgPpcVgfeso6", "PcvgAd
 
 
 def _loop(fmu_dir, controller="PcvgPpcVgfeso2", duration=1.0, step=1e-3, **kw):
-    return cosimulate_closed_loop(fmu_dir / f"{controller}.fmu", fmu_dir / "TwoLinkArm.fmu", PaperTwoLinkReference(),
-                                  duration, step, **kw)
+    progress = kw.pop("progress", None)
+    return cosimulate_closed_loop(LoopConfig(fmu_dir / f"{controller}.fmu", fmu_dir / "TwoLinkArm.fmu",
+                                             PaperTwoLinkReference(), duration, step, **kw), progress)
 
 
 @pytest.fixture(scope="module")
@@ -160,7 +161,7 @@ def test_start_values_are_the_paper_case(fmu_dir):
     assert start["mu0[1]"] == 0.51 and start["k2[2]"] == 40.0 and start["b0[1]"] == 0.5 and start["b0[2]"] == 1.0
     assert start["friction_g2[1]"] == 1000.0 and start["friction_g1[1]"] == pytest.approx(0.4)
     assert start["torque_limit[1]"] == 300.0 and start["sample_period"] == 1e-3
-    from pcvg_fmu.studies.elfin.cases import elfin_controller_params
+    from pcvg_fmu.studies.elfin.gains import elfin_controller_params
     from pcvg_fmu.core.params import flat_params
 
     for kind, name in (("ppc_vgfeso", "PcvgPpcVgfeso6"), ("adrc", "PcvgAdrc6"), ("pid", "PcvgPid6")):

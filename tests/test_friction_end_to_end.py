@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from pcvg_fmu.cli import main
-from pcvg_fmu.fmi.loops import cosimulate_closed_loop, friction_start_values
+from pcvg_fmu.fmi.build import friction_start_values
+from pcvg_fmu.fmi.loops import LoopConfig, cosimulate_closed_loop
 from pcvg_fmu.core.friction import FrictionModel
 from pcvg_fmu.core.params import PAPER_TRUE_FRICTION, flat_params, paper_ppc_params
 from pcvg_fmu.references.trajectories import PaperTwoLinkReference
@@ -47,8 +48,8 @@ def test_controller_with_identified_friction_tracks_at_least_as_well(identified,
     with_fit.update(friction_start_values(identified, 2, joint=2))
     runs = {}
     for name, values in (("nominal", nominal), ("identified", with_fit)):
-        res = cosimulate_closed_loop(fmu_dir / "PcvgPpcVgfeso2.fmu", fmu_dir / "TwoLinkArm.fmu",
-                                     PaperTwoLinkReference(), 4.0, controller_params=values)
+        res = cosimulate_closed_loop(LoopConfig(fmu_dir / "PcvgPpcVgfeso2.fmu", fmu_dir / "TwoLinkArm.fmu",
+                                                PaperTwoLinkReference(), 4.0, controller_params=values))
         t = res.data["time"]
         e = res.column("q", 2) - res.column("q_ref", 2)
         runs[name] = np.sqrt(np.mean(e[t >= 1.0] ** 2))

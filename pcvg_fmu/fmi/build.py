@@ -201,7 +201,7 @@ def default_start_values(kind: str, n_joints: int, friction=None, friction_joint
     values = {}
     if n_joints == ELFIN_JOINTS:
         from ..core.params import flat_params
-        from ..studies.elfin.cases import elfin_controller_params
+        from ..studies.elfin.gains import elfin_controller_params
 
         values.update(flat_params(elfin_controller_params()[kind]))
     if friction is not None and kind == "ppc_vgfeso":

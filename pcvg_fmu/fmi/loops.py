@@ -7,6 +7,7 @@ code path.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from .build import PlantSpec, ensure_fmus, friction_start_values
@@ -15,7 +16,8 @@ from .naming import fmu_file
 from ..core.params import flat_params
 from ..simulation import ClosedLoopResult, _structured
 
-__all__ = ["DEFAULT_FMU_DIR", "fmu_path", "ensure_fmus", "cosimulate_closed_loop", "cosimulate_case"]
+__all__ = ["DEFAULT_FMU_DIR", "LoopConfig", "fmu_path", "ensure_fmus", "cosimulate_closed_loop", "cosimulate_case",
+           "simulate", "load_start_values"]
 
 DEFAULT_FMU_DIR = Path("dist") / "fmus"
 
@@ -26,13 +28,9 @@ def fmu_path(fmu_dir, kind: str, n_joints: int) -> Path:
     return fmu_file(fmu_dir, kind, n_joints)
 
 
-def cosimulate_closed_loop(controller_fmu, plant_fmu, reference, duration: float, step_size: float = 1e-3, *,
-                           controller_params: dict | None = None, plant_params: dict | None = None,
-                           order: str = "gauss-seidel", progress=None, label: str = "co-simulation",
-                           controller_name: str = "controller", q_offset=None,
-                           reference_fmu=None, reference_params: dict | None = None,
-                           n_joints: int | None = None) -> ClosedLoopResult:
-    """Controller FMU <-> plant FMU with a Python reference; every output recorded.
+@dataclass(frozen=True)
+class LoopConfig:
+    """One closed loop through FMUs: what :func:`cosimulate_closed_loop` runs.
 
     Connections: ``plant.q[i] -> controller.q[i]`` (plus ``q_offset[i]`` when
     given: the controller then sees positions from a zeroed home) and
@@ -42,34 +40,62 @@ def cosimulate_closed_loop(controller_fmu, plant_fmu, reference, duration: float
     (outputs ``q_ref[i]``, ``dq_ref[i]``, ``ddq_ref[i]``) feeds the controller
     instead; it steps after the plant, so the controller at t reads the
     reference at t.  ``n_joints`` is then required.
+
+    ``order``: ``"gauss-seidel"`` (controller, then plant: no loop delay) or
+    ``"jacobi"`` (in parallel: the plant gets the torque one step late).
     """
-    n = reference.n_joints if reference is not None else n_joints
-    if n is None:
-        raise ValueError("give a Python reference or n_joints with a reference FMU")
+
+    controller_fmu: object
+    plant_fmu: object
+    reference: object = None
+    duration: float = 10.0
+    step_size: float = 1e-3
+    controller_params: dict | None = None
+    plant_params: dict | None = None
+    order: str = "gauss-seidel"
+    q_offset: tuple | None = None
+    reference_fmu: object = None
+    reference_params: dict | None = None
+    n_joints: int | None = None
+    label: str = "co-simulation"
+    controller_name: str = "controller"
+
+    @property
+    def joints(self) -> int:
+        n = self.reference.n_joints if self.reference is not None else self.n_joints
+        if n is None:
+            raise ValueError("give a Python reference or n_joints with a reference FMU")
+        return n
+
+
+def cosimulate_closed_loop(config: LoopConfig, progress=None) -> ClosedLoopResult:
+    """Run the loop of ``config`` (controller FMU <-> plant FMU); every output recorded."""
+    c = config
+    reference, q_offset, n = c.reference, c.q_offset, c.joints
+    controller_fmu, plant_fmu, step_size, order = c.controller_fmu, c.plant_fmu, c.step_size, c.order
     with Cosimulation(step_size, order=order) as sim:
-        ctrl = sim.add_fmu("controller", controller_fmu, controller_params)
-        plant = sim.add_fmu("plant", plant_fmu, plant_params)
+        ctrl = sim.add_fmu("controller", controller_fmu, c.controller_params)
+        sim.add_fmu("plant", plant_fmu, c.plant_params)
         for i in range(1, n + 1):
             sim.connect(f"plant.q[{i}]", f"controller.q[{i}]", q_offset[i - 1] if q_offset is not None else 0.0)
             sim.connect(f"controller.tau[{i}]", f"plant.tau[{i}]")
         if reference is not None:
             sim.set_reference(reference, "controller")
         else:
-            sim.add_fmu("ref", reference_fmu, reference_params)
+            sim.add_fmu("ref", c.reference_fmu, c.reference_params)
             for base in ("q_ref", "dq_ref", "ddq_ref"):
                 for i in range(1, n + 1):
                     sim.connect(f"ref.{base}[{i}]", f"controller.{base}[{i}]")
             sim.record([f"ref.{base}[{i}]" for base in ("q_ref", "dq_ref", "ddq_ref") for i in range(1, n + 1)])
         sim.record(["plant.*", "controller.*"])
         try:
-            data = sim.run(duration, progress=progress, label=label)
+            data = sim.run(c.duration, progress=progress, label=c.label)
         except Exception as exc:
             if getattr(exc, "partial", None) is not None:
                 exc.partial = _rename(exc.partial)
             raise
-        sample_period = ctrl.slave.getReal([ctrl.vr["sample_period"]])[0] if "sample_period" in ctrl.vr else step_size
-        del plant
-    return ClosedLoopResult(_rename(data), controller_name, n, sample_period,
+        sample_period = sim.get("controller", ["sample_period"])[0] if "sample_period" in ctrl.vr else step_size
+    return ClosedLoopResult(_rename(data), c.controller_name, n, sample_period,
                             {"engine": "fmu", "controller_fmu": str(controller_fmu), "plant_fmu": str(plant_fmu),
                              "step_size": step_size, "order": order})
 
@@ -93,11 +119,11 @@ def cosimulate_case(case, kind: str, fmu_dir=None, progress=None, label: str | N
     ensure_fmus(fmu_dir, kinds=(kind,), joints=(2,))
     params = case.controller_params()[kind]
     plant = {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep}
-    return cosimulate_closed_loop(fmu_path(fmu_dir, kind, 2), fmu_dir / f"{PlantSpec('two_link').model_identifier}.fmu",
-                                  case.reference(), case.duration, step_size or case.sample_period,
-                                  controller_params=flat_params(params), plant_params=plant, order=order,
-                                  progress=progress, label=label or f"{case.name} {kind} (fmu)",
-                                  controller_name=kind)
+    config = LoopConfig(fmu_path(fmu_dir, kind, 2), fmu_dir / f"{PlantSpec('two_link').model_identifier}.fmu",
+                        case.reference(), case.duration, step_size or case.sample_period,
+                        controller_params=flat_params(params), plant_params=plant, order=order,
+                        label=label or f"{case.name} {kind} (fmu)", controller_name=kind)
+    return cosimulate_closed_loop(config, progress)
 
 
 def load_start_values(path) -> dict:
@@ -124,10 +150,11 @@ def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: 
     from ..simulation import write_csv
 
     try:
-        result = cosimulate_closed_loop(controller_fmu, plant_fmu, reference, stop_time, step_size,
-                                        controller_params=controller_values, plant_params=plant_values, order=order,
-                                        progress=progress, label="simulate", reference_fmu=reference_fmu,
-                                        reference_params=reference_values, n_joints=n_joints)
+        config = LoopConfig(controller_fmu, plant_fmu, reference, stop_time, step_size,
+                            controller_params=controller_values, plant_params=plant_values, order=order,
+                            label="simulate", reference_fmu=reference_fmu, reference_params=reference_values,
+                            n_joints=n_joints)
+        result = cosimulate_closed_loop(config, progress)
     except CosimError as exc:
         if out is not None and exc.partial is not None and len(exc.partial):
             path = Path(out).with_suffix(".incomplete.csv")

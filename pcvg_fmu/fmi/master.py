@@ -35,6 +35,15 @@ before its doStep, so direct feedthrough, such as the plant's ``ddq`` from
 ``tau``, uses the inputs at t).  An FMU is sampled when it has a
 ``sample_period`` parameter, or when added with ``sampled=True``.
 
+Python blocks
+-------------
+:meth:`Cosimulation.add_block` puts a Python function in the loop as one more
+stage: ``fn(t, inputs) -> outputs`` with named inputs and outputs that
+:meth:`~Cosimulation.connect` wires like an FMU's (``"ctrl.tau[1]"``).  It
+takes its turn in the stepping order like an FMU that is sampled at t: in
+Gauss-Seidel order a block added before the plant sees the plant's outputs
+at t and its outputs reach the plant for [t, t + h].
+
 Errors
 ------
 Any FMI status above warning stops the run with :class:`CosimError`, which
@@ -56,7 +65,7 @@ import numpy as np
 
 from ..progress import null_progress
 
-__all__ = ["Cosimulation", "CosimError", "FmuInstance"]
+__all__ = ["Cosimulation", "CosimError", "FmuInstance", "PythonBlock"]
 
 #: Recorded columns of a Python reference are named "<REFERENCE_PREFIX>.q_ref[i]" etc.
 REFERENCE_PREFIX = "reference"
@@ -159,6 +168,34 @@ class FmuInstance:
             raise ValueError(f"FMU '{self.name}' has no variable {var!r}{hint}") from None
 
 
+@dataclass
+class PythonBlock:
+    """A Python function in the loop: ``fn(t, inputs: list[float]) -> outputs (n floats)``."""
+
+    name: str
+    fn: object
+    inputs: tuple
+    outputs: tuple
+    sampled: bool = True
+    failed: bool = False
+
+    def __post_init__(self):
+        # The master addresses a block's variables like an FMU's: a name -> "value reference" (its position).
+        self.vr = {v: k for k, v in enumerate(self.outputs)}
+        self.vr.update({v: len(self.outputs) + k for k, v in enumerate(self.inputs)})
+        self.causality = {**{v: "output" for v in self.outputs}, **{v: "input" for v in self.inputs}}
+        self.booleans = set()
+        self.messages = []
+        self.initialised = True
+
+    def value_reference(self, var: str) -> int:
+        try:
+            return self.vr[var]
+        except KeyError:
+            raise ValueError(f"block '{self.name}' has no variable {var!r} (it has "
+                             f"{', '.join(self.vr)})") from None
+
+
 def _as_structured(table: np.ndarray, names) -> np.ndarray:
     out = np.empty(table.shape[0], dtype=[(c, float) for c in names])
     for j, c in enumerate(names):
@@ -240,6 +277,26 @@ class Cosimulation:
         for key in self._pending_parameters[name]:
             inst.value_reference(key)
         return inst
+
+    def add_block(self, name: str, fn, inputs, outputs) -> PythonBlock:
+        """Add a Python function to the loop: ``fn(t, inputs) -> outputs`` (lists of floats, in the given order).
+
+        Connect to and from it by ``"<name>.<variable>"`` like an FMU; its
+        outputs can be recorded.  An exception inside ``fn`` stops the run
+        with a :class:`CosimError` naming the block.
+        """
+        if not re.match(r"^[A-Za-z_][A-Za-z0-9_]*$", name):
+            raise ValueError(f"block name {name!r}: use letters, digits and '_'")
+        if name in self.fmus or name == REFERENCE_PREFIX:
+            raise ValueError(f"the name {name!r} is already taken")
+        if not callable(fn):
+            raise TypeError(f"block {name!r}: fn must be callable")
+        block = PythonBlock(name, fn, tuple(inputs), tuple(outputs))
+        if len(set(block.inputs) | set(block.outputs)) != len(block.inputs) + len(block.outputs):
+            raise ValueError(f"block {name!r}: variable names must be distinct")
+        self.fmus[name] = block
+        self._pending_parameters[name] = {}
+        return block
 
     def _logger_callbacks(self):
         if self._callbacks is None:
@@ -332,6 +389,9 @@ class Cosimulation:
     def initialize(self) -> None:
         """setupExperiment, parameters, enter/exit initialisation mode for every FMU."""
         for name, inst in self.fmus.items():
+            if isinstance(inst, PythonBlock):
+                inst.values = [0.0] * (len(inst.outputs) + len(inst.inputs))
+                continue
             self._call(inst, "setupExperiment", None, self.start_time)
             self._call(inst, "enterInitializationMode")
             params = self._pending_parameters.get(name, {})
@@ -380,6 +440,9 @@ class Cosimulation:
         return [self._values[sf][self._pos[sf][vr]] + off for sf, vr, off in sources]
 
     def _read(self, inst):
+        if isinstance(inst, PythonBlock):
+            self._values[inst.name] = [inst.values[vr] for vr in self._read_vrs[inst.name]]
+            return
         vrs, bools = self._read_vrs[inst.name], self._read_bools[inst.name]
         if bools:
             values = self._call(inst, "getReal", vrs) if vrs else []
@@ -401,6 +464,11 @@ class Cosimulation:
             values = staged[k][2] if jacobi else self._inputs_for(sources)
             if ref_values is not None and inst.name == self.reference_target:
                 in_vrs, values = in_vrs + self._ref_vrs, values + ref_values     # one setReal for both
+            if isinstance(inst, PythonBlock):
+                self._run_block(inst, t, in_vrs, values)
+                self._read(inst)
+                self._snap[inst.name] = self._values[inst.name]
+                continue
             if in_vrs:
                 self._call(inst, "setReal", in_vrs, values)
             if not inst.sampled:
@@ -417,6 +485,28 @@ class Cosimulation:
         self._k += 1
         self.time = self.start_time + self._k * h
         return row
+
+    def get(self, name: str, variables) -> list[float]:
+        """Current values of ``name``'s Real ``variables`` (through the status checker)."""
+        inst = self.fmus[name]
+        vrs = [inst.value_reference(v) for v in variables]
+        if isinstance(inst, PythonBlock):
+            return [inst.values[vr] for vr in vrs]
+        return list(self._call(inst, "getReal", vrs))
+
+    def _run_block(self, block, t, in_vrs, values) -> None:
+        for vr, v in zip(in_vrs, values):
+            block.values[vr] = v
+        n_out = len(block.outputs)
+        try:
+            out = [float(v) for v in block.fn(t, block.values[n_out:])]
+        except Exception as exc:
+            block.failed = True
+            raise CosimError(block.name, "block", 3, [f"{type(exc).__name__}: {exc}"], t) from exc
+        if len(out) != n_out:
+            block.failed = True
+            raise CosimError(block.name, "block", 3, [f"returned {len(out)} values, expected {n_out}"], t)
+        block.values[:n_out] = out
 
     def columns(self) -> list[str]:
         return ["time"] + (list(self._ref_names) if self.reference is not None else []) + list(self.recorded)
@@ -451,30 +541,41 @@ class Cosimulation:
     def get_state(self) -> dict:
         """Every FMU's FMU state plus the master's own (time, cached values)."""
         return {"time": self.time, "k": self._k, "values": {k: list(v) for k, v in self._values.items()},
-                "fmus": {name: self._call(inst, "getFMUstate") for name, inst in self.fmus.items()}}
+                "fmus": {name: self._call(inst, "getFMUstate") for name, inst in self.fmus.items()
+                         if not isinstance(inst, PythonBlock)},
+                "blocks": {name: list(b.values) for name, b in self.fmus.items() if isinstance(b, PythonBlock)}}
 
     def set_state(self, state: dict) -> None:
         for name, inst in self.fmus.items():
+            if isinstance(inst, PythonBlock):
+                inst.values[:] = state["blocks"][name]
+                continue
             self._call(inst, "setFMUstate", state["fmus"][name])
         self.time, self._k = state["time"], state["k"]
         self._values = {k: list(v) for k, v in state["values"].items()}
 
     def free_state(self, state: dict) -> None:
-        for name, inst in self.fmus.items():
-            self._call(inst, "freeFMUstate", state["fmus"][name])
+        for name, fmu_state in state["fmus"].items():
+            self._call(self.fmus[name], "freeFMUstate", fmu_state)
 
     # ------------------------------------------------------------- closing
     def close(self) -> None:
-        """Terminate and free every FMU that has not failed; remove the extracted files."""
+        """Terminate and free every FMU that has not failed; remove the extracted files.
+
+        Every FMU is closed even if one fails to; the failures are then raised
+        together as one :class:`CosimError` (a failed FMU is left alone: a
+        further call may crash it).
+        """
+        errors = []
         for inst in self.fmus.values():
-            if inst.failed:
-                continue       # a failed FMU may crash on a further call: leave it
-            try:
-                if inst.initialised:
-                    inst.slave.terminate()
-                inst.slave.freeInstance()
-            except Exception:
-                pass
+            if isinstance(inst, PythonBlock) or inst.failed:
+                continue
+            for function in (("terminate", "freeInstance") if inst.initialised else ("freeInstance",)):
+                try:
+                    self._call(inst, function)
+                except CosimError as exc:
+                    errors.append(exc)
+                    break
         self.fmus.clear()
         # The extracted folders are removed at interpreter exit, not here: pythonfmu
         # keeps the bundled modules imported after freeInstance, and removing their
@@ -482,10 +583,19 @@ class Cosimulation:
         # (SystemError in the third run of one process).
         _EXTRACTED.extend(self._tmpdirs)
         self._tmpdirs.clear()
+        if errors:
+            first = errors[0]
+            raise CosimError(first.fmu, first.function, first.status,
+                             [str(e) for e in errors], first.time)
 
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
-        self.close()
+    def __exit__(self, exc_type, exc, tb):
+        try:
+            self.close()
+        except CosimError:
+            if exc_type is None:
+                raise          # a clean run whose FMUs failed to close: say so
+            # otherwise the run's own error is the one to see
         return False

@@ -16,7 +16,6 @@ from pathlib import Path
 import numpy as np
 
 from ..fmi.master import Cosimulation
-from ..progress import null_progress
 
 __all__ = ["FrictionExperiment", "run_friction_experiment", "velocity_profile"]
 
@@ -81,6 +80,30 @@ def _v_ref(segs, t):
     return 0.0
 
 
+class _JointLoops:
+    """The experiment's controller as a Python block: a PI velocity loop on the tested joint, PID holds on the rest."""
+
+    def __init__(self, exp, segs, j, n, h):
+        self.exp, self.segs, self.j, self.n, self.h = exp, segs, j, n, h
+        self.hold = [0.0] * n
+        self.integ = [0.0] * n
+
+    def __call__(self, t, y):
+        exp, n, h, integ = self.exp, self.n, self.h, self.integ
+        q, dq = y[:n], y[n:]
+        tau = [0.0] * n
+        for i in range(n):
+            if i == self.j:
+                err = _v_ref(self.segs, t) - dq[i]
+                integ[i] += err * h
+                tau[i] = exp.kv * err + exp.kiv * integ[i]
+            else:
+                err = self.hold[i] - q[i]
+                integ[i] += err * h
+                tau[i] = exp.kp * err + exp.ki * integ[i] - exp.kd * dq[i]
+        return tau
+
+
 def run_friction_experiment(plant_fmu, joint: int, exp: FrictionExperiment, out_csv=None,
                             plant_values: dict | None = None, progress=None) -> dict:
     """Run the experiment on ``plant_fmu``; returns ``{"t", "q", "tau", "dq"}`` arrays and writes ``out_csv``."""
@@ -94,39 +117,24 @@ def run_friction_experiment(plant_fmu, joint: int, exp: FrictionExperiment, out_
     if not 1 <= joint <= n:
         raise ValueError(f"--joint {joint}: the plant has joints 1..{n}")
     segs, duration = velocity_profile(exp)
-    steps = int(round(duration / exp.step_size))
     h = exp.step_size
-    log = {k: np.empty(steps) for k in ("t", "q", "tau", "dq")}
     with Cosimulation(h) as sim:
-        plant = sim.add_fmu("plant", plant_fmu, plant_values)
+        sim.add_fmu("plant", plant_fmu, plant_values)
+        loop = sim.add_block("loop", _JointLoops(exp, segs, joint - 1, n, h),
+                             inputs=[f"{b}[{i}]" for b in ("q", "dq") for i in range(1, n + 1)],
+                             outputs=[f"tau[{i}]" for i in range(1, n + 1)])
+        for b in ("q", "dq"):
+            for i in range(1, n + 1):
+                sim.connect(f"plant.{b}[{i}]", f"loop.{b}[{i}]")
+        for i in range(1, n + 1):
+            sim.connect(f"loop.tau[{i}]", f"plant.tau[{i}]")
+        sim.record([f"plant.q[{joint}]", f"plant.dq[{joint}]", f"loop.tau[{joint}]"])
         sim.initialize()
-        q_vr = [plant.vr[f"q[{i}]"] for i in range(1, n + 1)]
-        dq_vr = [plant.vr[f"dq[{i}]"] for i in range(1, n + 1)]
-        tau_vr = [plant.vr[f"tau[{i}]"] for i in range(1, n + 1)]
-        y = sim._call(plant, "getReal", q_vr + dq_vr)
-        hold = list(y[:n])
-        integ = [0.0] * n
-        j = joint - 1
-        with (progress or null_progress)(steps, f"friction experiment, joint {joint}") as bar:
-            for k in range(steps):
-                t = k * h
-                q, dq = y[:n], y[n:]
-                tau = [0.0] * n
-                for i in range(n):
-                    if i == j:
-                        err = _v_ref(segs, t) - dq[i]
-                        integ[i] += err * h
-                        tau[i] = exp.kv * err + exp.kiv * integ[i]
-                    else:
-                        err = hold[i] - q[i]
-                        integ[i] += err * h
-                        tau[i] = exp.kp * err + exp.ki * integ[i] - exp.kd * dq[i]
-                sim._call(plant, "setReal", tau_vr, tau)
-                log["t"][k], log["q"][k], log["dq"][k], log["tau"][k] = t, q[j], dq[j], tau[j]
-                sim._call(plant, "doStep", t, h)
-                y = sim._call(plant, "getReal", q_vr + dq_vr)
-                if not k % 500:
-                    bar.update(k)
+        loop.fn.hold = sim.get("plant", [f"q[{i}]" for i in range(1, n + 1)])
+        data = sim.run(duration, progress=progress, label=f"friction experiment, joint {joint}")
+    steps = len(data)
+    log = {"t": data["time"], "q": data[f"plant.q[{joint}]"], "dq": data[f"plant.dq[{joint}]"],
+           "tau": data[f"loop.tau[{joint}]"]}
     if out_csv is not None:
         from ..simulation import write_csv
 
