@@ -136,7 +136,7 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_identify(args) -> int:
-    from .identification._all import identify_friction
+    from .identification import identify_friction
 
     png = args.png or str(Path(args.out).with_suffix(".png"))
     result = identify_friction(args.data, args.out, joint=args.joint, png=png, seed=args.seed, method=args.method)

@@ -25,11 +25,10 @@ def _pyplot():
 
 
 def _save(fig, path):
-    import os
+    from .io import atomic_path
 
-    tmp = f"{path}.partial.png"
-    fig.savefig(tmp, dpi=120)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
 
 
 def plot_errors_in_funnel(results: dict, funnel, path, transient_end: float = TRANSIENT_END) -> None:

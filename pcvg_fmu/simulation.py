@@ -54,21 +54,12 @@ class ClosedLoopResult:
 
 def write_csv(data: np.ndarray, path) -> None:
     """Write a structured array as CSV with a header row (the layout fmpy writes results in)."""
-    import os
-    import tempfile
+    from .io import atomic_open
 
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".partial")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(",".join(f'"{n}"' if "[" in n else n for n in data.dtype.names) + "\n")
-            table = np.column_stack([data[n].astype(float) for n in data.dtype.names])
-            np.savetxt(fh, table, delimiter=",", fmt="%.17g")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with atomic_open(path) as fh:
+        fh.write(",".join(f'"{n}"' if "[" in n else n for n in data.dtype.names) + "\n")
+        table = np.column_stack([data[n].astype(float) for n in data.dtype.names])
+        np.savetxt(fh, table, delimiter=",", fmt="%.17g")
 
 
 def run_closed_loop(controller, plant, reference, duration: float, *, progress=None,

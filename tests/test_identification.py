@@ -9,9 +9,8 @@ import numpy as np
 import pytest
 
 from pcvg_fmu.core.friction import FrictionModel, friction_value
-from pcvg_fmu.identification._all import (
+from pcvg_fmu.identification import (
     DEFAULT_BOUNDS,
-    MIN_SPEEDS,
     FitResult,
     IdentificationError,
     JointLog,
@@ -26,6 +25,7 @@ from pcvg_fmu.identification._all import (
     save_joint_log,
     synthetic_friction_log,
 )
+from pcvg_fmu.identification.logs import MIN_SPEEDS
 
 # Table 2 of the paper, joint 2, and the friction of the Section 4 two-link simulation.
 PAPER_JOINT2 = (0.0386, 1500.0, 99.0837, 0.1970, 1500.0, 0.3320)
@@ -359,7 +359,7 @@ def test_bad_data_raises_and_writes_nothing(case, good_log, tmp_path):
 
 def test_failure_while_writing_leaves_nothing(tmp_path, good_log, monkeypatch):
     """Outputs are moved into place only after both are complete."""
-    import pcvg_fmu.identification._all as ident
+    import pcvg_fmu.identification.pipeline as ident  # identify_friction looks plot_friction_fit up here
 
     def broken_plot(result, path, **kw):
         raise RuntimeError("plotting failed")

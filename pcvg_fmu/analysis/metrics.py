@@ -7,12 +7,22 @@ import numpy as np
 
 from ..core.performance import performance_function
 
-__all__ = ["Funnel", "joint_metrics", "ERROR_WINDOWS", "RMS_WINDOW", "X3_PEAK_WINDOW", "metrics_table"]
+__all__ = ["Funnel", "joint_metrics", "ERROR_WINDOWS", "RMS_WINDOW", "X3_PEAK_WINDOW", "metrics_table",
+           "windows_for"]
 
-#: (start, end) windows in seconds for the max-abs-error metrics.
+#: The paper's Section 4 windows (10 s run): (start, end) in seconds of the max-abs-error metrics,
+#: of the RMS error, and of the observer's start-up peak.  Each metric's key names its window
+#: (``max_abs_error_3_10``, ``rms_error_1_10``), so a study with other windows reports other keys.
 ERROR_WINDOWS = ((0.0, 0.5), (0.5, 3.0), (3.0, 10.0))
 RMS_WINDOW = (1.0, 10.0)
 X3_PEAK_WINDOW = (0.0, 0.5)
+
+
+def windows_for(duration: float) -> dict:
+    """The paper's windows, ended at ``duration`` instead of 10 s (for shorter runs), as keyword arguments."""
+    end = float(duration)
+    errs = tuple((lo, min(hi, end)) for lo, hi in ERROR_WINDOWS if lo < end)
+    return dict(error_windows=errs, rms_window=(RMS_WINDOW[0], min(RMS_WINDOW[1], end)), x3_window=X3_PEAK_WINDOW)
 
 
 class Funnel:
@@ -45,12 +55,16 @@ def _key(lo, hi):
     return f"{lo:g}_{hi:g}"
 
 
-def joint_metrics(t, e, tau, torque_limit, funnel: Funnel, x3_hat=None) -> list[dict]:
+def joint_metrics(t, e, tau, torque_limit, funnel: Funnel, x3_hat=None, *, error_windows=ERROR_WINDOWS,
+                  rms_window=RMS_WINDOW, x3_window=X3_PEAK_WINDOW) -> list[dict]:
     """Metrics for each joint.
 
     Parameters
     ----------
     t : (T,) ; e, tau : (T, n) ; torque_limit : (n,) ; x3_hat : (T, n) or None
+    error_windows, rms_window, x3_window : (start, end) in seconds
+        The windows of the max-abs-error, RMS-error and observer-peak
+        metrics; the keys name them (``rms_error_1_6`` for ``(1, 6)``).
     """
     t, e, tau = np.asarray(t), np.asarray(e), np.asarray(tau)
     lower, upper = funnel.bounds(t)
@@ -58,11 +72,11 @@ def joint_metrics(t, e, tau, torque_limit, funnel: Funnel, x3_hat=None) -> list[
     out = []
     for j in range(e.shape[1]):
         m = {}
-        for lo, hi in ERROR_WINDOWS:
+        for lo, hi in error_windows:
             w = _window(t, lo, hi)
             m[f"max_abs_error_{_key(lo, hi)}"] = float(np.max(np.abs(e[w, j]))) if w.any() else None
-        w = _window(t, *RMS_WINDOW)
-        m[f"rms_error_{_key(*RMS_WINDOW)}"] = float(np.sqrt(np.mean(e[w, j] ** 2))) if w.any() else None
+        w = _window(t, *rms_window)
+        m[f"rms_error_{_key(*rms_window)}"] = float(np.sqrt(np.mean(e[w, j] ** 2))) if w.any() else None
         m["fraction_inside_bounds"] = float(np.mean(inside[:, j]))
         bad = np.flatnonzero(~inside[:, j])
         m["first_violation_time"] = float(t[bad[0]]) if bad.size else None
@@ -70,21 +84,26 @@ def joint_metrics(t, e, tau, torque_limit, funnel: Funnel, x3_hat=None) -> list[
         lim = float(torque_limit[j])
         m["fraction_saturated"] = float(np.mean(np.abs(tau[:, j]) >= lim * (1 - 1e-12))) if math.isfinite(lim) else 0.0
         if x3_hat is not None:
-            w = _window(t, *X3_PEAK_WINDOW)
-            m[f"peak_abs_x3_hat_{_key(*X3_PEAK_WINDOW)}"] = float(np.max(np.abs(np.asarray(x3_hat)[w, j])))
+            w = _window(t, *x3_window)
+            m[f"peak_abs_x3_hat_{_key(*x3_window)}"] = float(np.max(np.abs(np.asarray(x3_hat)[w, j])))
         else:
-            m[f"peak_abs_x3_hat_{_key(*X3_PEAK_WINDOW)}"] = None
+            m[f"peak_abs_x3_hat_{_key(*x3_window)}"] = None
         out.append(m)
     return out
 
 
 def metrics_table(metrics: dict) -> str:
     """A fixed-width text table of ``metrics["controllers"]`` (one row per controller and joint)."""
-    cols = [("max|e| 0-0.5", "max_abs_error_0_0.5", "{:.4g}"), ("max|e| 0.5-3", "max_abs_error_0.5_3", "{:.4g}"),
-            ("max|e| 3-10", "max_abs_error_3_10", "{:.4g}"), ("rms e 1-10", "rms_error_1_10", "{:.3g}"),
-            ("inside", "fraction_inside_bounds", "{:.1%}"), ("1st exit s", "first_violation_time", "{:.3f}"),
-            ("max|tau|", "max_abs_torque", "{:.1f}"), ("sat", "fraction_saturated", "{:.1%}"),
-            ("peak|x3h|", "peak_abs_x3_hat_0_0.5", "{:.4g}")]
+    first = next((e["joints"][0] for e in metrics["controllers"].values() if e["joints"]), {})
+    windowed = []
+    for prefix, label, fmt in (("max_abs_error_", "max|e| ", "{:.4g}"), ("rms_error_", "rms e ", "{:.3g}")):
+        for key in first:
+            if key.startswith(prefix):
+                windowed.append((label + key[len(prefix):].replace("_", "-"), key, fmt))
+    cols = windowed + [
+        ("inside", "fraction_inside_bounds", "{:.1%}"), ("1st exit s", "first_violation_time", "{:.3f}"),
+        ("max|tau|", "max_abs_torque", "{:.1f}"), ("sat", "fraction_saturated", "{:.1%}"),
+        ("peak|x3h|", "peak_abs_x3_hat_0_0.5", "{:.4g}")]
     head = f"{'controller':<11}{'joint':>6}" + "".join(f"{c[0]:>14}" for c in cols)
     lines = [head, "-" * len(head)]
     for name, entry in metrics["controllers"].items():

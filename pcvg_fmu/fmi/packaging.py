@@ -234,9 +234,10 @@ def build_fmu(model_identifier: str, slave_source: str, src_dir: Path, modules, 
                 del sys.modules[name]
         _rewrite(fmu, meta, units, title, summary, equations)
         final = dest / f"{model_identifier}.fmu"
-        partial = dest / f".{model_identifier}.fmu.partial"
-        shutil.copyfile(fmu, partial)
-        os.replace(partial, final)
+        from ..io import atomic_path
+
+        with atomic_path(final) as partial:
+            shutil.copyfile(fmu, partial)
     return final
 
 

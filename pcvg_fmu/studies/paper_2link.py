@@ -1,31 +1,15 @@
 """`pcvg reproduce paper-2link`: the paper's Section 4 study, run, scored, plotted, written."""
 from __future__ import annotations
 
-import json
-import os
-import tempfile
 from pathlib import Path
 
 from ..core.controllers import make_controller
 from ..analysis.metrics import Funnel, joint_metrics, metrics_table
 from .scenarios import CONTROLLER_ORDER, PaperTwoLinkCase
+from ..io import write_json
 from ..simulation import run_closed_loop, with_lumped_uncertainty, with_replayed_observer, write_csv
 
-__all__ = ["run_paper_2link", "score", "write_outputs", "reproduce_paper_2link", "write_json"]
-
-
-def write_json(data, path) -> None:
-    """Write JSON atomically (a temp file renamed into place)."""
-    path = os.fspath(path)
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), suffix=".partial")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(data, fh, indent=2)
-            fh.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+__all__ = ["run_paper_2link", "score", "write_outputs", "reproduce_paper_2link"]
 
 
 def run_paper_2link(case: PaperTwoLinkCase | None = None, controllers=CONTROLLER_ORDER, progress=None,
