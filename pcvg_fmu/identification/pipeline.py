@@ -5,22 +5,16 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import tempfile
+from contextlib import ExitStack
 from os import PathLike
 from typing import Callable, Optional
 
+from ..io import atomic_path
 from .filtering import DEFAULT_VELOCITY_CUTOFF_HZ
 from .fitting import DE_MAXITER, DE_POPSIZE, DEFAULT_BOUNDS, FitResult, fit_friction
 from .logs import MIN_SPEEDS, is_map_header, joint_log_from_table, map_from_table, read_csv
 from .plots import plot_friction_fit
 from .segmentation import friction_map
-
-
-def _temp_beside(path: str, suffix: str) -> str:
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".", suffix=suffix)
-    os.close(fd)
-    return tmp
 
 
 def identify_friction(csv_path: str | PathLike, out_json: str | PathLike, joint: Optional[int] = None,
@@ -79,22 +73,11 @@ def identify_friction(csv_path: str | PathLike, out_json: str | PathLike, joint:
                           min_speeds=min_speeds)
     result = dataclasses.replace(result, extra=extra)
 
-    temps = []
-    try:
-        tmp_json = _temp_beside(out_json, ".json")
-        temps.append(tmp_json)
+    with ExitStack() as stack:               # both files appear only once both are written
+        tmp_json = stack.enter_context(atomic_path(out_json))
         with open(tmp_json, "w", encoding="utf-8") as fh:
             json.dump(result.to_dict(), fh, indent=2)
             fh.write("\n")
         if png is not None:
-            tmp_png = _temp_beside(png, ".png")
-            temps.append(tmp_png)
-            plot_friction_fit(result, tmp_png)
-        os.replace(tmp_json, out_json)
-        if png is not None:
-            os.replace(tmp_png, png)
-    finally:
-        for tmp in temps:
-            if os.path.exists(tmp):
-                os.remove(tmp)
+            plot_friction_fit(result, stack.enter_context(atomic_path(png)))
     return result
