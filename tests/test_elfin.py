@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from pcvg_fmu.studies.elfin.cases import (
+from pcvg_fmu.studies.elfin import (
     CONTROLLER_ORDER,
     ELFIN_B0,
     ELFIN_CASES,

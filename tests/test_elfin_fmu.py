@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from pcvg_fmu.fmi.master import Cosimulation
-from pcvg_fmu.studies.elfin.cases import elfin_case, elfin_controller_params, run_case_python
+from pcvg_fmu.studies.elfin import elfin_case, elfin_controller_params, run_case_python
 from pcvg_fmu.studies.elfin.study import cosimulate_elfin_case, table4_markdown
 
 
@@ -57,7 +57,7 @@ def test_table4_layout():
 @pytest.fixture(scope="module")
 def cartesian_scores():
     """Cases 3-5 for the three controllers (pure-Python loop, the FMU one is equal: see above)."""
-    from pcvg_fmu.studies.elfin.cases import run_cases_python, score_case
+    from pcvg_fmu.studies.elfin import run_cases_python, score_case
 
     runs = run_cases_python((3, 4, 5))
     return {n: score_case(runs[n], elfin_case(n)) for n in (3, 4, 5)}
@@ -73,7 +73,7 @@ def test_cartesian_errors_are_ordered_as_in_table4(cartesian_scores, number):
 def test_ppc_inside_the_funnel_in_case2_with_its_payload(fmu_dir):
     case = elfin_case(2)
     res = cosimulate_elfin_case(case, "ppc_vgfeso", fmu_dir=fmu_dir)
-    from pcvg_fmu.studies.elfin.cases import score_case
+    from pcvg_fmu.studies.elfin import score_case
 
     scored = score_case({"ppc_vgfeso": res}, case)["controllers"]["ppc_vgfeso"]["joints"]
     for j in (1, 2):                      # joints 2 and 3 (0-based here)

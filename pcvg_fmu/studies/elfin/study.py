@@ -12,8 +12,11 @@ from __future__ import annotations
 from pathlib import Path
 
 
-from .cases import CONTROLLER_ORDER, PAPER_TABLE4_MM, elfin_case, elfin_controller_params, run_case_python, score_case
-from ...fmi.loops import DEFAULT_FMU_DIR, cosimulate_closed_loop, ensure_fmus, fmu_path
+from .cases import CONTROLLER_ORDER, PAPER_TABLE4_MM, elfin_case
+from .gains import elfin_controller_params
+from .loop import run_case_python
+from .scoring import score_case
+from ...fmi.loops import DEFAULT_FMU_DIR, LoopConfig, cosimulate_closed_loop, ensure_fmus, fmu_path
 from ...core.params import flat_params
 from ...simulation import ClosedLoopResult, with_columns, write_csv
 
@@ -34,10 +37,11 @@ def cosimulate_elfin_case(case, kind: str, params=None, fmu_dir=DEFAULT_FMU_DIR,
     ensure_fmus(fmu_dir, kinds=(kind,), joints=(6,), plants=("elfin3",))
     params = params or elfin_controller_params(case.sample_period)[kind]
     offset = [-float(o) for o in case.joint_offset]
-    res = cosimulate_closed_loop(fmu_path(fmu_dir, kind, 6), fmu_dir / "Elfin3Arm.fmu", case.controller_reference(),
-                                 case.duration, case.sample_period, controller_params=flat_params(params),
-                                 plant_params=case.plant_params(), progress=progress, controller_name=kind,
-                                 label=f"elfin case {case.number} {kind} (fmu)", q_offset=offset)
+    config = LoopConfig(fmu_path(fmu_dir, kind, 6), fmu_dir / "Elfin3Arm.fmu", case.controller_reference(),
+                        case.duration, case.sample_period, controller_params=flat_params(params),
+                        plant_params=case.plant_params(), controller_name=kind,
+                        label=f"elfin case {case.number} {kind} (fmu)", q_offset=offset)
+    res = cosimulate_closed_loop(config, progress=progress)
     data = res.data.copy()
     for base in _POSITION_COLUMNS[1:]:          # the plant's q is absolute already
         if f"{base}[1]" in data.dtype.names:
@@ -100,7 +104,7 @@ def reproduce_elfin(study: str, out_dir=None, engine: str = "fmu", fmu_dir=DEFAU
     """Run, score and write one Section 5 study; returns (metrics, written paths)."""
     from ...analysis.metrics import metrics_table
     from ...plots import plot_cartesian_errors, plot_joint_errors
-    from ..paper_2link import write_json
+    from ...io import write_json
 
     if study not in STUDIES:
         raise ValueError(f"study {study!r}: choose from {sorted(STUDIES)}")
