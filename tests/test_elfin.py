@@ -199,7 +199,9 @@ def test_case1_ppc_stays_inside_its_funnel_without_saturating(case1_ppc):
         assert joints[j]["fraction_inside_bounds"] == 1.0, (j + 1, joints[j])
         assert joints[j]["fraction_saturated"] == 0.0
         assert joints[j]["max_abs_torque"] < limits[j]
-        assert joints[j]["rms_error_1_10"] < ELFIN_FUNNEL["mu_inf"]
+        key = f"rms_error_1_{case.duration:g}"
+        assert joints[j][key] < ELFIN_FUNNEL["mu_inf"]
+        assert "rms_error_1_10" not in joints[j]        # the windows end with the run
     lower, upper = case.funnel().bounds(t)
     e = res.column("q") - res.column("q_ref")
     assert np.all((e[:, list(MOVING)] > lower[:, list(MOVING)]) & (e[:, list(MOVING)] < upper[:, list(MOVING)]))

@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from ...references.cartesian import cartesian_errors
-from ...analysis.metrics import joint_metrics
+from ...analysis.metrics import windows_for, joint_metrics
 from .cases import JOINT_CASE_JOINTS, PAPER_TABLE4_MM, ElfinCase, elfin_case
 from .gains import plant_torque_limits
 from .loop import run_case_python
@@ -63,7 +63,7 @@ def score_case(results_by_controller: dict, case: ElfinCase) -> dict:
         t = res.data["time"]
         e = res.column("q") - res.column("q_ref")
         x3 = res.column("x3_hat") if "x3_hat[1]" in res.names() else None
-        entry = {"joints": joint_metrics(t, e, res.column("tau"), limits, funnel, x3)}
+        entry = {"joints": joint_metrics(t, e, res.column("tau"), limits, funnel, x3, **windows_for(case.duration))}
         if case.cartesian:
             w = _window_mask(t, case.score_window)
             p = np.column_stack([res.data[c][w] for c in ("x", "y", "z")])
