@@ -164,3 +164,22 @@ def test_observer_exposes_its_friction_rows():
     ctrl = make_controller("ppc_vgfeso", default_params("ppc_vgfeso", 2))
     assert ctrl.observer.friction_rows == ctrl.params.friction.rows()
     assert not hasattr(ctrl.observer, "_g")
+
+
+# ------------------------------------------------------------ CLI expressions
+def test_expressions_can_write_nan_and_inf():
+    from pcvg_fmu.references.trajectories import compile_expression
+
+    assert compile_expression("inf")(0.0) == float("inf")
+    assert compile_expression("nan")(0.0) != compile_expression("nan")(0.0)
+    assert compile_expression("min(1, inf) * t")(2.0) == 2.0
+
+
+def test_a_math_error_names_the_expression_and_the_time():
+    from pcvg_fmu.references.trajectories import compile_expression
+
+    f = compile_expression("sqrt(1 - t)")
+    with pytest.raises(ValueError, match=r"'sqrt\(1 - t\)' at t = 2 s: math domain error"):
+        f(2.0)
+    with pytest.raises(ValueError, match=r"'1/t' at t = 0 s"):
+        compile_expression("1/t")

@@ -88,7 +88,7 @@ class HoldReference:
 # ------------------------------------------------------------ user-given references
 _ALLOWED_NAMES = {name: getattr(math, name) for name in (
     "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "exp", "log", "log10",
-    "sqrt", "pi", "e", "fabs", "floor", "ceil", "copysign", "hypot", "radians", "degrees")}
+    "sqrt", "pi", "e", "fabs", "floor", "ceil", "copysign", "hypot", "radians", "degrees", "inf", "nan")}
 _ALLOWED_NAMES.update(abs=abs, min=min, max=max)
 #: Step of the central differences that give dq_ref and ddq_ref of an expression without them.
 EXPRESSION_DIFF_STEP = 1e-4
@@ -118,7 +118,10 @@ def compile_expression(text: str):
     code = compile(tree, "<reference>", "eval")
 
     def f(t: float) -> float:
-        return float(eval(code, {"__builtins__": {}}, {**_ALLOWED_NAMES, "t": t}))
+        try:
+            return float(eval(code, {"__builtins__": {}}, {**_ALLOWED_NAMES, "t": t}))
+        except (ArithmeticError, ValueError, TypeError) as exc:
+            raise ValueError(f"reference expression {text!r} at t = {t:g} s: {exc}") from None
 
     f(0.0)
     return f
