@@ -32,7 +32,7 @@ from pcvg_fmu.studies.elfin import (
 from pcvg_fmu.references.kinematics import forward_kinematics
 from pcvg_fmu.core.params import ADRCParams, PIDParams, PPCParams
 from pcvg_fmu.references.trajectories import HoldReference
-from plant_models.six_dof import Elfin3Params
+from plant_models.elfin3 import Elfin3Params
 
 MOVING = (1, 2)                 # joints 2 and 3, 0-based
 AMPLITUDE = 0.0873              # rad, the paper's Cases 1-2
@@ -213,6 +213,7 @@ def case3_runs():
     return case, {name: run_case_python(case, name) for name in ("ppc_vgfeso", "pid")}
 
 
+@pytest.mark.slow
 def test_case3_ppc_beats_pid_through_the_whole_square(case3_runs):
     case, results = case3_runs
     for res in results.values():

@@ -63,6 +63,7 @@ def cartesian_scores():
     return {n: score_case(runs[n], elfin_case(n)) for n in (3, 4, 5)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("number", [3, 4, 5])
 def test_cartesian_errors_are_ordered_as_in_table4(cartesian_scores, number):
     c = cartesian_scores[number]["controllers"]
@@ -70,6 +71,7 @@ def test_cartesian_errors_are_ordered_as_in_table4(cartesian_scores, number):
         assert c["ppc_vgfeso"][key] < c["adrc"][key] < c["pid"][key], key
 
 
+@pytest.mark.slow
 def test_ppc_inside_the_funnel_in_case2_with_its_payload(fmu_dir):
     case = elfin_case(2)
     res = cosimulate_elfin_case(case, "ppc_vgfeso", fmu_dir=fmu_dir)

@@ -36,6 +36,7 @@ def demo(fmu_dir, tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_demo_equals_the_pure_python_loop(demo, python_study):
     results, metrics = python_study
     fmu_metrics = json.loads((demo / "metrics.json").read_text())
@@ -47,6 +48,7 @@ def test_demo_equals_the_pure_python_loop(demo, python_study):
             assert np.max(np.abs(data[f"tau[{j}]"] - res.data[f"tau[{j}]"])) < 1e-9
 
 
+@pytest.mark.slow
 def test_demo_writes_figures_and_table(demo):
     for f in ("fig2_errors_in_funnel.png", "fig3_observer_errors.png", "fig4_torques.png", "table.txt"):
         assert (demo / f).stat().st_size > 1000 or f == "table.txt"

@@ -4,6 +4,8 @@ import json
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow       # experiments on plant FMUs and fits: the long end-to-end runs
+
 from pcvg_fmu.cli import main
 from pcvg_fmu.fmi.build import friction_start_values
 from pcvg_fmu.fmi.loops import LoopConfig, cosimulate_closed_loop
@@ -91,7 +93,7 @@ def test_experiment_and_identification_on_the_six_joint_plant(fmu_dir, tmp_path)
     exp = FrictionExperiment(velocities=tuple(np.geomspace(0.005, 1.0, 6)), hold=1.0, min_span=0.01)
     run_friction_experiment(fmu_dir / "Elfin3Arm.fmu", 2, exp, csv)
     result = identify_friction(csv, tmp_path / "p.json", png=tmp_path / "p.png")
-    # the plant's true joint-2 friction (plant_models.six_dof default: s, a, b, c, k, d)
+    # the plant's true joint-2 friction (plant_models.elfin3 default: s, a, b, c, k, d)
     true = FrictionModel([[0.5, 150.0, 10.0, 2.5, 150.0, 2.0]])
     v = np.linspace(-1.0, 1.0, 2001)[:, None]
     v = v[np.abs(v[:, 0]) >= 0.005]

@@ -57,6 +57,7 @@ def test_vgfeso_with_exact_friction_model_converges():
     assert late[:, 0].max() < 1e-2 and late[:, 1].max() < 0.2
 
 
+@pytest.mark.slow
 def test_friction_model_in_observer_beats_leso_on_a_frictional_plant():
     F = FrictionModel([[0.5, 1000.0, 60.0, 2.5, 1000.0, 3.0]])
     with_model = ObserverParams(n_joints=1, b0=1.0, omegaT=60.0, friction=F.scaled(0.8))

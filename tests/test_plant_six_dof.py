@@ -1,4 +1,4 @@
-"""Tests of the six-joint Elfin3 plant (plant_models.six_dof).
+"""Tests of the six-joint Elfin3 plant (plant_models.elfin3).
 
 The dynamics are checked by pairs of independent computations: the
 composite-rigid-body mass matrix against Newton-Euler columns, the
@@ -19,10 +19,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from plant_models.elfin3 import (DATA_FILE, DEFAULT_MAX_SUBSTEP, GRAVITY, N_JOINTS, TRUE_FRICTION_RATE,
+                                 TRUE_STICTION_RATIO, TRUE_STRIBECK_SLOW_RATE, Elfin3Arm, Elfin3Params,
+                                 rpy_matrix, snap_quarter_turn)
 from plant_models.friction import NO_FRICTION, JointFriction
-from plant_models.six_dof import (DATA_FILE, DEFAULT_MAX_SUBSTEP, GRAVITY, N_JOINTS, TRUE_FRICTION_RATE,
-                                  TRUE_STICTION_RATIO, TRUE_STRIBECK_SLOW_RATE, Elfin3Arm, Elfin3Params,
-                                  rpy_matrix, snap_quarter_turn)
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED_DATA = REPO.parent / "shared" / "data" / "elfin3.json"
@@ -109,7 +109,7 @@ def test_package_ships_its_own_copy_of_the_data():
 
 
 def test_plant_imports_nothing_from_the_controller_package():
-    code = ("import sys, plant_models.six_dof; "
+    code = ("import sys, plant_models.elfin3, plant_models.fmi.specs; "
             "print([m for m in sys.modules if m.split('.')[0] == 'pcvg_fmu'])")
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
                          check=True)

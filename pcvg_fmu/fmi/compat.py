@@ -6,13 +6,17 @@ pythonfmu 0.7 falls short in four ways that this module answers:
    InitialUnknowns.  :func:`register` records each variable's unit,
    bounds and dependencies in ``slave.fmu_meta`` for the build
    (:mod:`pcvg_fmu.fmi.packaging`), which writes them.
-2. Its binary's ``findClass`` releases the borrowed namespace dict of the
-   FMU's entry module once per instantiation.  A generated entry module
-   defines no functions, so nothing else holds that dict: it dies on the
-   second instantiation ("module has no attribute ...", then a crash).
-   :func:`hold_entry_namespace`, called from each slave's ``__init__`` (once
-   per instantiation), keeps one strong reference per instantiation, so every
-   host (fmpy, libcosim, Ecos) gets the balance, not only our master.
+2. Its binary's ``findClass`` re-executes the FMU's entry module in the
+   module's own namespace dict and then releases that dict, which it only
+   borrowed, once per instantiation.  A generated entry module defines no
+   functions, so nothing else holds the dict: it is freed during the first
+   instantiation and the second finds no class ("module has no attribute
+   ...", then a crash).  The re-execution defines the entry class again, so
+   each slave base calls :func:`hold_entry_namespace` from
+   ``__init_subclass__``: one strong reference per instantiation, taken
+   before the release (``__init__`` would come too late: the dict is already
+   freed then).  Every host (fmpy, libcosim, Ecos) gets the balance, not only
+   our master.  (The import at build time adds one more: harmless.)
 3. It ignores the return value of ``exit_initialization_mode``: only an
    exception fails the call (as fmi2Fatal).  :func:`fail_initialisation`
    logs the reason and raises, and holds the objects that the binary's error
@@ -34,9 +38,12 @@ _HELD_AFTER_FAILURE: list = []
 _ENTRY_NAMESPACES: list = []
 
 
-def hold_entry_namespace(slave) -> None:
-    """Balance pythonfmu's release of the entry module's namespace (workaround 2 of the module docstring)."""
-    module = sys.modules.get(type(slave).__module__)
+def hold_entry_namespace(cls) -> None:
+    """Balance pythonfmu's release of the entry module's namespace (workaround 2 of the module docstring).
+
+    Call it from the slave base's ``__init_subclass__`` with the new class.
+    """
+    module = sys.modules.get(cls.__module__)
     if module is not None:
         _ENTRY_NAMESPACES.append(module.__dict__)
 

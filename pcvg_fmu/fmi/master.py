@@ -90,39 +90,6 @@ def _remove_extracted() -> None:
 _VAR = re.compile(r"^(?P<fmu>[A-Za-z_][A-Za-z0-9_]*)\.(?P<var>.+)$")
 
 
-def _preload_slave_module(unzip_dir: str) -> None:
-    """Import a pythonfmu FMU's entry module ourselves, afresh, and hold its namespace.
-
-    pythonfmu's binary (0.7) imports the module named in
-    resources/slavemodule.txt, re-executes it in the module's namespace, and
-    then releases the namespace dict it only borrowed (``PyModule_GetDict``
-    gives a borrowed reference).  Each instantiation so drops one reference
-    too many: the dict dies while the module still uses it, a second instance
-    meets an empty module ("module has no attribute ..."), and the freed
-    memory is later reused (a SystemError or a segmentation fault a few runs
-    on).  Holding one extra reference to the dict per instantiation balances
-    the count.  Importing afresh from this FMU's own resources also means two
-    FMUs built from different sources under one model identifier each run
-    their own code.
-    """
-    import importlib
-    import sys
-
-    resources = os.path.join(unzip_dir, "resources")
-    marker = os.path.join(resources, "slavemodule.txt")
-    if not os.path.isfile(marker):
-        return                      # not a pythonfmu FMU
-    with open(marker, encoding="utf-8") as fh:
-        name = fh.read().strip()
-    sys.modules.pop(name, None)
-    sys.path.insert(0, resources)
-    try:
-        module = importlib.import_module(name)
-    finally:
-        sys.path.remove(resources)
-    _KEEP_ALIVE.append((module, module.__dict__))
-
-
 class CosimError(RuntimeError):
     """An FMU reported an error (or worse); the message includes the FMU's log."""
 
@@ -263,7 +230,6 @@ class Cosimulation:
         causality = {v.name: v.causality for v in md.modelVariables}
         if sampled is None:
             sampled = "sample_period" in vr
-        _preload_slave_module(unzip)
         slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
                           instanceName=name)
         inst = FmuInstance(name, path, md, slave, unzip, vr, causality, sampled, booleans)

@@ -1,33 +1,76 @@
-"""TEMPORARY plant specs over the flat layout (replaced by the plant package's own)."""
+"""One spec per plant FMU: what a build bundles, how it names the FMU, and what it documents.
+
+The build (build_scripts) reads :data:`PLANTS`.  For each spec it copies every
+file of ``modules`` and ``data_files`` (paths relative to ``plant_models/``)
+to the same relative path inside a package of a name unique to that FMU and
+source version, writes empty stub ``__init__.py`` files for that package and
+its sub-folders, and generates the FMU's entry module: a class named
+``model_identifier`` deriving from ``slave`` ("module path relative to
+plant_models:class name").  The bundled modules therefore import each other
+with explicit relative imports of the module files, never through an
+``__init__``.
+
+This module needs neither pythonfmu nor the plants: it only describes them.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .units import ELFIN3_UNITS, TWO_LINK_UNITS
+
+__all__ = ["PlantFmuSpec", "PLANTS"]
+
 
 @dataclass(frozen=True)
 class PlantFmuSpec:
-    name: str
-    model_identifier: str
-    slave: str
-    modules: tuple
-    data_files: tuple
-    units: dict
+    name: str                 # "two_link", "elfin3"
+    model_identifier: str     # "TwoLinkArm", "Elfin3Arm"
+    slave: str                # "fmi.two_link:TwoLinkSlave": module path relative to plant_models, colon, class
+    modules: tuple[str, ...]  # files to bundle, paths relative to plant_models/
+    data_files: tuple[str, ...]   # e.g. ("data/elfin3.json",)
+    units: dict               # unit name -> SI base-unit exponents, e.g. {"N.m": dict(kg=1, m=2, s=-2)}
     title: str
     summary: str
-    equations: str
+    equations: str            # plain text, for the FMU's documentation
 
 
-def _units(module, name):
-    import importlib
-    return getattr(importlib.import_module(f"plant_models.{module}"), name)
+TWO_LINK_EQUATIONS = """M(q) ddq + C(q, dq) dq + G(q) + F(dq) = sat(tau) + tau_d(t) + tau_ext      (1)
+  M, C, G of the planar two-link arm (Chen et al. 2024, Table 1), angles from the horizontal
+  F(v) = s (tanh(a v) - tanh(b v)) + c tanh(k v) + d v per joint
+  tau_d,i(t) = sum_k disturbance_amplitude[i,k] sin(disturbance_frequency[i,k] t)
+  m2 steps to m2_after_step at payload_step_time; RK4 with substeps <= max_substep"""
 
+ELFIN3_EQUATIONS = """(M(q) + diag(gear^2 J_rotor)) ddq + C(q, dq) dq + G(q) = sat(tau) - F(dq) + tau_ext
+  M by the composite-rigid-body algorithm, C dq + G by recursive Newton-Euler (URDF frames of the Elfin3)
+  F(v) = s (tanh(a v) - tanh(b v)) + c tanh(k v) + d v per joint
+  payload: point mass at the tool point (tool_offset_z along joint 6), optional step at payload_step_time
+  q output rounded to 2 pi / (encoder counts x gear) when quantise_encoder = 1; RK4 substeps <= max_substep"""
 
-PLANTS = {
-    "two_link": PlantFmuSpec("two_link", "TwoLinkArm", "fmu_slave:TwoLinkSlave",
-                             ("friction.py", "integrators.py", "two_link.py", "fmu_base.py", "fmu_slave.py"), (),
-                             _units("fmu_slave", "PLANT_UNITS"), "Two-link arm plant", "Two-link arm.", "(1)"),
-    "elfin3": PlantFmuSpec("elfin3", "Elfin3Arm", "fmu_slave_elfin3:Elfin3Slave",
-                           ("friction.py", "integrators.py", "six_dof.py", "fmu_base.py", "fmu_slave_elfin3.py"),
-                           ("data/elfin3.json",), _units("fmu_slave_elfin3", "ELFIN3_UNITS"), "Elfin3 plant",
-                           "Elfin3.", "(1)"),
+PLANTS: dict[str, PlantFmuSpec] = {
+    "two_link": PlantFmuSpec(
+        name="two_link",
+        model_identifier="TwoLinkArm",
+        slave="fmi.two_link:TwoLinkSlave",
+        modules=("friction.py", "integrators.py", "two_link.py", "fmi/base.py", "fmi/units.py", "fmi/two_link.py"),
+        data_files=(),
+        units=TWO_LINK_UNITS,
+        title="Two-link arm plant",
+        summary="The planar two-link arm of Chen et al. 2024, Section 4, as an FMI 2.0 co-simulation FMU "
+                "(plant_models): inputs tau, tau_ext; outputs q, dq, ddq.",
+        equations=TWO_LINK_EQUATIONS,
+    ),
+    "elfin3": PlantFmuSpec(
+        name="elfin3",
+        model_identifier="Elfin3Arm",
+        slave="fmi.elfin3:Elfin3Slave",
+        modules=("friction.py", "integrators.py", "elfin3/params.py", "elfin3/kernels.py", "elfin3/arm.py",
+                 "fmi/base.py", "fmi/units.py", "fmi/elfin3.py"),
+        data_files=("data/elfin3.json",),
+        units=ELFIN3_UNITS,
+        title="Elfin3 six-joint arm plant",
+        summary="The six-joint Han's Robot Elfin3 arm (kinematic and inertial figures from the vendor's URDF) as an "
+                "FMI 2.0 co-simulation FMU (plant_models): inputs tau, tau_ext; outputs q, dq and the tool point "
+                "x, y, z.",
+        equations=ELFIN3_EQUATIONS,
+    ),
 }

@@ -74,9 +74,12 @@ class ControllerSlave(Fmi2Slave):
     version = "0.1.0"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
 
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        hold_entry_namespace(cls)          # pythonfmu workaround 2 (see pcvg_fmu.fmi.compat)
+
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        hold_entry_namespace(self)
         kind, n = get_kind(self.KIND), self.N_JOINTS
         self.description = f"{kind.title} joint controller for {n} joints (Chen et al., Symmetry 2024, 16, 423)"
         self.fmu_meta = {}

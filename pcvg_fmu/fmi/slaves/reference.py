@@ -45,9 +45,12 @@ class ReferenceSlave(Fmi2Slave):
     description = "Reference trajectories of the Elfin3 experiments (Chen et al. 2024, Cases 1-5)"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=4.0, step_size=1e-3)
 
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        hold_entry_namespace(cls)          # pythonfmu workaround 2 (see pcvg_fmu.fmi.compat)
+
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        hold_entry_namespace(self)
         self.fmu_meta = {}
         self.p = {"trajectory": float(JOINT_TRAJECTORY), "omega": math.pi}
         for i in range(N):

@@ -37,7 +37,7 @@ Results are returned in absolute angles.  An FMU set-up must do the same:
 subtract ``ElfinCase.joint_offset`` from the plant's ``q`` before the
 controller and feed it ``ElfinCase.controller_reference()``.
 
-The plant is :class:`plant_models.six_dof.Elfin3Arm` with its default
+The plant is :class:`plant_models.elfin3.Elfin3Arm` with its default
 ("not_from_vendor") drive figures, RK4 substeps of at most 0.5 ms, and
 encoder quantisation on (19 bits on the motor, gear 101:
 4.7e-7 rad at the joint; with the fixed gains, switching it off changes no
@@ -208,7 +208,7 @@ class ElfinCase:
 
     # ------------------------------------------------------------ the plant
     def plant_overrides(self) -> dict:
-        """Keyword overrides of ``plant_models.six_dof.Elfin3Params.from_json`` for this case."""
+        """Keyword overrides of ``plant_models.elfin3.Elfin3Params.from_json`` for this case."""
         return {"payload_mass": float(self.payload_mass), "max_substep": float(self.max_substep),
                 "quantise_encoder": bool(self.quantise_encoder)}
 
@@ -223,7 +223,7 @@ class ElfinCase:
 
     def make_plant(self):
         """A fresh ``Elfin3Arm`` at ``q0``, at rest, with this case's payload."""
-        from plant_models.six_dof import Elfin3Arm, Elfin3Params
+        from plant_models.elfin3 import Elfin3Arm, Elfin3Params
 
         return Elfin3Arm(Elfin3Params.from_json(**self.plant_overrides()), q0=self.q0)
 

@@ -21,7 +21,7 @@ Fixed parts of every controller
   0.0175 < 0.025 in Cases 1-2, 0 in Cases 3-5.  The same funnel scores every
   controller.
 * Friction model of the PPC-VGFESO: 0.8 x the plant's true friction,
-  g1..g6 = (s, a, b, c, k, d) of ``plant_models.six_dof.default_true_friction``
+  g1..g6 = (s, a, b, c, k, d) of ``plant_models.elfin3.default_true_friction``
   (e.g. joint 2: 0.4, 150, 10, 2.0, 150, 1.6).  ADRC and PID have none.
 * Observer ramp (14), PPC-VGFESO and ADRC alike, as the paper does "for
   safety": omega0 = 0, tL = 0.3 s (Table 3).
@@ -147,7 +147,7 @@ __all__ = [
 # ----------------------------------------------------------------- plant-derived constants
 def plant_inertia_b0(payload_mass: float = 0.0, pose: Sequence[float] = HOME_POSE) -> tuple:
     """1 / M_ii of the plant at ``pose`` (reflected rotor inertia included), per joint (1/(kg m^2))."""
-    from plant_models.six_dof import Elfin3Arm, Elfin3Params
+    from plant_models.elfin3 import Elfin3Arm, Elfin3Params
 
     arm = Elfin3Arm(Elfin3Params.from_json(payload_mass=payload_mass), q0=pose)
     m = arm.mass_matrix(arm.q)
@@ -164,14 +164,14 @@ def nominal_friction_model(scale: float = NOMINAL_FRICTION_SCALE) -> FrictionMod
     The plant's law ``s (tanh(a v) - tanh(b v)) + c tanh(k v) + d v`` is eq. (10)
     with g1..g6 = (s, a, b, c, k, d); the amplitudes g1, g4, g6 are scaled.
     """
-    from plant_models.six_dof import Elfin3Params
+    from plant_models.elfin3 import Elfin3Params
 
     return FrictionModel([f.as_tuple() for f in Elfin3Params.from_json().friction]).scaled(scale)
 
 
 def plant_torque_limits() -> tuple:
     """The plant's effort limits (N m), the controllers' torque limits."""
-    from plant_models.six_dof import Elfin3Params
+    from plant_models.elfin3 import Elfin3Params
 
     return tuple(Elfin3Params.from_json().effort_limit)
 

@@ -11,33 +11,40 @@ from __future__ import annotations
 import math
 
 from pythonfmu import Fmi2Causality, Fmi2Variability
-from pythonfmu.default_experiment import DefaultExperiment
 
-from .fmu_base import PlantSlave
-from .friction import JointFriction
-from .six_dof import N_JOINTS, Elfin3Arm, Elfin3Params
+from ..elfin3.arm import Elfin3Arm
+from ..elfin3.params import N_JOINTS, Elfin3Params
+from ..friction import JointFriction
+from .base import PlantSlave
+from .units import ELFIN3_UNITS
 
-__all__ = ["Elfin3Slave", "ELFIN3_UNITS"]
+__all__ = ["Elfin3Slave", "DEFAULT_Q0"]
 
-ELFIN3_UNITS = {"rad": dict(rad=1), "rad/s": dict(rad=1, s=-1), "N.m": dict(kg=1, m=2, s=-2), "kg": dict(kg=1),
-                "m": dict(m=1), "m/s2": dict(m=1, s=-2), "s": dict(s=1), "s/rad": dict(s=1, rad=-1),
-                "N.m.s/rad": dict(kg=1, m=2, s=-1, rad=-1), "kg.m2": dict(kg=1, m=2), "1": {}}
-
-_SCALARS = (("payload_mass", "kg", "point mass at the tool (before any payload step)"),
-            ("payload_step_time", "s", "time of the payload step (a negative value: no step)"),
-            ("payload_mass_after", "kg", "payload after the step"),
-            ("gravity", "m/s2", "gravitational acceleration along -z of the base"),
-            ("quantise_encoder", "1", "1: q is rounded to the encoder resolution; 0: exact"),
-            ("max_substep", "s", "largest RK4 substep inside a communication step"))
-_PER_JOINT = (("q0", "rad", "initial joint position"), ("dq0", "rad/s", "initial joint velocity"),
-              ("effort_limit", "N.m", "torque limit"),
-              ("rotor_inertia", "kg.m2", "motor rotor inertia (motor side; reflected through the gear)"),
-              ("friction_stiction", "N.m", "friction: break-away excess s"),
-              ("friction_stribeck_fast", "s/rad", "friction: fast Stribeck rate a"),
-              ("friction_stribeck_slow", "s/rad", "friction: slow Stribeck rate b"),
-              ("friction_coulomb", "N.m", "friction: Coulomb torque c"),
-              ("friction_coulomb_rate", "s/rad", "friction: Coulomb smoothing rate k"),
-              ("friction_viscous", "N.m.s/rad", "friction: viscous coefficient d"))
+#: Scalar parameters: name, unit, description, validation rule (of Elfin3Params or of this slave).
+_SCALARS = (("payload_mass", "kg", "point mass at the tool (before any payload step)", ">=0"),
+            ("payload_step_time", "s", "time of the payload step (a negative value: no step)", ""),
+            ("payload_mass_after", "kg", "payload after the step (used when payload_step_time >= 0)", ">=0"),
+            ("gravity", "m/s2", "gravitational acceleration along -z of the base", ""),
+            ("quantise_encoder", "1", "1: q is rounded to the encoder resolution; 0: exact", "0|1"),
+            ("max_substep", "s", "largest RK4 substep inside a communication step", ">0"))
+#: Per-joint parameters: name, unit, description template ({i}: joint), rule.
+_PER_JOINT = (("q0", "rad", "initial joint position, joint {i}", ""),
+              ("dq0", "rad/s", "initial joint velocity, joint {i}", ""),
+              ("effort_limit", "N.m", "torque limit of joint {i}: the commanded torque is clipped at "
+                                      "+-effort_limit", ">0"),
+              ("rotor_inertia", "kg.m2", "motor rotor inertia of joint {i} (motor side; reflected through "
+                                         "the gear)", ">=0"),
+              ("friction_stiction", "N.m", "break-away (stiction) excess torque s of the friction of joint {i}",
+               ">=0"),
+              ("friction_stribeck_fast", "s/rad",
+               "fast Stribeck rate a of the friction of joint {i} (>= the slow rate b when the stiction s > 0)", ">=0"),
+              ("friction_stribeck_slow", "s/rad", "slow Stribeck rate b of the friction of joint {i}", ">=0"),
+              ("friction_coulomb", "N.m", "Coulomb torque c of the friction of joint {i}", ">=0"),
+              ("friction_coulomb_rate", "s/rad", "Coulomb smoothing rate k of the friction of joint {i}", ">=0"),
+              ("friction_viscous", "N.m.s/rad", "viscous coefficient d of the friction of joint {i}", ">=0"))
+#: name -> (unit, description, rule) of every parameter.
+_PARAMETERS = {**{n: (u, d, r) for n, u, d, r in _SCALARS},
+               **{f"{n}[{i}]": (u, d.format(i=i), r) for n, u, d, r in _PER_JOINT for i in range(1, N_JOINTS + 1)}}
 #: Start pose of the FMU: the arm's Cartesian-test pose (upper arm 15 deg forward, forearm level, tool down).
 DEFAULT_Q0 = (0.0, -math.pi / 12, 5 * math.pi / 12, 0.0, math.pi / 2, 0.0)
 
@@ -50,7 +57,7 @@ class Elfin3Slave(PlantSlave):
     version = "0.1.0"
     description = ("Six-joint Han's Robot Elfin3 arm: rigid-body dynamics from the vendor's URDF figures, rotor "
                    "inertia through the gear, Stribeck friction, payload at the tool, encoder quantisation")
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=2.0, step_size=1e-3)
+    UNITS = ELFIN3_UNITS
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -59,21 +66,17 @@ class Elfin3Slave(PlantSlave):
                   "gravity": d.gravity, "quantise_encoder": 0.0, "max_substep": d.max_substep}
         per_joint = {"q0": DEFAULT_Q0, "dq0": (0.0,) * N_JOINTS, "effort_limit": d.effort_limit,
                      "rotor_inertia": d.rotor_inertia}
-        for k, name in enumerate(n for n, _, _ in _PER_JOINT[4:]):
+        for k, name in enumerate(n for n, _, _, _ in _PER_JOINT[4:]):
             per_joint[name] = tuple(f.as_tuple()[k] for f in d.friction)
-        for name, _, _ in _PER_JOINT:
+        for name, _, _, _ in _PER_JOINT:
             for i in range(N_JOINTS):
                 self.p[f"{name}[{i + 1}]"] = float(per_joint[name][i])
         self.u = {"tau": [0.0] * N_JOINTS, "tau_ext": [0.0] * N_JOINTS}
         self.y = {"q": list(DEFAULT_Q0), "dq": [0.0] * N_JOINTS, "tool": [0.0, 0.0, 0.0]}
-        meta = {n: (u, s) for n, u, s in _SCALARS + _PER_JOINT}
+        if set(self.p) != set(_PARAMETERS):
+            raise ValueError(f"parameters without a unit and description: {sorted(set(self.p) ^ set(_PARAMETERS))}")
         for key in self.p:
-            base, _, idx = key.partition("[")
-            unit, desc = meta[base]
-            desc = f"{desc}, joint {idx.rstrip(']')}" if idx else desc
-            self._add(key, Fmi2Causality.parameter, Fmi2Variability.fixed, unit, desc,
-                      getter=(lambda k=key: self.p[k]), setter=self._param_setter(key),
-                      start=self.p[key])
+            self._add_parameter(key, *_PARAMETERS[key])
         for name, desc in (("tau", "commanded joint torque (clipped at effort_limit)"),
                            ("tau_ext", "external disturbance torque")):
             for i in range(N_JOINTS):
@@ -101,7 +104,7 @@ class Elfin3Slave(PlantSlave):
         if flag not in (0.0, 1.0):
             raise ValueError(f"quantise_encoder = {flag}: must be 0 or 1")
         step = p["payload_step_time"] if p["payload_step_time"] >= 0 else None
-        fr_names = [n for n, _, _ in _PER_JOINT[4:]]
+        fr_names = [n for n, _, _, _ in _PER_JOINT[4:]]
         friction = [JointFriction(*(p[f"{n}[{i + 1}]"] for n in fr_names)) for i in range(N_JOINTS)]
         return Elfin3Params.from_json(payload_mass=p["payload_mass"], payload_step_time=step,
                                       payload_mass_after=p["payload_mass_after"] if step is not None else None,
