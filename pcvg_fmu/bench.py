@@ -4,6 +4,8 @@ from __future__ import annotations
 import time
 import timeit
 
+from .core.controllers import KIND_ORDER
+
 __all__ = ["bench_controller_steps", "bench_paper_case", "main"]
 
 
@@ -50,7 +52,7 @@ def bench_paper_case() -> list[tuple[str, float, float]]:
 
     case = PaperTwoLinkCase()
     rows = []
-    for name in ("ppc_vgfeso", "adrc", "pid"):
+    for name in KIND_ORDER:
         t0 = time.perf_counter()
         run_paper_2link(case, controllers=(name,))
         rows.append((name, time.perf_counter() - t0, case.duration))
@@ -74,7 +76,7 @@ def bench_fmu_loop(fmu_dir="dist/fmus", duration: float = 10.0) -> list[dict]:
     case = PaperTwoLinkCase(duration=duration)
     rows = []
     original = cosim.Cosimulation._call
-    for name in ("ppc_vgfeso", "adrc", "pid"):
+    for name in KIND_ORDER:
         spent = defaultdict(float)
 
         def timed(self, inst, function, *args, _spent=spent):

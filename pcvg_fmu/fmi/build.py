@@ -203,7 +203,9 @@ def default_start_values(kind: str, n_joints: int, friction=None, friction_joint
         from ..core.params import flat_params
         from ..studies.elfin.gains import elfin_controller_params
 
-        values.update(flat_params(elfin_controller_params()[kind]))
+        tuned = elfin_controller_params().get(kind)          # a kind the Elfin3 study has not tuned: defaults
+        if tuned is not None:
+            values.update(flat_params(tuned))
     if friction is not None and kind == "ppc_vgfeso":
         values.update(friction_start_values(friction, n_joints, friction_joint))
     return values
