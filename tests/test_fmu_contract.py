@@ -129,3 +129,28 @@ def test_every_fmu_instantiates_100_times_in_one_plain_fmpy_process(fmu_dir):
     run = subprocess.run([sys.executable, "-c", code, *(str(fmu_dir / f"{n}.fmu") for n in names)],
                          capture_output=True, text=True, timeout=900)
     assert run.returncode == 0 and run.stdout.strip() == "done", run.stderr[-2000:]
+
+
+def test_baked_start_values_survive_a_host_that_removes_each_extraction(fmu_dir):
+    """fmpy reuses the imported bundle after it removes the folder the bundle first came from."""
+    from pcvg_fmu.studies.elfin.gains import elfin_controller_params
+
+    code = ("import shutil, sys, tempfile\n"
+            "from fmpy import extract, read_model_description\n"
+            "from fmpy.fmi2 import FMU2Slave\n"
+            "path = sys.argv[1]\n"
+            "md = read_model_description(path)\n"
+            "vr = {v.name: v.valueReference for v in md.modelVariables}\n"
+            "for k in range(3):\n"
+            "    d = extract(path, unzipdir=tempfile.mkdtemp())\n"
+            "    s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,\n"
+            "                  instanceName=f'i{k}')\n"
+            "    s.instantiate()\n"
+            "    print(repr(s.getReal([vr['kp[2]']])[0]))\n"
+            "    s.freeInstance()\n"
+            "    shutil.rmtree(d)\n")
+    run = subprocess.run([sys.executable, "-c", code, str(fmu_dir / "PcvgPid6.fmu")], capture_output=True,
+                         text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    want = elfin_controller_params()["pid"].kp[1]
+    assert [float(x) for x in run.stdout.split()] == [want] * 3

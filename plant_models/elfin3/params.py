@@ -63,6 +63,10 @@ GRAVITY = 9.81
 """Gravitational acceleration (m/s^2), along -z of the base frame."""
 
 DATA_FILE = Path(__file__).resolve().parent.parent / "data" / "elfin3.json"
+#: The package's data, read once at import.  Inside an FMU the module stays imported after the folder it
+#: was extracted to is removed (fmpy removes it after a run; the next instance reuses the module), so the
+#: default data must not be read from the file again later.
+_DEFAULT_DATA_TEXT = DATA_FILE.read_text(encoding="utf-8")
 """The package's own copy of the Elfin3 data, ``plant_models/data/elfin3.json`` (found relative to
 this module, so that it still loads when the package is bundled under another name)."""
 
@@ -389,8 +393,11 @@ class Elfin3Params:
         unknown = sorted(set(overrides) - known)
         if unknown:
             raise ValueError(f"unknown Elfin3Params field(s) {unknown}; known: {sorted(known)}")
-        with open(DATA_FILE if path is None else path, encoding="utf-8") as stream:
-            data = json.load(stream)
+        if path is None:
+            data = json.loads(_DEFAULT_DATA_TEXT)
+        else:
+            with open(path, encoding="utf-8") as stream:
+                data = json.load(stream)
         try:
             joints = data["joints"]
             drive = data["not_from_vendor"]

@@ -38,13 +38,19 @@ __all__ = ["ControllerSlave"]
 START_VALUES_FILE = "start_values.json"
 
 
-def _build_start_values(known: dict) -> dict:
-    """Start values from ``start_values.json`` at the top of the bundled package, if the build wrote one."""
+def _build_start_values(resources: str | None, known: dict) -> dict:
+    """Start values from ``start_values.json`` at the top of this FMU's bundled package, if the build wrote one.
+
+    The file is looked up in this instance's own ``resources`` folder, not
+    beside this module: a host may reuse the imported module after the folder
+    it first came from is gone (fmpy removes it after each run).
+    """
     import json
     import os
 
-    top = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))   # <pkg>/fmi/slaves/
-    path = os.path.join(top, START_VALUES_FILE)
+    if not resources:
+        return {}
+    path = os.path.join(resources, __name__.split(".")[0], START_VALUES_FILE)
     if not os.path.isfile(path):
         return {}
     with open(path, encoding="utf-8") as fh:
@@ -84,7 +90,7 @@ class ControllerSlave(Fmi2Slave):
         self.description = f"{kind.title} joint controller for {n} joints (Chen et al., Symmetry 2024, 16, 423)"
         self.fmu_meta = {}
         self._par = flat_params(default_params(kind.key, n))
-        self._par.update(_build_start_values(self._par))
+        self._par.update(_build_start_values(self.resources, self._par))
         self._in = {sig.name: [0.0] * n for sig in INPUTS}
         self._outputs = kind.outputs
         self._out = {sig.name: [0.0] * n for sig in self._outputs}
