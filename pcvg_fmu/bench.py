@@ -79,10 +79,10 @@ def bench_fmu_loop(fmu_dir="dist/fmus", duration: float = 10.0) -> list[dict]:
     for name in KIND_ORDER:
         spent = defaultdict(float)
 
-        def timed(self, inst, function, *args, _spent=spent):
+        def timed(self, inst, function, *args, _spent=spent, **kwargs):
             t0 = time.perf_counter()
             try:
-                return original(self, inst, function, *args)
+                return original(self, inst, function, *args, **kwargs)
             finally:
                 _spent[(inst.name, function)] += time.perf_counter() - t0
 

@@ -235,10 +235,10 @@ class Cosimulation:
         inst = FmuInstance(name, path, md, slave, unzip, vr, causality, sampled, booleans)
         self.fmus[name] = inst
         try:
-            slave.instantiate(callbacks=self._logger_callbacks(), loggingOn=True)
-        except Exception:
+            self._call(inst, "instantiate", callbacks=self._logger_callbacks(), loggingOn=True)
+        except CosimError:
             del self.fmus[name]
-            raise CosimError(name, "fmi2Instantiate", 3, inst.messages or ["the FMU could not be instantiated"]) from None
+            raise
         self._pending_parameters[name] = dict(parameters or {})
         for key in self._pending_parameters[name]:
             inst.value_reference(key)
@@ -340,17 +340,25 @@ class Cosimulation:
                 self.recorded.append(s)
 
     # ------------------------------------------------------------ FMI calls
-    def _call(self, inst: FmuInstance, function: str, *args):
+    def _call(self, inst: FmuInstance, function: str, *args, **kwargs):
+        """Every FMI call of the master goes through here: any status above warning becomes a CosimError."""
         from fmpy.fmi1 import FMICallException
 
         if inst.failed:
             raise CosimError(inst.name, function, 3, inst.messages + ["the FMU failed before; not called again"],
                              self.time)
         try:
-            return getattr(inst.slave, function)(*args)
+            return getattr(inst.slave, function)(*args, **kwargs)
         except FMICallException as exc:
             inst.failed = exc.status >= FMI_ERROR     # discard is recoverable; error and fatal are not
             raise CosimError(inst.name, function, exc.status, inst.messages, self.time) from None
+        except Exception as exc:
+            if function != "instantiate":
+                raise
+            # fmpy reports a NULL instance with a plain Exception: the FMU's log (logging is on) says why
+            inst.failed = True
+            raise CosimError(inst.name, "fmi2Instantiate", FMI_ERROR,
+                             inst.messages or [f"the FMU could not be instantiated ({exc})"]) from None
 
     def initialize(self) -> None:
         """setupExperiment, parameters, enter/exit initialisation mode for every FMU."""
