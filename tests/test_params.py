@@ -14,14 +14,14 @@ from pcvg_fmu.core.params import (ADRCParams, ObserverParams, ParameterError, PI
     (dict(rho1=0.0), r"rho1\[1\] = 0.0: must be > 0"),
     (dict(rho2=(1.1, -1.0)), r"rho2\[2\] = -1.0: must be > 0"),
     (dict(k1=-0.01), r"k1\[1\] = -0.01: must be > 0"),
-    (dict(k2=-40.0), r"k2\[1\] = -40.0: must be >= 0"),
+    (dict(k2=-40.0), r"k2\[1\] = -40.0: must be > 0"),
     (dict(R=0.0), r"R\[1\] = 0.0: must be > 0"),
     (dict(l=-4.0), r"l\[1\] = -4.0: must be > 0"),
     (dict(tL=-0.5), r"tL\[1\] = -0.5: must be >= 0"),
     (dict(omega0=130.0), r"omegaT\[1\] = 120.0: must be >= omega0\[1\] = 130.0"),
-    (dict(sample_period=0.0), r"sample_period = 0.0: must be finite and > 0"),
-    (dict(sample_period=-1e-3), r"sample_period = -0.001: must be finite and > 0"),
-    (dict(b0=(0.5, 0.0)), r"b0\[2\] = 0.0: must be nonzero"),
+    (dict(sample_period=0.0), r"sample_period = 0.0: must be > 0 and <= 0.1 s"),
+    (dict(sample_period=-1e-3), r"sample_period = -0.001: must be > 0"),
+    (dict(b0=(0.5, 0.0)), r"b0\[2\] = 0.0: must be > 0"),
     (dict(b0=(0.5, 1.0, 2.0)), r"b0: expected 2 values \(one per joint\), got 3"),
     (dict(k2=float("nan")), r"k2\[1\] = nan: must be finite"),
     (dict(mu0=math.inf), r"mu0\[1\] = inf: must be finite"),
@@ -40,7 +40,7 @@ def test_parameter_error_is_a_value_error():
 
 @pytest.mark.parametrize("factory, overrides, match", [
     (paper_adrc_params, dict(kp=-1.0), r"kp\[1\] = -1.0: must be >= 0"),
-    (paper_adrc_params, dict(b0=0.0), r"b0\[1\] = 0.0: must be nonzero"),
+    (paper_adrc_params, dict(b0=0.0), r"b0\[1\] = 0.0: must be > 0"),
     (paper_adrc_params, dict(omegaT=100.0), r"omegaT\[1\] = 100.0: must be >= omega0\[1\] = 120.0"),
     (paper_adrc_params, dict(tL=-1.0), r"tL\[1\] = -1.0: must be >= 0"),
     (paper_pid_params, dict(kd=(400.0, -1.0)), r"kd\[2\] = -1.0: must be >= 0"),
@@ -66,3 +66,32 @@ def test_scalars_broadcast_and_are_frozen():
         p.k2 = 1.0
     assert ObserverParams(n_joints=3, b0=1.0, omegaT=50.0).omegaT == (50.0,) * 3
     assert isinstance(paper_adrc_params(), ADRCParams) and isinstance(paper_pid_params(), PIDParams)
+
+
+# Issue 13, list 1: values that break the loop were accepted; each is now refused, naming the parameter,
+# its value and the rule.
+@pytest.mark.parametrize("overrides, match", [
+    (dict(b0=-1.0), r"b0\[1\] = -1.0: must be > 0 and <= 1e\+06"),
+    (dict(b0=1e300), r"b0\[1\] = 1e\+300: must be > 0 and <= 1e\+06"),
+    (dict(sample_period=1e300), r"sample_period = 1e\+300: must be > 0 and <= 0.1 s"),
+    (dict(rho1=1e300), r"rho1\[1\] = 1e\+300: must be > 0 and <= 10"),
+    (dict(rho2=1e300), r"rho2\[1\] = 1e\+300"),
+    (dict(k1=1e300), r"k1\[1\] = 1e\+300: must be > 0 and <= 1000"),
+    (dict(k2=1e300), r"k2\[1\] = 1e\+300"),
+    (dict(l=1e300), r"l\[1\] = 1e\+300"),
+    (dict(k2=0.0), r"k2\[1\] = 0.0: must be > 0"),
+    (dict(omegaT=1e300), r"omegaT\[1\] = 1e\+300: must be > 0 and <= 100000"),
+])
+def test_values_that_break_the_loop_are_refused(overrides, match):
+    with pytest.raises(ParameterError, match=match):
+        paper_ppc_params(**overrides)
+
+
+@pytest.mark.parametrize("g", [1, 4, 6])
+def test_a_bad_friction_parameter_is_named(g):
+    from pcvg_fmu.core.friction import FrictionModel
+
+    row = [0.4, 800.0, 48.0, 2.0, 800.0, 2.4]
+    row[g - 1] = 1e300
+    with pytest.raises(ParameterError, match=rf"friction_g{g}\[2\] = 1e\+300: must be >= 0 and <= 10000"):
+        paper_ppc_params(friction=FrictionModel([[0.4, 800.0, 48.0, 2.0, 800.0, 2.4], row]))

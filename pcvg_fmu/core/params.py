@@ -18,7 +18,7 @@ from .friction import FrictionModel
 
 __all__ = ["ParameterError", "PPCParams", "ADRCParams", "PIDParams", "ObserverParams",
            "paper_ppc_params", "paper_adrc_params", "paper_pid_params", "paper_friction_model",
-           "PAPER_TRUE_FRICTION", "PAPER_SAMPLE_PERIOD", "flat_params"]
+           "PAPER_TRUE_FRICTION", "PAPER_SAMPLE_PERIOD", "flat_params", "Range", "PARAMETER_RANGES"]
 
 PerJoint = Union[float, Sequence[float]]
 
@@ -74,6 +74,50 @@ def _nonzero(name, values):
 _MAY_BE_INFINITE = ("torque_limit",)
 
 
+@dataclass(frozen=True)
+class Range:
+    """A parameter's physical range: ``lo < v`` (or ``<=``) and ``v <= hi``; the rule as the error says it."""
+
+    lo: float
+    hi: float
+    lo_open: bool = True
+
+    def ok(self, v: float) -> bool:
+        return (v > self.lo if self.lo_open else v >= self.lo) and v <= self.hi
+
+    @property
+    def rule(self) -> str:
+        low = f"must be {'>' if self.lo_open else '>='} {self.lo:g}"
+        return low if math.isinf(self.hi) else f"{low} and <= {self.hi:g}"
+
+
+#: One validation table for every controller parameter (FMI name without the joint index): the core's
+#: parameter classes, the Python FMUs (min/max in the model description, and the error at
+#: exitInitializationMode) and the native FMUs all read it.  The bounds are physical: wide enough for
+#: any arm, narrow enough that a value outside is a mistake (b0 = 1e300, sample_period = 1e300, ...).
+PARAMETER_RANGES = {
+    "sample_period": Range(0.0, 0.1),
+    "torque_limit": Range(0.0, math.inf),
+    "mu0": Range(0.0, 10.0), "mu_inf": Range(0.0, 10.0), "l": Range(0.0, 1e3),
+    "rho1": Range(0.0, 10.0), "rho2": Range(0.0, 10.0),
+    "k1": Range(0.0, 1e3), "k2": Range(0.0, 1e5), "R": Range(0.0, 1e9),
+    "b0": Range(0.0, 1e6), "omegaT": Range(0.0, 1e5), "omega0": Range(0.0, 1e5, lo_open=False),
+    "tL": Range(0.0, 1e3, lo_open=False),
+    "kp": Range(0.0, 1e9, lo_open=False), "kv": Range(0.0, 1e5, lo_open=False),
+    "ki": Range(0.0, 1e10, lo_open=False), "kd": Range(0.0, 1e7, lo_open=False),
+    "derivative_filter": Range(0.0, 10.0, lo_open=False),
+    # friction model (10): amplitudes in N m, rates in s/rad, viscous in N m s/rad
+    "friction_g1": Range(0.0, 1e4, lo_open=False), "friction_g2": Range(0.0, 1e5, lo_open=False),
+    "friction_g3": Range(0.0, 1e5, lo_open=False), "friction_g4": Range(0.0, 1e4, lo_open=False),
+    "friction_g5": Range(0.0, 1e5, lo_open=False), "friction_g6": Range(0.0, 1e4, lo_open=False),
+}
+
+
+def _in_range(name: str, values, key: str | None = None) -> None:
+    rng = PARAMETER_RANGES[key or name]
+    _require(name, values, rng.rule, rng.ok)
+
+
 class _JointParams:
     """Shared post-init: normalise per-joint fields, check n_joints, sample_period, torque_limit."""
 
@@ -87,10 +131,13 @@ class _JointParams:
             object.__setattr__(self, name, _per_joint(name, getattr(self, name), n,
                                                       allow_inf=name in _MAY_BE_INFINITE))
         ts = self.sample_period
-        if not (isinstance(ts, (int, float)) and math.isfinite(ts) and ts > 0):
-            raise ParameterError(f"sample_period = {ts}: must be finite and > 0")
+        if not (isinstance(ts, (int, float)) and not isinstance(ts, bool) and math.isfinite(ts)
+                and PARAMETER_RANGES["sample_period"].ok(ts)):
+            raise ParameterError(f"sample_period = {ts}: {PARAMETER_RANGES['sample_period'].rule} s")
         object.__setattr__(self, "sample_period", float(ts))
-        _positive("torque_limit", self.torque_limit)
+        for name in self._per_joint_fields:
+            if name in PARAMETER_RANGES:
+                _in_range(name, getattr(self, name))
 
     def _check_friction(self):
         fr = self.friction
@@ -102,6 +149,9 @@ class _JointParams:
             fr = FrictionModel.repeat(fr.gamma[0], self.n_joints)
         if fr.n_joints != self.n_joints:
             raise ParameterError(f"friction: expected parameters for {self.n_joints} joints, got {fr.n_joints}")
+        for k in range(6):
+            name = f"friction_g{k + 1}"
+            _in_range(name, [row[k] for row in fr.rows()])
         object.__setattr__(self, "friction", fr)
 
     def to_dict(self) -> dict:

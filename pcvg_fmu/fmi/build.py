@@ -23,6 +23,7 @@ from pathlib import Path
 
 from ..core.controllers.registry import KIND_ORDER, get_kind
 from . import packaging
+from .compat import ENTRY_NAMESPACE_FIX
 from .naming import REFERENCE_MODEL_IDENTIFIER, UNITS, model_identifier
 
 __all__ = ["ControllerSpec", "PlantSpec", "ReferenceSpec", "fmu_specs", "build_all", "ensure_fmus",
@@ -60,7 +61,9 @@ def _digest(root: Path, files, data_files=(), extra: str = "") -> str:
 
 
 def _entry(package: str, module: str, base: str, model_id: str, doc: str, body: str = "    pass\n") -> str:
+    """The generated entry module of an FMU: the slave class, after pythonfmu workaround 2 (:mod:`.compat`)."""
     return (f'"""FMU entry point: {doc} (generated)."""\n'
+            f"{ENTRY_NAMESPACE_FIX}"
             f"from {package}.{module} import {base} as _Base\n\n\n"
             f"class {model_id}(_Base):\n{body}")
 

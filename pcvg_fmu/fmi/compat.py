@@ -6,17 +6,19 @@ pythonfmu 0.7 falls short in four ways that this module answers:
    InitialUnknowns.  :func:`register` records each variable's unit,
    bounds and dependencies in ``slave.fmu_meta`` for the build
    (:mod:`pcvg_fmu.fmi.packaging`), which writes them.
-2. Its binary's ``findClass`` re-executes the FMU's entry module in the
-   module's own namespace dict and then releases that dict, which it only
-   borrowed, once per instantiation.  A generated entry module defines no
-   functions, so nothing else holds the dict: it is freed during the first
-   instantiation and the second finds no class ("module has no attribute
-   ...", then a crash).  The re-execution defines the entry class again, so
-   each slave base calls :func:`hold_entry_namespace` from
-   ``__init_subclass__``: one strong reference per instantiation, taken
-   before the release (``__init__`` would come too late: the dict is already
-   freed then).  Every host (fmpy, libcosim, Ecos) gets the balance, not only
-   our master.  (The import at build time adds one more: harmless.)
+2. Its binary's ``findClass`` (run at every fmi2Instantiate) executes the
+   FMU's entry module once more, with the module's namespace as globals and
+   a fresh dict as locals, and then releases that namespace, which it only
+   borrowed, once.  A generated entry module defines no functions, so the
+   module is the namespace's only holder: it is freed during the first
+   instantiation (before the slave's ``__init__`` runs) and the second finds
+   no class ("module has no attribute ..."; the freed memory is reused and
+   crashes the interpreter later, typically at exit).  The build puts
+   :data:`ENTRY_NAMESPACE_FIX` into every entry module: during that
+   re-execution only (``locals() is not globals()``) it adds the one
+   reference that is released right after.  One taken per one released, in
+   every host (fmpy, libcosim, Ecos), with no object holding extra pointers
+   to the namespace (which the cycle collector would find inconsistent).
 3. It ignores the return value of ``exit_initialization_mode``: only an
    exception fails the call (as fmi2Fatal).  :func:`fail_initialisation`
    logs the reason and raises, and holds the objects that the binary's error
@@ -26,26 +28,18 @@ pythonfmu 0.7 falls short in four ways that this module answers:
 """
 from __future__ import annotations
 
-import sys
-
 from pythonfmu import Boolean, Real
 
-__all__ = ["register", "register_real", "fail_initialisation", "hold_entry_namespace"]
+__all__ = ["register", "register_real", "fail_initialisation", "ENTRY_NAMESPACE_FIX"]
 
 #: Objects handed to pythonfmu's binary when an initialisation fails (see :func:`fail_initialisation`).
 _HELD_AFTER_FAILURE: list = []
-#: One reference to the entry module's namespace per instantiation (see :func:`hold_entry_namespace`).
-_ENTRY_NAMESPACES: list = []
-
-
-def hold_entry_namespace(cls) -> None:
-    """Balance pythonfmu's release of the entry module's namespace (workaround 2 of the module docstring).
-
-    Call it from the slave base's ``__init_subclass__`` with the new class.
-    """
-    module = sys.modules.get(cls.__module__)
-    if module is not None:
-        _ENTRY_NAMESPACES.append(module.__dict__)
+#: Code at the top of every generated entry module (workaround 2 of the module docstring).
+ENTRY_NAMESPACE_FIX = (
+    "import ctypes as _ctypes\n"
+    "if locals() is not globals():   # pythonfmu 0.7 re-executes this module, then releases its namespace once\n"
+    "    _ctypes.pythonapi.Py_IncRef(_ctypes.py_object(globals()))\n"
+)
 
 
 def register(slave, name, causality, variability, unit, description, getter, setter=None, start=None,

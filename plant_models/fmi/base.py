@@ -16,7 +16,6 @@ description ("must be > 0"); the model still refuses 0 at initialisation.
 from __future__ import annotations
 
 import math
-import sys
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 from pythonfmu.default_experiment import DefaultExperiment
@@ -28,8 +27,6 @@ __all__ = ["PlantSlave", "RULES", "ordinal"]
 #: instance, its class and its log queue twice (once in the handler, once on destruction).
 _KEEP_AFTER_FAILURE: list = []
 
-#: The ``__dict__`` of the FMU's entry module, once per instantiation (see PlantSlave.__init_subclass__).
-_KEEP_ENTRY_MODULE_DICTS: list = []
 
 #: rule -> (min, max, text appended to the description).  "": finite, no bound.
 RULES = {"": (None, None, ""),
@@ -51,19 +48,6 @@ class PlantSlave(Fmi2Slave):
     UNITS: dict = {}
 
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
-
-    def __init_subclass__(cls, **kwargs):
-        # pythonfmu 0.7's binary (findClass) re-executes the FMU's entry module in that module's own
-        # __dict__ and then releases the dict, which it only borrowed, once per instantiation.  The
-        # generated entry module (one class, no functions) holds the dict's only reference, so the dict
-        # is freed at the first instantiation and the second finds no slave class.  The re-execution
-        # defines the entry class again, which lands here: one extra strong reference per instantiation
-        # balances the over-release, taken before it (PlantSlave.__init__ would come too late: the
-        # dict is already freed when the first instance is constructed).
-        super().__init_subclass__(**kwargs)
-        module = sys.modules.get(cls.__module__)
-        if module is not None:
-            _KEEP_ENTRY_MODULE_DICTS.append(module.__dict__)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

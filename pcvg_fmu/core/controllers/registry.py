@@ -12,11 +12,12 @@ construction, never a silent default.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields
 from typing import Callable
 
 from ..friction import FrictionModel
-from ..params import (ADRCParams, ParameterError, PIDParams, PPCParams, paper_adrc_params, paper_pid_params,
+from ..params import (PARAMETER_RANGES, ADRCParams, ParameterError, PIDParams, PPCParams, paper_adrc_params, paper_pid_params,
                       paper_ppc_params)
 from .adrc import ADRC
 from .base import Controller
@@ -74,14 +75,10 @@ PARAMETERS = {
     "friction_g6": ("N.m.s/rad", "friction model g6: viscous coefficient (eq. 10)"),
 }
 
-#: Inclusive bounds (min, max; None: unbounded) that the parameter rules imply, written into the model
-#: description.  A rule "> 0" appears as min 0: the strict part is checked at initialisation.
-PARAMETER_BOUNDS = {
-    "mu0": (0.0, None), "mu_inf": (0.0, None), "l": (0.0, None), "rho1": (0.0, None), "rho2": (0.0, None),
-    "k1": (0.0, None), "k2": (0.0, None), "omegaT": (0.0, None), "omega0": (0.0, None), "tL": (0.0, None),
-    "R": (0.0, None), "torque_limit": (0.0, None), "sample_period": (0.0, None),
-    "kp": (0.0, None), "kv": (0.0, None), "ki": (0.0, None), "kd": (0.0, None), "derivative_filter": (0.0, None),
-}
+#: (min, max) of each parameter for the model description, from the one validation table
+#: (:data:`pcvg_fmu.core.params.PARAMETER_RANGES`).  FMI's min and max are inclusive: an open end
+#: ("> 0") appears as min 0, and the strict part is checked at initialisation.
+PARAMETER_BOUNDS = {name: (r.lo, None if math.isinf(r.hi) else r.hi) for name, r in PARAMETER_RANGES.items()}
 
 _EQ_PPC = """Per joint, sampled every sample_period (zero-order hold), e = q - q_ref:
   mu(t) = (mu0 - mu_inf) exp(-l t) + mu_inf                                  (5)

@@ -30,7 +30,7 @@ from pythonfmu.default_experiment import DefaultExperiment
 from ...core.controllers.registry import (INPUTS, PARAMETER_BOUNDS, default_params, get_kind, make_controller,
                                          params_from_flat)
 from ...core.params import ParameterError, flat_params
-from ..compat import fail_initialisation, hold_entry_namespace, register
+from ..compat import fail_initialisation, register
 
 __all__ = ["ControllerSlave"]
 
@@ -79,10 +79,6 @@ class ControllerSlave(Fmi2Slave):
     license = "MIT"
     version = "0.1.0"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
-
-    def __init_subclass__(cls, **kwargs):
-        super().__init_subclass__(**kwargs)
-        hold_entry_namespace(cls)          # pythonfmu workaround 2 (see pcvg_fmu.fmi.compat)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -21,7 +21,7 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 
 from ...references.cartesian import DEFAULT_START_POSE, CartesianSquareReference
-from ..compat import fail_initialisation, hold_entry_namespace, register_real
+from ..compat import fail_initialisation, register_real
 from ...references.kinematics import forward_kinematics
 from ...references.trajectories import CosineReference
 
@@ -44,10 +44,6 @@ class ReferenceSlave(Fmi2Slave):
     version = "0.1.0"
     description = "Reference trajectories of the Elfin3 experiments (Chen et al. 2024, Cases 1-5)"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=4.0, step_size=1e-3)
-
-    def __init_subclass__(cls, **kwargs):
-        super().__init_subclass__(**kwargs)
-        hold_entry_namespace(cls)          # pythonfmu workaround 2 (see pcvg_fmu.fmi.compat)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
