@@ -30,7 +30,8 @@ from __future__ import annotations
 
 from pythonfmu import Boolean, Real
 
-__all__ = ["register", "register_real", "fail_initialisation", "ENTRY_NAMESPACE_FIX"]
+__all__ = ["register", "register_real", "fail_initialisation", "raise_to_host", "checked_references",
+           "StepContract", "ENTRY_NAMESPACE_FIX"]
 
 #: Objects handed to pythonfmu's binary when an initialisation fails (see :func:`fail_initialisation`).
 _HELD_AFTER_FAILURE: list = []
@@ -68,6 +69,45 @@ def register_real(slave, name, causality, variability, unit, description, getter
     register(slave, name, causality, variability, unit, description, getter, setter, start, deps, init_deps)
 
 
+def raise_to_host(slave, exc: Exception) -> None:
+    """Log ``exc`` as an error and raise it: pythonfmu's only non-OK status outside doStep (fmi2Fatal).
+
+    Any exception that leaves a slave method makes pythonfmu's binary release
+    the slave instance, its class and its log queue once in its error handler
+    and once more when the instance is freed; one extra reference to each,
+    held for the life of the process, keeps them valid.
+    """
+    from pythonfmu.enums import Fmi2Status
+
+    slave.log(str(exc), Fmi2Status.error)
+    _HELD_AFTER_FAILURE.append((slave, type(slave), slave.log_queue))
+    raise exc
+
+
+def checked_references(slave, vrs, kind: str, writing: bool) -> None:
+    """Refuse value references this FMU does not have, of another type, or (writing) not writable now.
+
+    ``kind`` is ``"Real"`` or ``"Boolean"``.  Inputs may be set at any time;
+    parameters only before exitInitializationMode (they are fixed).
+    """
+    variables = slave.vars
+    for vr in vrs:
+        var = variables.get(vr)
+        if var is None:
+            raise_to_host(slave, ValueError(f"valueReference {vr} is not a variable of this FMU"))
+        if type(var).__name__ != kind:
+            raise_to_host(slave, TypeError(f"{var.name} (valueReference {vr}) is a {type(var).__name__}, "
+                                           f"not a {kind}"))
+        if writing:
+            causality = getattr(var.causality, "name", str(var.causality))
+            if causality not in ("input", "parameter"):
+                raise_to_host(slave, ValueError(f"{var.name} (valueReference {vr}) is an {causality}: only inputs "
+                                                "and parameters can be set"))
+            if causality == "parameter" and slave.initialised:
+                raise_to_host(slave, ValueError(f"{var.name} (valueReference {vr}) is a fixed parameter: set it "
+                                                "before exitInitializationMode"))
+
+
 def fail_initialisation(slave, exc: Exception) -> None:
     """Log ``exc`` as the reason initialisation failed and raise it (pythonfmu's only non-OK status here).
 
@@ -82,3 +122,36 @@ def fail_initialisation(slave, exc: Exception) -> None:
     slave.log(f"invalid parameter: {exc}", Fmi2Status.error)
     _HELD_AFTER_FAILURE.append((slave, type(slave), slave.log_queue))
     raise exc
+
+
+class StepContract:
+    """The checks every slave of ours makes before ``doStep`` (the FMI doStep contract).
+
+    ``current_time`` must equal the FMU's own time (within ``TIME_TOLERANCE``),
+    ``0 < step_size <= MAX_STEP`` and finite, and the instance must be
+    initialised and not terminated.  :meth:`refusal` returns why a call is
+    refused (the slave logs it and returns False: fmi2Discard), or None.
+    """
+
+    #: Largest communication step accepted (s).
+    MAX_STEP = 1.0
+    #: Allowed distance between doStep's currentCommunicationPoint and the FMU's time (s).
+    TIME_TOLERANCE = 1e-8
+
+    def __init__(self):
+        self.time = 0.0
+        self.terminated = False
+
+    def refusal(self, current_time: float, step_size: float) -> str | None:
+        import math
+
+        if self.terminated:
+            return "doStep after fmi2Terminate"
+        if not (math.isfinite(current_time) and math.isfinite(step_size)):
+            return f"doStep(t = {current_time}, h = {step_size}): time and step must be finite"
+        if not 0.0 < step_size <= self.MAX_STEP:
+            return f"doStep(h = {step_size:g} s): the step must be > 0 and <= {self.MAX_STEP:g} s"
+        if abs(current_time - self.time) > self.TIME_TOLERANCE * max(1.0, abs(self.time)):
+            return (f"doStep(t = {current_time:.12g} s): the FMU is at t = {self.time:.12g} s; a step must start "
+                    "where the last one ended (roll back with setFMUstate)")
+        return None

@@ -127,13 +127,23 @@ def cosimulate_case(case, kind: str, fmu_dir=None, progress=None, label: str | N
 
 
 def load_start_values(path) -> dict:
-    """``{"controller": {"k2[1]": 30, ...}, "plant": {...}}`` from a JSON file."""
-    import json
+    """``{"controller": {"k2[1]": 30, ...}, "plant": {...}}`` from a JSON file.
 
-    with open(path, encoding="utf-8") as fh:
-        data = json.load(fh)
+    A missing, empty or malformed file, or one whose values are not numbers,
+    raises :class:`pcvg_fmu.io.InputError` naming the file.
+    """
+    from numbers import Real
+
+    from ..io import InputError, load_json_file
+
+    data = load_json_file(path, "start-values file")
+    shape = '{"controller": {name: value}, "plant": {...}}'
     if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
-        raise ValueError(f"{path}: expected {{\"controller\": {{name: value}}, \"plant\": {{...}}}}")
+        raise InputError(f"{path}: expected {shape}")
+    for fmu, values in data.items():
+        for name, value in values.items():
+            if not isinstance(value, Real):
+                raise InputError(f"{path}: {fmu}.{name} = {value!r}: a start value must be a number")
     return data
 
 
@@ -143,12 +153,33 @@ def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: 
              n_joints: int | None = None) -> ClosedLoopResult:
     """`pcvg simulate`: any controller FMU on any plant FMU; writes ``out`` (CSV) when given.
 
-    On an FMU error the rows recorded so far are written to ``<out>.incomplete.csv``
-    (and the error says so) before the error is raised again.
+    Before the run, ``out``'s folder is checked writable (:class:`pcvg_fmu.io.InputError`
+    otherwise) and an older ``out`` and ``<out>.incomplete.csv`` are removed,
+    so that whatever stops the run, no file there looks like its result.  On
+    an FMU error the rows recorded so far are written to ``<out>.incomplete.csv``
+    (and the error says so) before the error is raised again; a successful run
+    writes ``out`` only.
     """
+    import math
+
     from .master import CosimError
+    from ..io import InputError, check_writable_folder
     from ..simulation import write_csv
 
+    for what, value in (("stop time", stop_time), ("step size", step_size)):
+        if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise InputError(f"{what} = {value!r}: must be a finite number > 0")
+    if step_size > stop_time:
+        raise InputError(f"step size {step_size:g} s is longer than the stop time {stop_time:g} s")
+    incomplete = None
+    if out is not None:
+        out = Path(out)
+        incomplete = out.with_suffix(".incomplete.csv")
+        check_writable_folder(out.parent)
+        for old in (out, incomplete):
+            if old.is_dir():
+                raise InputError(f"{old}: is a folder, cannot be the result CSV")
+            old.unlink(missing_ok=True)
     try:
         config = LoopConfig(controller_fmu, plant_fmu, reference, stop_time, step_size,
                             controller_params=controller_values, plant_params=plant_values, order=order,
@@ -156,12 +187,10 @@ def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: 
                             n_joints=n_joints)
         result = cosimulate_closed_loop(config, progress)
     except CosimError as exc:
-        if out is not None and exc.partial is not None and len(exc.partial):
-            path = Path(out).with_suffix(".incomplete.csv")
-            write_csv(exc.partial, path)
-            exc.args = (f"{exc.args[0]} -- the {len(exc.partial)} rows before the failure are in {path}",)
+        if incomplete is not None and exc.partial is not None and len(exc.partial):
+            write_csv(exc.partial, incomplete)
+            exc.args = (f"{exc.args[0]} -- the {len(exc.partial)} rows before the failure are in {incomplete}",)
         raise
     if out is not None:
-        Path(out).parent.mkdir(parents=True, exist_ok=True)
         write_csv(result.data, out)
     return result

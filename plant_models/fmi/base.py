@@ -28,6 +28,11 @@ __all__ = ["PlantSlave", "RULES", "ordinal"]
 _KEEP_AFTER_FAILURE: list = []
 
 
+#: Largest communication step a plant FMU accepts (s), and the allowed distance between doStep's
+#: currentCommunicationPoint and the FMU's own time (s).
+MAX_STEP = 1.0
+TIME_TOLERANCE = 1e-8
+
 #: rule -> (min, max, text appended to the description).  "": finite, no bound.
 RULES = {"": (None, None, ""),
          ">0": (0.0, None, "; must be > 0"),
@@ -54,6 +59,9 @@ class PlantSlave(Fmi2Slave):
         self.fmu_meta = {}
         self.arm = None
         self.t0 = 0.0
+        self.time = 0.0                 # the FMU's own time: where the next doStep must start
+        self.terminated = False
+        self._input_vrs = self._real_vrs = None
 
     def _add(self, name, causality, variability, unit, description, getter, setter=None, start=None,
              deps=None, init_deps=None, min=None, max=None):
@@ -88,9 +96,56 @@ class PlantSlave(Fmi2Slave):
     def _item_setter(store, i):
         return lambda v: store.__setitem__(i, float(v))
 
+    # ------------------------------------------------------------ checked get/set
+    def _check_references(self, vrs, kind, writing):
+        """Refuse unknown value references, the wrong type, writes to outputs, and fixed parameters after init.
+
+        pythonfmu can only fail these calls by an exception (fmi2Fatal); its
+        binary then releases the instance, its class and its log queue twice,
+        so one extra reference to each is kept.
+        """
+        for vr in vrs:
+            var = self.vars.get(vr)
+            problem = None
+            if var is None:
+                problem = ValueError(f"valueReference {vr} is not a variable of this FMU")
+            elif type(var).__name__ != kind:
+                problem = TypeError(f"{var.name} (valueReference {vr}) is not a {kind}")
+            elif writing:
+                causality = getattr(var.causality, "name", str(var.causality))
+                if causality not in ("input", "parameter"):
+                    problem = ValueError(f"{var.name} (valueReference {vr}) is an {causality}: only inputs and "
+                                         "parameters can be set")
+                elif causality == "parameter" and self.arm is not None:
+                    problem = ValueError(f"{var.name} (valueReference {vr}) is a fixed parameter: set it before "
+                                         "exitInitializationMode")
+            if problem is not None:
+                self.log(str(problem), Fmi2Status.error)
+                _KEEP_AFTER_FAILURE.append((self, type(self), self.log_queue))
+                raise problem
+
+    def set_real(self, vrs, values):
+        if self._input_vrs is None:
+            self._input_vrs = frozenset(v.value_reference for v in self.vars.values()
+                                        if getattr(v.causality, "name", "") == "input")
+        if not self._input_vrs.issuperset(vrs):
+            self._check_references(vrs, "Real", True)
+        super().set_real(vrs, values)
+
+    def get_real(self, vrs):
+        if self._real_vrs is None:
+            self._real_vrs = frozenset(v.value_reference for v in self.vars.values() if type(v).__name__ == "Real")
+        if not self._real_vrs.issuperset(vrs):
+            self._check_references(vrs, "Real", False)
+        return super().get_real(vrs)
+
     # ------------------------------------------------------------------ FMI
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.t0 = float(start_time or 0.0)
+        self.time = self.t0
+
+    def terminate(self):
+        self.terminated = True
 
     def exit_initialization_mode(self):
         try:
@@ -104,27 +159,58 @@ class PlantSlave(Fmi2Slave):
         self._publish()
         return True
 
+    def _refusal(self, t, h):
+        """Why doStep(t, h) breaks the contract (time, step, state), or None."""
+        if self.terminated:
+            return "doStep after fmi2Terminate"
+        if not (math.isfinite(t) and math.isfinite(h)):
+            return f"doStep(t = {t}, h = {h}): time and step must be finite"
+        if not 0.0 < h <= MAX_STEP:
+            return f"doStep(h = {h:g} s): the step must be > 0 and <= {MAX_STEP:g} s"
+        if abs(t - self.time) > TIME_TOLERANCE * max(1.0, abs(self.time)):
+            return (f"doStep(t = {t:.12g} s): the FMU is at t = {self.time:.12g} s; a step must start where the "
+                    "last one ended (roll back with setFMUstate)")
+        return None
+
     def do_step(self, current_time, step_size):
         if self.arm is None:
             self.log("doStep before a successful initialisation", Fmi2Status.error)
+            return False
+        refusal = self._refusal(current_time, step_size)
+        if refusal is not None:
+            self.log(refusal, Fmi2Status.error)
             return False
         for name, values in self.u.items():
             for i, v in enumerate(values):
                 if not math.isfinite(v):
                     self.log(f"input {name}[{i + 1}] = {v} at t = {current_time:g} s must be finite", Fmi2Status.error)
                     return False
+        saved = self.arm.get_state()
         try:
             self.arm.step(self.u["tau"], step_size, self.u["tau_ext"])
-        except (ValueError, FloatingPointError) as exc:
+        except (ArithmeticError, ValueError) as exc:
+            self.arm.set_state(saved)
             self.log(f"at t = {current_time:g} s: {exc}", Fmi2Status.error)
             return False
+        previous = {k: list(v) for k, v in self.y.items()}
         self._publish()
+        bad = next((f"{k}[{i + 1}] = {v}" for k, vs in self.y.items() for i, v in enumerate(vs)
+                    if not math.isfinite(v)), None)
+        if bad is not None:
+            self.arm.set_state(saved)
+            for k, v in previous.items():
+                self.y[k][:] = v
+            self.log(f"output {bad} at t = {current_time:g} s is not finite: the step is refused and the outputs "
+                     "keep their last finite values", Fmi2Status.error)
+            return False
+        self.time = current_time + step_size
         return True
 
     def _get_fmu_state(self):
         return {"p": dict(self.p), "u": {k: list(v) for k, v in self.u.items()},
                 "y": {k: list(v) for k, v in self.y.items()},
-                "arm": self.arm.get_state() if self.arm is not None else None, "t0": self.t0}
+                "arm": self.arm.get_state() if self.arm is not None else None, "t0": self.t0,
+                "time": self.time, "terminated": self.terminated}
 
     def _set_fmu_state(self, state):
         self.p.update(state["p"])
@@ -132,6 +218,7 @@ class PlantSlave(Fmi2Slave):
             for k, v in saved.items():
                 store[k][:] = [float(x) for x in v]
         self.t0 = float(state["t0"])
+        self.time, self.terminated = float(state["time"]), bool(state["terminated"])
         if state["arm"] is not None:
             if self.arm is None:
                 self.arm = self._make_arm()

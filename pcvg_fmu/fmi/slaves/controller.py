@@ -30,7 +30,7 @@ from pythonfmu.default_experiment import DefaultExperiment
 from ...core.controllers.registry import (INPUTS, PARAMETER_BOUNDS, default_params, get_kind, make_controller,
                                          params_from_flat)
 from ...core.params import ParameterError, flat_params
-from ..compat import fail_initialisation, register
+from ..compat import StepContract, checked_references, fail_initialisation, register
 
 __all__ = ["ControllerSlave"]
 
@@ -60,6 +60,9 @@ def _build_start_values(resources: str | None, known: dict) -> dict:
         raise ValueError(f"{START_VALUES_FILE}: unknown parameters {', '.join(unknown)}")
     return {k: float(v) for k, v in values.items()}
 
+
+#: Largest |input| accepted (rad, rad/s, rad/s2): beyond these a value is a mistake, not an arm.
+INPUT_LIMITS = {"q": 1e3, "q_ref": 1e3, "dq_ref": 1e4, "ddq_ref": 1e6}
 
 #: A tick is "at" a time when it lies within this fraction of Ts of it.
 TICK_TOLERANCE = 1e-6
@@ -94,6 +97,7 @@ class ControllerSlave(Fmi2Slave):
         self._next_tick = 0
         self._t0 = 0.0
         self._param_error = None
+        self.contract = StepContract()
 
         for key, value in self._par.items():
             unit, desc = kind.parameter_info(key)
@@ -116,6 +120,10 @@ class ControllerSlave(Fmi2Slave):
                                f"{sig.description}, joint {i + 1}", getter=getter,
                                deps=[f"{d}[{i + 1}]" for d in sig.depends_on], init_deps=init_deps,
                                boolean=sig.boolean)
+
+        self._input_vrs = frozenset(v.value_reference for v in self.vars.values()
+                                    if getattr(v.causality, "name", "") == "input" and type(v).__name__ == "Real")
+        self._real_vrs = frozenset(v.value_reference for v in self.vars.values() if type(v).__name__ == "Real")
 
     # ------------------------------------------------------------ registration
     def _register(self, name, *args, **kwargs):
@@ -143,9 +151,36 @@ class ControllerSlave(Fmi2Slave):
             store[i] = float(value)
         return set_
 
+    # ------------------------------------------------------ checked get/set
+    @property
+    def initialised(self) -> bool:
+        return self.core is not None
+
+    def set_real(self, vrs, values):
+        if not self._input_vrs.issuperset(vrs):
+            checked_references(self, vrs, "Real", writing=True)
+        super().set_real(vrs, values)
+
+    def get_real(self, vrs):
+        if not self._real_vrs.issuperset(vrs):
+            checked_references(self, vrs, "Real", writing=False)
+        return super().get_real(vrs)
+
+    def set_boolean(self, vrs, values):
+        checked_references(self, vrs, "Boolean", writing=True)
+        super().set_boolean(vrs, values)
+
+    def get_boolean(self, vrs):
+        checked_references(self, vrs, "Boolean", writing=False)
+        return super().get_boolean(vrs)
+
     # ----------------------------------------------------------- FMI interface
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._t0 = float(start_time or 0.0)
+        self.contract.time = self._t0
+
+    def terminate(self):
+        self.contract.terminated = True
 
     def exit_initialization_mode(self):
         try:
@@ -155,6 +190,7 @@ class ControllerSlave(Fmi2Slave):
             fail_initialisation(self, exc)
         self.core = make_controller(self.KIND, params)
         self._next_tick = 0
+        self.contract.time = self._t0
         if "e_upper" in self._out:
             for i in range(self.N_JOINTS):
                 self._out["e_upper"][i] = params.rho2[i] * params.mu0[i]
@@ -167,30 +203,53 @@ class ControllerSlave(Fmi2Slave):
             self.log("doStep before a successful initialisation" + (
                 f" (invalid parameter: {self._param_error})" if self._param_error else ""), Fmi2Status.error)
             return False
+        refusal = self.contract.refusal(current_time, step_size)
+        if refusal is not None:
+            self.log(refusal, Fmi2Status.error)
+            return False
         for name, values in self._in.items():
+            limit = INPUT_LIMITS[name]
             for i, v in enumerate(values):
-                if not math.isfinite(v):
-                    self.log(f"input {name}[{i + 1}] = {v} at t = {current_time:g} s: inputs must be finite; "
-                             "outputs keep their last values", Fmi2Status.error)
+                if not (math.isfinite(v) and abs(v) <= limit):
+                    self.log(f"input {name}[{i + 1}] = {v} at t = {current_time:g} s: inputs must be finite and "
+                             f"|{name}| <= {limit:g}; outputs keep their last values", Fmi2Status.error)
                     return False
         ts = core.params.sample_period
         end = current_time + step_size - self._t0 - TICK_TOLERANCE * ts
         inp = self._in
         stepped = False
-        while self._next_tick * ts < end:
-            core.step(self._next_tick * ts, inp["q"], inp["q_ref"], inp["dq_ref"], inp["ddq_ref"])
-            self._next_tick += 1
-            stepped = True
+        tick0 = self._next_tick
+        saved = core.get_state() if tick0 * ts < end else None
+        try:
+            while self._next_tick * ts < end:
+                core.step(self._next_tick * ts, inp["q"], inp["q_ref"], inp["dq_ref"], inp["ddq_ref"])
+                self._next_tick += 1
+                stepped = True
+        except (ArithmeticError, ValueError) as exc:
+            core.set_state(saved)
+            self._next_tick = tick0
+            self.log(f"the control law failed at t = {current_time:g} s: {exc}", Fmi2Status.error)
+            return False
         if stepped:
             sig = core.signals
+            bad = next((f"{name}[{i + 1}] = {v}" for name in self._out for i, v in enumerate(sig[name])
+                        if not math.isfinite(v)), None)
+            if bad is not None:
+                core.set_state(saved)
+                self._next_tick = tick0
+                self.log(f"output {bad} at t = {current_time:g} s is not finite: the step is refused and the "
+                         "outputs keep their last finite values", Fmi2Status.error)
+                return False
             for name, values in self._out.items():
                 values[:] = sig[name]
+        self.contract.time = current_time + step_size
         return True
 
     # -------------------------------------------------------------- FMU state
     def _get_fmu_state(self):
         return {"par": dict(self._par), "in": {k: list(v) for k, v in self._in.items()},
                 "out": {k: list(v) for k, v in self._out.items()}, "next_tick": self._next_tick, "t0": self._t0,
+                "time": self.contract.time, "terminated": self.contract.terminated,
                 "core": self.core.get_state() if self.core is not None else None}
 
     def _set_fmu_state(self, state):
@@ -200,6 +259,8 @@ class ControllerSlave(Fmi2Slave):
                 store[k][:] = [float(x) for x in v]
         self._next_tick = int(state["next_tick"])
         self._t0 = float(state["t0"])
+        self.contract.time = float(state["time"])
+        self.contract.terminated = bool(state["terminated"])
         if state["core"] is not None:
             if self.core is None:
                 self.core = make_controller(self.KIND, params_from_flat(self.KIND, self.N_JOINTS, self._par))

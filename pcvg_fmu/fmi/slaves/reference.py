@@ -21,7 +21,7 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 
 from ...references.cartesian import DEFAULT_START_POSE, CartesianSquareReference
-from ..compat import fail_initialisation, register_real
+from ..compat import StepContract, checked_references, fail_initialisation, register_real
 from ...references.kinematics import forward_kinematics
 from ...references.trajectories import CosineReference
 
@@ -55,6 +55,7 @@ class ReferenceSlave(Fmi2Slave):
         self.y = {"q_ref": [0.0] * N, "dq_ref": [0.0] * N, "ddq_ref": [0.0] * N, "p_d": [0.0] * 3}
         self.ref = None
         self.t0 = 0.0
+        self.contract = StepContract()
         descs = {"trajectory": ("1", "1: joint cosine; 3, 4, 5: Cartesian square of that case"),
                  "omega": ("rad/s", "angular frequency of the joint cosine"),
                  "start": ("rad", "start position (joint trajectory) or start pose (Cartesian square)"),
@@ -78,12 +79,30 @@ class ReferenceSlave(Fmi2Slave):
             self._add(f"{axis}_d", Fmi2Causality.output, Fmi2Variability.continuous, "m",
                       f"desired tool point {axis} (base frame)", getter=(lambda k=k: self.y["p_d"][k]), deps=[],
                       init_deps=params)
+        self._real_vrs = frozenset(v.value_reference for v in self.vars.values() if type(v).__name__ == "Real")
 
     def _add(self, name, *args, **kwargs):
         register_real(self, name, *args, **kwargs)
 
+    @property
+    def initialised(self) -> bool:
+        return self.ref is not None
+
+    def set_real(self, vrs, values):
+        checked_references(self, vrs, "Real", writing=True)
+        super().set_real(vrs, values)
+
+    def get_real(self, vrs):
+        if not self._real_vrs.issuperset(vrs):
+            checked_references(self, vrs, "Real", writing=False)
+        return super().get_real(vrs)
+
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.t0 = float(start_time or 0.0)
+        self.contract.time = self.t0
+
+    def terminate(self):
+        self.contract.terminated = True
 
     def _build(self):
         kind = self.p["trajectory"]
@@ -107,19 +126,32 @@ class ReferenceSlave(Fmi2Slave):
             self.ref = self._build()
         except ValueError as exc:
             fail_initialisation(self, exc)
+        self.contract.time = self.t0
         self._publish(self.t0)
         return True
 
     def do_step(self, current_time, step_size):
+        from pythonfmu.enums import Fmi2Status
+
+        if self.ref is None:
+            self.log("doStep before a successful initialisation", Fmi2Status.error)
+            return False
+        refusal = self.contract.refusal(current_time, step_size)
+        if refusal is not None:
+            self.log(refusal, Fmi2Status.error)
+            return False
         self._publish(current_time + step_size)
+        self.contract.time = current_time + step_size
         return True
 
     def _get_fmu_state(self):
-        return {"p": dict(self.p), "y": {k: list(v) for k, v in self.y.items()}, "t0": self.t0}
+        return {"p": dict(self.p), "y": {k: list(v) for k, v in self.y.items()}, "t0": self.t0,
+                "time": self.contract.time, "terminated": self.contract.terminated}
 
     def _set_fmu_state(self, state):
         self.p.update(state["p"])
         for k, v in state["y"].items():
             self.y[k][:] = v
         self.t0 = state["t0"]
+        self.contract.time, self.contract.terminated = float(state["time"]), bool(state["terminated"])
         self.ref = self._build()
