@@ -202,7 +202,7 @@ def test_invalid_parameter_fails_initialisation_with_its_name(fmu_dir, params, m
 def test_invalid_plant_parameter(fmu_dir):
     with Cosimulation(1e-3) as sim:
         sim.add_fmu("plant", fmu_dir / "TwoLinkArm.fmu", {"m1": -4.0})
-        with pytest.raises(CosimError, match=r"m1 = -4.0: must be finite and > 0"):
+        with pytest.raises(CosimError, match=r"m1 = -4.0: must be > 0 and <= 1000"):
             sim.initialize()
 
 

@@ -89,11 +89,12 @@ def test_every_variable_has_a_unit_of_the_spec_and_a_real_description(spec):
 def test_descriptions_name_the_joint_and_the_term():
     slave = make_slave(PLANTS["two_link"])
     desc = {v.name: v.description for v in slave.vars.values()}
-    assert desc["disturbance_amplitude[1,1]"] == "amplitude of the 1st sinusoidal disturbance on joint 1"
-    assert desc["disturbance_frequency[2,2]"] == "angular frequency of the 2nd sinusoidal disturbance on joint 2"
+    assert desc["disturbance_amplitude[1,1]"].startswith("amplitude of the 1st sinusoidal disturbance on joint 1;")
+    assert desc["disturbance_frequency[2,2]"].startswith("angular frequency of the 2nd sinusoidal disturbance on "
+                                                         "joint 2;")
     assert desc["torque_limit[1]"].startswith("torque limit of joint 1")
-    assert desc["q0[2]"] == "initial joint position, joint 2"
-    assert desc["friction_viscous[2]"] == "viscous coefficient d of the friction of joint 2"
+    assert desc["q0[2]"] == "initial joint position, joint 2; must be >= -1000 and <= 1000"
+    assert desc["friction_viscous[2]"] == "viscous coefficient d of the friction of joint 2; must be >= 0 and <= 10000"
     elfin = {v.name: v.description for v in make_slave(PLANTS["elfin3"]).vars.values()}
     assert elfin["effort_limit[3]"].startswith("torque limit of joint 3")
     assert elfin["rotor_inertia[6]"].startswith("motor rotor inertia of joint 6")
@@ -111,8 +112,16 @@ def test_an_unknown_unit_or_an_empty_description_is_refused_at_construction(spec
             slave._add("extra", "parameter", "fixed", unit, desc, getter=lambda: 0.0, start=0.0)
 
 
+def _initialise(slave):
+    """What exitInitializationMode checks: the validation table, then the model's own rules."""
+    from plant_models.fmi.limits import check_parameters
+
+    check_parameters(slave.p)
+    slave._make_arm()
+
+
 def test_bounds_are_the_rules_the_parameter_classes_enforce(spec):
-    """Every min/max is a rule: a value past it is refused; an unbounded parameter takes -1 and +2."""
+    """Every min/max is a rule: a value past it is refused at initialisation; an unbounded parameter takes -1, +2."""
     slave = make_slave(spec)
     params = [v for v in slave.vars.values() if str(v.causality).endswith("parameter")]
     assert params
@@ -129,30 +138,30 @@ def test_bounds_are_the_rules_the_parameter_classes_enforce(spec):
             slave.p.update(start, **context)
             slave.p[v.name] = meta[bound] + beyond
             with pytest.raises(ValueError):
-                slave._make_arm()
+                _initialise(slave)
         if meta["min"] == 0.0 and "must be > 0" in v.description:
             slave.p.update(start, **context)
             slave.p[v.name] = 0.0
             with pytest.raises(ValueError):
-                slave._make_arm()
+                _initialise(slave)
         if meta["min"] is None and meta["max"] is None:
             for value in (-1.0, 2.0):
                 slave.p.update(start)
                 slave.p[v.name] = value
-                slave._make_arm()       # accepted: no rule was invented
+                _initialise(slave)       # accepted: no rule was invented
         slave.p.update(start)
     assert bounded >= 10
 
 
 @pytest.mark.parametrize("name, key, low, high", [
-    ("two_link", "m1", 0.0, None), ("two_link", "I2", 0.0, None), ("two_link", "max_substep", 0.0, None),
+    ("two_link", "m1", 0.0, 1e3), ("two_link", "I2", 0.0, 1e3), ("two_link", "max_substep", 1e-6, 0.1),
     ("two_link", "torque_limit[2]", 0.0, None), ("two_link", "payload_step_time", 0.0, None),
-    ("two_link", "friction_coulomb[1]", 0.0, None), ("two_link", "q0[1]", None, None),
-    ("two_link", "disturbance_frequency[1,2]", None, None), ("two_link", "gravity", None, None),
-    ("elfin3", "quantise_encoder", 0.0, 1.0), ("elfin3", "max_substep", 0.0, None),
-    ("elfin3", "effort_limit[6]", 0.0, None), ("elfin3", "rotor_inertia[1]", 0.0, None),
-    ("elfin3", "payload_mass", 0.0, None), ("elfin3", "payload_step_time", None, None),
-    ("elfin3", "friction_stribeck_slow[4]", 0.0, None), ("elfin3", "dq0[3]", None, None),
+    ("two_link", "friction_coulomb[1]", 0.0, 1e4), ("two_link", "q0[1]", -1e3, 1e3),
+    ("two_link", "disturbance_frequency[1,2]", -1e6, 1e6), ("two_link", "gravity", 0.0, 100.0),
+    ("elfin3", "quantise_encoder", 0.0, 1.0), ("elfin3", "max_substep", 1e-6, 0.1),
+    ("elfin3", "effort_limit[6]", 0.0, None), ("elfin3", "rotor_inertia[1]", 0.0, 1.0),
+    ("elfin3", "payload_mass", 0.0, 100.0), ("elfin3", "payload_step_time", None, None),
+    ("elfin3", "friction_stribeck_slow[4]", 0.0, 1e5), ("elfin3", "dq0[3]", -1e4, 1e4),
 ])
 def test_named_bounds(name, key, low, high):
     meta = make_slave(PLANTS[name]).fmu_meta[key]

@@ -21,6 +21,8 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
+from .limits import LIMITS, check_parameters
+
 __all__ = ["PlantSlave", "RULES", "ordinal"]
 
 #: Objects handed to pythonfmu's binary when an initialisation failed: its error path releases the
@@ -80,11 +82,19 @@ class PlantSlave(Fmi2Slave):
         self.fmu_meta[name] = dict(unit=unit, deps=deps, init_deps=init_deps, min=min, max=max)
 
     def _add_parameter(self, key, unit, description, rule):
-        """Register the fixed parameter ``self.p[key]`` with the bounds of its validation ``rule``."""
+        """Register the fixed parameter ``self.p[key]`` with the bounds of its validation ``rule``.
+
+        Where the validation table (:mod:`.limits`) has the parameter, its
+        physical range gives min and max (and the rule said in the description).
+        """
         try:
             low, high, note = RULES[rule]
         except KeyError:
             raise ValueError(f"{type(self).__name__}: parameter {key}: unknown rule {rule!r}") from None
+        limit = LIMITS.get(key.partition("[")[0])
+        if limit is not None and limit.bounds != (None, None):
+            low, high = limit.bounds
+            note = f"; {limit.rule}"
         self._add(key, Fmi2Causality.parameter, Fmi2Variability.fixed, unit, description + note,
                   getter=(lambda k=key: self.p[k]), setter=self._param_setter(key), start=self.p[key],
                   min=low, max=high)
@@ -149,6 +159,7 @@ class PlantSlave(Fmi2Slave):
 
     def exit_initialization_mode(self):
         try:
+            check_parameters(self.p)
             self.arm = self._make_arm()
         except ValueError as exc:
             # pythonfmu ignores this call's return value: raising is the only non-OK status (fmi2Fatal).
