@@ -1,12 +1,20 @@
-"""`pcvg bench`: controller step cost and closed-loop wall times (prints figures; asserts nothing)."""
+"""`pcvg bench`: controller step cost and closed-loop wall times (prints figures; asserts nothing).
+
+``main(cycles=N)`` (``python -m pcvg_fmu.bench --cycles N``) runs only the
+resource benchmark :func:`bench_cycles`: N instantiate / short run / close
+cycles of a controller + plant FMU pair in this process, with its RSS and the
+extracted FMU folders in the temporary folder.
+"""
 from __future__ import annotations
 
+import glob
+import os
 import time
 import timeit
 
 from .core.controllers import KIND_ORDER
 
-__all__ = ["bench_controller_steps", "bench_paper_case", "main"]
+__all__ = ["bench_controller_steps", "bench_paper_case", "bench_cycles", "rss_mb", "main"]
 
 
 def _six_joint_params():
@@ -117,7 +125,94 @@ def bench_elfin_fmu(fmu_dir="dist/fmus", case_number: int = 3) -> list[tuple[str
     return rows
 
 
-def main(fmu: bool = False, fmu_dir="dist/fmus") -> None:
+def rss_mb() -> float:
+    """This process's resident set size (MB), from /proc; the peak RSS where there is no /proc."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _temp_folders() -> int:
+    """Extracted FMU folders (``pcvg_*``) in the master's extraction folder, this process's or not."""
+    from .fmi.master import extraction_root
+
+    return sum(os.path.isdir(p) for p in glob.glob(os.path.join(extraction_root(), "pcvg_*")))
+
+
+def bench_cycles(fmu_dir="dist/fmus", n: int = 1000, warmup: int = 20, block: int = 200,
+                 steps: int = 10, report=print) -> dict:
+    """``warmup`` + ``n`` cycles of: add a controller FMU (PPC-VGFESO, 2 joints) and the two-link plant FMU,
+    connect them, run ``steps`` steps of 1 ms, close.  Returns the figures (and ``report``s them as it goes).
+
+    Keys: ``rss_start``, ``rss_warm``, ``rss_end`` (MB), ``rss_blocks`` (MB after each ``block`` cycles),
+    ``seconds_per_block``, ``folders_before``, ``folders_warm``, ``folders_after`` (``pcvg_*`` folders in
+    the extraction folder, the temporary folder by default: these count other processes' too), ``held_after`` (this process's extracted folders
+    still on disk: those kept until exit because modules were imported from them), ``cycles``.
+    """
+    from .fmi import master as cosim
+    from .fmi.build import ensure_fmus
+    from .fmi.naming import fmu_file
+
+    if n < 1 or warmup < 0 or block < 1:
+        raise ValueError(f"n = {n}, warmup = {warmup}, block = {block}: need n >= 1, warmup >= 0, block >= 1")
+    ensure_fmus(fmu_dir, kinds=("ppc_vgfeso",), joints=(2,), plants=("two_link",))
+    controller = str(fmu_file(fmu_dir, "ppc_vgfeso", 2))
+    plant = os.path.join(os.fspath(fmu_dir), "TwoLinkArm.fmu")
+    stop = steps * 1e-3
+
+    def cycle():
+        with cosim.Cosimulation(1e-3) as sim:
+            sim.add_fmu("controller", controller)
+            sim.add_fmu("plant", plant)
+            for i in (1, 2):
+                sim.connect(f"plant.q[{i}]", f"controller.q[{i}]")
+                sim.connect(f"controller.tau[{i}]", f"plant.tau[{i}]")
+            sim.record(["plant.q[1]", "controller.tau[1]"])
+            sim.run(stop)
+
+    figures = {"cycles": n, "folders_before": _temp_folders(), "rss_start": rss_mb()}
+    report(f"{n} cycles of controller + plant FMU ({os.path.basename(controller)}, TwoLinkArm.fmu), "
+           f"{steps} steps each, after {warmup} warm-up cycles; extraction folder {cosim.extraction_root()}")
+    report(f"start:         RSS {figures['rss_start']:8.1f} MB   pcvg_* folders {figures['folders_before']}")
+    for _ in range(warmup):
+        cycle()
+    figures["rss_warm"], figures["folders_warm"] = rss_mb(), _temp_folders()
+    report(f"after warm-up: RSS {figures['rss_warm']:8.1f} MB   pcvg_* folders {figures['folders_warm']}")
+    figures["rss_blocks"], figures["seconds_per_block"] = [], []
+    done, t0 = 0, time.perf_counter()
+    while done < n:
+        size = min(block, n - done)
+        for _ in range(size):
+            cycle()
+        done += size
+        seconds = time.perf_counter() - t0
+        figures["rss_blocks"].append(rss_mb())
+        figures["seconds_per_block"].append(seconds * block / size)
+        report(f"cycle {done:6d}:  RSS {figures['rss_blocks'][-1]:8.1f} MB   {seconds:6.2f} s for {size} cycles"
+               f"   pcvg_* folders {_temp_folders()}")
+        t0 = time.perf_counter()
+    held = cosim.extracted_folders()          # waits for the removals under way
+    figures.update(rss_end=rss_mb(), folders_after=_temp_folders(), held_after=len(held))
+    report(f"end:           RSS {figures['rss_end']:8.1f} MB   (+{figures['rss_end'] - figures['rss_warm']:.1f} MB "
+           f"after warm-up, +{figures['rss_end'] - figures['rss_start']:.1f} MB from the start)")
+    report(f"pcvg_* folders in the extraction folder: {figures['folders_before']} before, "
+           f"{figures['folders_after']} after; {figures['held_after']} of this process kept until exit "
+           "(modules were imported from them)")
+    return figures
+
+
+def main(fmu: bool = False, fmu_dir="dist/fmus", cycles: int | None = None) -> None:
+    """Print the benchmarks; with ``cycles`` only the instantiate/close cycles of :func:`bench_cycles`."""
+    if cycles is not None:
+        bench_cycles(fmu_dir, cycles, report=lambda line: print(line, flush=True))
+        return
     print("controller step (pure Python core), best of 5 x 2000 calls")
     print(f"{'controller':<12}{'joints':>7}{'us/step':>10}")
     for name, n, us in bench_controller_steps():
@@ -145,3 +240,19 @@ def main(fmu: bool = False, fmu_dir="dist/fmus") -> None:
     print(f"{'controller':<12}{'wall s':>8}{'sim s':>7}{'wall s per sim s':>18}")
     for name, wall, sim in bench_elfin_fmu(fmu_dir):
         print(f"{name:<12}{wall:>8.2f}{sim:>7.2f}{wall / sim:>18.2f}")
+
+
+def _parse(argv=None):
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m pcvg_fmu.bench", description=__doc__.splitlines()[0])
+    parser.add_argument("--fmu", action="store_true", help="also the closed loop through FMUs")
+    parser.add_argument("--fmu-dir", default="dist/fmus", help="folder of the FMUs (built if missing)")
+    parser.add_argument("--cycles", type=int, nargs="?", const=1000, default=None, metavar="N",
+                        help="only N instantiate/close cycles of an FMU pair: RSS, folders, time (default N 1000)")
+    return parser.parse_args(argv)
+
+
+if __name__ == "__main__":
+    _args = _parse()
+    main(fmu=_args.fmu, fmu_dir=_args.fmu_dir, cycles=_args.cycles)

@@ -7,6 +7,9 @@ from pathlib import Path
 
 __all__ = ["main", "build_parser"]
 
+#: Most communication steps `pcvg simulate` accepts: every row is kept in memory.
+_MAX_STEPS = 10 ** 8
+
 
 def _progress(args):
     from .progress import ProgressBar, null_progress
@@ -16,6 +19,60 @@ def _progress(args):
 
 def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
+
+
+def _positive_finite(option: str, value: float) -> float:
+    import math
+
+    from .io import InputError
+
+    if not math.isfinite(value) or value <= 0:
+        raise InputError(f"{option} {value!r}: must be a finite number > 0")
+    return value
+
+
+def _check_fmu(path) -> dict:
+    """:func:`pcvg_fmu.io.check_fmu_file`, then fmpy's own reading of the model description."""
+    from .io import InputError, check_fmu_file
+
+    info = check_fmu_file(path)
+    try:
+        from fmpy import read_model_description
+
+        info["model_description"] = read_model_description(path)
+    except Exception as exc:              # fmpy's schema or consistency checks
+        raise InputError(f"{path}: invalid modelDescription.xml: {exc}") from None
+    return info
+
+
+def _study_fmus(fmu_dir, joints, plants):
+    """The FMUs a study needs in ``fmu_dir`` (those :func:`ensure_fmus` builds)."""
+    from .core.controllers.registry import KIND_ORDER
+    from .fmi.build import PlantSpec
+    from .fmi.loops import fmu_path
+
+    paths = [fmu_path(fmu_dir, kind, n) for n in joints for kind in KIND_ORDER]
+    return paths + [Path(fmu_dir) / f"{PlantSpec(p).model_identifier}.fmu" for p in plants]
+
+
+def _ensure_study_fmus(fmu_dir, joints, plants) -> None:
+    """Check the FMUs already in ``fmu_dir``, build the missing or stale ones, then check them all.
+
+    A corrupt FMU in the folder is reported (exit 2), not silently replaced.
+    """
+    from .fmi.loops import ensure_fmus
+    from .io import InputError, check_fmu_file
+
+    fmu_dir = Path(fmu_dir)
+    if fmu_dir.exists() and not fmu_dir.is_dir():
+        raise InputError(f"{fmu_dir}: --fmu-dir must be a folder")
+    paths = _study_fmus(fmu_dir, joints, plants)
+    for path in paths:
+        if path.exists():
+            check_fmu_file(path)
+    ensure_fmus(fmu_dir, joints=joints, plants=plants, log=_log)
+    for path in paths:
+        check_fmu_file(path)
 
 
 def _report(metrics, written) -> None:
@@ -31,10 +88,11 @@ def _report(metrics, written) -> None:
 
 
 def cmd_demo(args) -> int:
-    from .fmi.loops import ensure_fmus
+    from .io import check_result_target
     from .studies.paper_2link import reproduce_paper_2link
 
-    ensure_fmus(args.fmu_dir, joints=(2,), log=_log)
+    check_result_target(args.out)
+    _ensure_study_fmus(args.fmu_dir, (2,), ("two_link",))
     metrics, written = reproduce_paper_2link(args.out, progress=_progress(args), engine="fmu", fmu_dir=args.fmu_dir,
                                              scenario="paper-2link")
     _report(metrics, written)
@@ -42,26 +100,25 @@ def cmd_demo(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
+    from .io import check_result_target
     from .studies.paper_2link import reproduce_paper_2link
 
+    args.out = args.out or f"results/{args.study}"
+    check_result_target(args.out)
     if args.study.startswith("elfin"):
         from .studies.elfin.study import reproduce_elfin
 
         engine = args.engine or "fmu"
         if engine == "fmu":
-            from .fmi.loops import ensure_fmus
-
-            ensure_fmus(args.fmu_dir, joints=(6,), plants=("elfin3",), log=_log)
+            _ensure_study_fmus(args.fmu_dir, (6,), ("elfin3",))
         metrics, written, table = reproduce_elfin(args.study, args.out, engine, args.fmu_dir, _progress(args))
         print(table)
         print(f"wrote {len(written)} files to {written[0].parent}")
         return 0
     args.engine = args.engine or "python"
     if args.engine == "fmu":
-        from .fmi.loops import ensure_fmus
-
-        ensure_fmus(args.fmu_dir, joints=(2,), log=_log)
-    metrics, written = reproduce_paper_2link(args.out or f"results/{args.study}", progress=_progress(args),
+        _ensure_study_fmus(args.fmu_dir, (2,), ("two_link",))
+    metrics, written = reproduce_paper_2link(args.out, progress=_progress(args),
                                              engine=args.engine, fmu_dir=args.fmu_dir)
     _report(metrics, written)
     return 0
@@ -70,6 +127,8 @@ def cmd_reproduce(args) -> int:
 def cmd_build(args) -> int:
     from .fmi.build import build_all
 
+    if args.friction:
+        _friction_model(args.friction)
     for path in build_all(args.out, tuple(args.joints), progress=lambda k, n, name: _log(f"[{k}/{n}] {name}.fmu"),
                           friction=args.friction, friction_joint=args.friction_joint):
         print(path)
@@ -89,14 +148,76 @@ def _parse_assignments(items, what):
     return out
 
 
+def _friction_model(path):
+    """The friction JSON at ``path`` as a FrictionModel, or InputError naming the file."""
+    from .core.friction import FrictionModel
+    from .io import InputError, load_json_file
+
+    data = load_json_file(path, "friction parameters file")
+    try:
+        return FrictionModel.from_dict(data)
+    except (ValueError, TypeError, KeyError, AttributeError) as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+def _friction_start_values(path, n_joints, joint):
+    from .fmi.loops import friction_start_values
+    from .io import InputError
+
+    _friction_model(path)
+    try:
+        return friction_start_values(path, n_joints, joint)
+    except (ValueError, TypeError, KeyError) as exc:
+        msg = str(exc)
+        raise InputError(msg if str(path) in msg or msg.startswith("--") else f"{path}: {msg}") from None
+
+
+def _table_reference(path):
+    """A TableReference from a CSV, after checking it: header, at least two rows, finite, increasing time."""
+    import warnings
+
+    import numpy as np
+
+    from .io import InputError, check_input_file
+    from .references.trajectories import TableReference
+
+    p = check_input_file(path, "reference CSV")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            data = np.genfromtxt(p, delimiter=",", names=True, deletechars="", dtype=float, encoding="utf-8")
+    except (ValueError, UnicodeDecodeError, IndexError) as exc:
+        raise InputError(f"{p}: malformed reference CSV: {' '.join(str(exc).split())}") from None
+    names = data.dtype.names or ()
+    tcol = "time" if "time" in names else ("t" if "t" in names else None)
+    if tcol is None or "q_ref[1]" not in names:
+        raise InputError(f"{p}: a reference CSV needs the columns 'time' (or 't') and 'q_ref[1]', ...; "
+                         f"found {', '.join(names) or 'no header'}")
+    data = np.atleast_1d(data)
+    if len(data) < 2:
+        raise InputError(f"{p}: a reference CSV needs at least two rows; it has {len(data)}")
+    for name in names:
+        bad = ~np.isfinite(data[name])
+        if bad.any():
+            raise InputError(f"{p}: column '{name}', data row {int(np.argmax(bad)) + 1}: "
+                             "not a finite number (empty, text or inf/nan)")
+    if not np.all(np.diff(data[tcol]) > 0):
+        k = int(np.argmax(np.diff(data[tcol]) <= 0)) + 2
+        raise InputError(f"{p}: column '{tcol}' must increase strictly; data row {k} does not")
+    try:
+        return TableReference.from_csv(p)
+    except (ValueError, TypeError, IndexError) as exc:
+        raise InputError(f"{p}: unusable reference CSV: {exc}") from None
+
+
 def _reference(args, n_joints):
-    from .references.trajectories import ExpressionReference, PaperTwoLinkReference, TableReference
+    from .references.trajectories import ExpressionReference, PaperTwoLinkReference
 
     ref = args.reference
     if ref is None or ref == "paper":
         return PaperTwoLinkReference(n_joints=n_joints)
     if ref.endswith(".csv"):
-        return TableReference.from_csv(ref)
+        return _table_reference(ref)
     exprs = [e.strip() for e in ref.split(";")]
     if len(exprs) == 1:
         exprs *= n_joints
@@ -104,19 +225,33 @@ def _reference(args, n_joints):
 
 
 def cmd_simulate(args) -> int:
-    from fmpy import read_model_description
+    from .fmi.loops import load_start_values, simulate
+    from .io import InputError, check_writable_folder
 
-    from .fmi.loops import friction_start_values, load_start_values, simulate
-
-    md = read_model_description(args.controller)
+    _positive_finite("--stop-time", args.stop_time)
+    _positive_finite("--step", args.step)
+    if args.step > args.stop_time:
+        raise InputError(f"--step {args.step:g} is longer than --stop-time {args.stop_time:g}")
+    if args.stop_time / args.step > _MAX_STEPS:
+        raise InputError(f"--stop-time {args.stop_time:g} / --step {args.step:g}: more than {_MAX_STEPS:.0e} steps "
+                         "(every row is kept in memory)")
+    md = _check_fmu(args.controller)["model_description"]
+    _check_fmu(args.plant)
+    ref_fmu = args.reference if args.reference and args.reference.endswith(".fmu") else None
+    if ref_fmu:
+        _check_fmu(ref_fmu)
     n = sum(1 for v in md.modelVariables if v.causality == "output" and v.name.startswith("tau["))
     if n == 0:
         raise ValueError(f"{args.controller}: no outputs tau[i]: not a controller FMU of this contract")
     values = load_start_values(args.start_values) if args.start_values else {}
+    unknown = sorted(set(values) - {"controller", "plant", "reference"})
+    if unknown:
+        raise InputError(f"{args.start_values}: unknown section {', '.join(map(repr, unknown))}: "
+                         "expected 'controller', 'plant' or 'reference'")
     cvals = dict(values.get("controller", {}))
     pvals = dict(values.get("plant", {}))
     if args.params:
-        cvals.update(friction_start_values(args.params, n, args.friction_joint))
+        cvals.update(_friction_start_values(args.params, n, args.friction_joint))
     rvals = dict(values.get("reference", {}))
     targets = {"controller": cvals, "plant": pvals, "reference": rvals}
     for key, v in _parse_assignments(args.set, "--set").items():
@@ -124,8 +259,9 @@ def cmd_simulate(args) -> int:
         if fmu not in targets or not var:
             raise ValueError(f"--set {key}: expected controller.NAME=VALUE, plant.NAME=VALUE or reference.NAME=VALUE")
         targets[fmu][var] = v
-    ref_fmu = args.reference if args.reference and args.reference.endswith(".fmu") else None
-    result = simulate(args.controller, args.plant, None if ref_fmu else _reference(args, n), args.stop_time,
+    reference = None if ref_fmu else _reference(args, n)
+    check_writable_folder(Path(args.out).parent)
+    result = simulate(args.controller, args.plant, reference, args.stop_time,
                       args.step, controller_values=cvals, plant_values=pvals, order=args.order, out=args.out,
                       progress=_progress(args), reference_fmu=ref_fmu, reference_values=rvals, n_joints=n)
     e = result.column("q") - result.column("q_ref")
@@ -137,9 +273,20 @@ def cmd_simulate(args) -> int:
 
 def cmd_identify(args) -> int:
     from .identification import identify_friction
+    from .io import InputError, check_input_file, check_writable_folder
 
+    check_input_file(args.data, "data CSV")
     png = args.png or str(Path(args.out).with_suffix(".png"))
-    result = identify_friction(args.data, args.out, joint=args.joint, png=png, seed=args.seed, method=args.method)
+    for target in {Path(args.out).parent, Path(png).parent}:
+        check_writable_folder(target)
+    try:
+        result = identify_friction(args.data, args.out, joint=args.joint, png=png, seed=args.seed,
+                                   method=args.method)
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{args.data}: not a text CSV (invalid UTF-8 at byte {exc.start})") from None
+    except ValueError as exc:
+        msg = " ".join(str(exc).split())
+        raise InputError(msg if str(args.data) in msg else f"{args.data}: {msg}") from None
     g = ", ".join(f"g{k + 1}={v:.6g}" for k, v in enumerate(result.gamma))
     print(f"{g}\nRMS = {result.rms:.4g} N m, R^2 = {result.r2:.6f} over {result.n_segments} segments "
           f"({result.method}); wrote {args.out} and {png}")
@@ -147,10 +294,22 @@ def cmd_identify(args) -> int:
 
 
 def cmd_experiment(args) -> int:
+    import math
+
     from .studies.friction_experiment import FrictionExperiment, run_friction_experiment
     from .fmi.loops import load_start_values
 
+    from .io import InputError, check_writable_folder
+
+    _check_fmu(args.plant)
+    _positive_finite("--hold", args.hold)
+    for v in args.velocities:
+        if not math.isfinite(v):
+            raise InputError(f"--velocities {v!r}: must be finite")
+    if not math.isfinite(args.min_span) or args.min_span < 0:
+        raise InputError(f"--min-span {args.min_span!r}: must be a finite number >= 0")
     values = load_start_values(args.start_values).get("plant", {}) if args.start_values else {}
+    check_writable_folder(Path(args.out).parent)
     values.update({k.partition(".")[2] or k: v for k, v in _parse_assignments(args.set, "--set").items()})
     exp = FrictionExperiment(velocities=tuple(args.velocities), hold=args.hold, min_span=args.min_span)
     log = run_friction_experiment(args.plant, args.joint, exp, args.out, plant_values=values, progress=_progress(args))
@@ -173,7 +332,7 @@ def cmd_theorem1(args) -> int:
 def cmd_bench(args) -> int:
     from .bench import main as bench
 
-    bench(fmu=args.fmu, fmu_dir=args.fmu_dir)
+    bench(fmu=args.fmu, fmu_dir=args.fmu_dir, cycles=args.cycles)
     return 0
 
 
@@ -254,22 +413,41 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="benchmarks: controller step cost and closed-loop wall times")
     p.add_argument("--fmu", action="store_true", help="also the closed loop through FMUs")
     p.add_argument("--fmu-dir", **fmu_dir)
+    p.add_argument("--cycles", type=int, nargs="?", const=1000, default=None, metavar="N",
+                   help="only N instantiate/close cycles of a controller + plant FMU pair: RSS, folders, time "
+                        "(default N 1000)")
     p.set_defaults(func=cmd_bench)
     return parser
 
 
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
 def main(argv=None) -> int:
+    """Exit codes: 0 success; 1 the simulation failed (an FMU error); 2 usage or input error (bad
+    option value, missing or corrupt input file, output folder not writable); 130 interrupted."""
     args = build_parser().parse_args(argv)
     from .fmi.master import CosimError
+    from .io import InputError
 
     try:
         return args.func(args)
     except CosimError as exc:
         print(f"pcvg: FMU error: {exc}", file=sys.stderr)
         return 1
-    except (ValueError, FileNotFoundError, OSError) as exc:
-        print(f"pcvg: error: {exc}", file=sys.stderr)
+    except InputError as exc:
+        print(f"pcvg: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except (ValueError, OSError) as exc:
+        print(f"pcvg: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except MemoryError as exc:
+        print(f"pcvg: error: out of memory: {_one_line(exc)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("pcvg: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -21,3 +21,31 @@ def python_study():
     case = PaperTwoLinkCase()
     results = run_paper_2link(case)
     return results, score(results, case)
+
+
+# Extracted FMUs go into one folder per test session (the master's PCVG_EXTRACT_DIR, inherited by the
+# CLI runs the tests start), removed when the session ends: also what a killed subprocess or an unclosed
+# Cosimulation left there.  The master itself removes each folder at close, or at exit the few it keeps.
+def pytest_configure(config):
+    import os
+    import tempfile
+
+    from pcvg_fmu.fmi.master import EXTRACT_DIR_ENV
+
+    if EXTRACT_DIR_ENV not in os.environ:
+        folder = tempfile.mkdtemp(prefix="pcvg-test-extractions-")
+        config._pcvg_extract_dir = folder
+        os.environ[EXTRACT_DIR_ENV] = folder
+
+
+def pytest_unconfigure(config):
+    import os
+    import shutil
+
+    from pcvg_fmu.fmi.master import EXTRACT_DIR_ENV
+
+    folder = getattr(config, "_pcvg_extract_dir", None)
+    if folder is not None:
+        shutil.rmtree(folder, ignore_errors=True)
+        if os.environ.get(EXTRACT_DIR_ENV) == folder:
+            del os.environ[EXTRACT_DIR_ENV]

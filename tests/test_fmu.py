@@ -188,7 +188,7 @@ def test_plant_fmu_alone_falls_under_gravity(fmu_dir, tmp_path):
 
 @pytest.mark.parametrize("params, match", [
     ({"mu_inf[2]": 0.9}, r"mu_inf\[2\] = 0.9: must be < mu0\[2\]"),
-    ({"sample_period": 0.0}, r"sample_period = 0.0: must be > 0 and <= 0.1 s"),
+    ({"sample_period": 0.0}, r"sample_period = 0.0: must be >= 1e-05 and <= 0.1 s"),
     ({"b0[1]": 0.0}, r"b0\[1\] = 0.0: must be > 0"),
 ])
 def test_invalid_parameter_fails_initialisation_with_its_name(fmu_dir, params, match):

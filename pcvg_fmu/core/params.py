@@ -96,7 +96,7 @@ class Range:
 #: exitInitializationMode) and the native FMUs all read it.  The bounds are physical: wide enough for
 #: any arm, narrow enough that a value outside is a mistake (b0 = 1e300, sample_period = 1e300, ...).
 PARAMETER_RANGES = {
-    "sample_period": Range(0.0, 0.1),
+    "sample_period": Range(1e-5, 0.1, lo_open=False),
     "torque_limit": Range(0.0, math.inf),
     "mu0": Range(0.0, 10.0), "mu_inf": Range(0.0, 10.0), "l": Range(0.0, 1e3),
     "rho1": Range(0.0, 10.0), "rho2": Range(0.0, 10.0),

@@ -44,6 +44,21 @@ takes its turn in the stepping order like an FMU that is sampled at t: in
 Gauss-Seidel order a block added before the plant sees the plant's outputs
 at t and its outputs reach the plant for [t, t + h].
 
+Resources
+---------
+Each FMU is extracted into its own temporary folder (``pcvg_<name>_*``, in
+``$PCVG_EXTRACT_DIR`` if set),
+which :meth:`Cosimulation.close` removes once the instance is freed, with the
+``sys.path`` entry pythonfmu's binary added for it.  A folder that Python
+modules were imported from stays until the interpreter exits: pythonfmu keeps
+the first import of an FMU's bundled packages for the whole process, and
+those may still read package data or import submodules from there.  That is
+one folder per distinct FMU build, not per instantiation.  The logger handed
+to the FMUs is one ctypes callback for the process; each Cosimulation has its
+own callback structure, released at close once its FMUs are freed.  FMU
+states are checked: a freed state, or one of another Cosimulation, is refused
+with :class:`ValueError` (an FMU would dereference a dangling pointer).
+
 Errors
 ------
 Any FMI status above warning stops the run with :class:`CosimError`, which
@@ -54,18 +69,22 @@ fatal status can crash the process).
 from __future__ import annotations
 
 import atexit
+import itertools
 import math
 import os
 import re
 import shutil
+import sys
 import tempfile
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..progress import null_progress
 
-__all__ = ["Cosimulation", "CosimError", "FmuInstance", "PythonBlock"]
+__all__ = ["Cosimulation", "CosimError", "CosimState", "FmuInstance", "PythonBlock", "extracted_folders",
+           "extraction_root"]
 
 #: Recorded columns of a Python reference are named "<REFERENCE_PREFIX>.q_ref[i]" etc.
 REFERENCE_PREFIX = "reference"
@@ -73,18 +92,180 @@ REFERENCE_PREFIX = "reference"
 #: fmi2Error: from this status on an FMU is not called again.
 FMI_ERROR = 3
 
-#: Logger callbacks handed to FMUs stay alive for the whole process: an FMU's
-#: binary keeps the pointer, and a freed ctypes callback corrupts the interpreter.
+#: Callback structures that must outlive this module's use of them: a binary
+#: keeps the pointer to its structure until fmi2FreeInstance, and one that was
+#: never freed (it failed) may keep it for the life of the process.
 _KEEP_ALIVE: list = []
 
-#: Folders of extracted FMUs, removed when the interpreter exits.
-_EXTRACTED: list[str] = []
+#: The process's logger, allocator and deallocator callbacks (created once, never freed:
+#: fmpy's logger proxy keeps a pointer to the logger in a static variable).
+_PROCESS_CALLBACKS: dict = {}
+
+#: Cosimulations by their callback environment id (what the logger gets as ``componentEnvironment``).
+_BY_ENVIRONMENT: "weakref.WeakValueDictionary[int, Cosimulation]" = weakref.WeakValueDictionary()
+
+#: Callback structure of each Cosimulation with FMUs that may still call it.
+_STRUCTURES: dict = {}
+
+_SERIAL = itertools.count(1)
+
+#: Environment variable naming the folder FMUs are extracted into (default: the temporary folder).
+EXTRACT_DIR_ENV = "PCVG_EXTRACT_DIR"
+
+
+def extraction_root() -> str:
+    """The folder the ``pcvg_<name>_*`` extractions go into: ``$PCVG_EXTRACT_DIR`` or the temporary folder."""
+    root = os.environ.get(EXTRACT_DIR_ENV)
+    if not root:
+        return tempfile.gettempdir()
+    root = os.path.abspath(root)
+    os.makedirs(root, exist_ok=True)
+    return root
+
+
+#: Extracted folders still on disk: in use by an instance, or kept because modules were imported from them.
+_EXTRACTED: set[str] = set()
+
+
+class _Remover:
+    """Removes released folders in a few background threads, with a bounded backlog.
+
+    On some file systems each ``rmdir`` waits several milliseconds (ext4 with
+    ``discard``: 3 ms here), which made a synchronous removal cost twice the
+    instantiation itself; concurrent removals overlap those waits.  At most
+    ``BACKLOG`` folders wait for removal: :meth:`remove` blocks beyond that.
+    """
+
+    WORKERS = 4
+    BACKLOG = 16
+
+    def __init__(self):
+        self._pool = None
+        self._pending: list = []
+
+    @staticmethod
+    def _rmtree(folder: str) -> None:
+        shutil.rmtree(folder, ignore_errors=True)
+        _EXTRACTED.discard(folder)
+
+    def remove(self, folder: str) -> None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        self._pending = [f for f in self._pending if not f.done()]
+        try:
+            if self._pool is None:
+                self._pool = ThreadPoolExecutor(self.WORKERS, thread_name_prefix="pcvg-rmtree")
+            self._pending.append(self._pool.submit(self._rmtree, folder))
+        except RuntimeError:                      # interpreter shutting down: no new threads
+            self._rmtree(folder)
+        while len(self._pending) > self.BACKLOG:
+            self._pending.pop(0).result()
+
+    def wait(self) -> None:
+        """Wait until every folder handed over is removed."""
+        while self._pending:
+            self._pending.pop(0).result()
+
+
+_REMOVER = _Remover()
+
+
+_PID = os.getpid()
 
 
 @atexit.register
 def _remove_extracted() -> None:
-    for d in _EXTRACTED:
+    if os.getpid() != _PID:           # a forked child leaving: the folders are its parent's
+        return
+    _REMOVER.wait()
+    for d in list(_EXTRACTED):
         shutil.rmtree(d, ignore_errors=True)
+        _EXTRACTED.discard(d)
+
+
+def extracted_folders(wait: bool = True) -> list[str]:
+    """The extracted FMU folders this process still holds: in use, kept for imported modules, or
+    (``wait=False``) still being removed."""
+    if wait:
+        _REMOVER.wait()
+    return sorted(d for d in list(_EXTRACTED) if os.path.isdir(d))
+
+
+def _under(path, roots) -> bool:
+    return isinstance(path, str) and any(path == r or path.startswith(r + os.sep) for r in roots)
+
+
+def _roots(folder: str) -> tuple:
+    real = os.path.realpath(folder)
+    return (folder,) if real == folder else (folder, real)
+
+
+def _modules_imported_from(folder: str) -> list[str]:
+    """Names of the modules in ``sys.modules`` whose files lie in ``folder``."""
+    roots = _roots(folder)
+    found = []
+    for name, module in list(sys.modules.items()):
+        try:
+            where = getattr(module, "__file__", None)
+            if where is None:                       # a namespace package: its __path__ entries
+                where = next(iter(getattr(module, "__path__", None) or ()), None)
+        except Exception:                           # a module with odd attributes: not one of an FMU
+            continue
+        if _under(where, roots):
+            found.append(name)
+    return found
+
+
+def _release_folder(folder: str) -> bool:
+    """Remove an extracted FMU folder once its instance is freed; True if removed.
+
+    pythonfmu's binary put ``<folder>/resources`` on ``sys.path`` at
+    instantiation; that entry goes too.  A folder modules were imported from is
+    kept (see the module docstring) and removed at exit.
+    """
+    if _modules_imported_from(folder):
+        return False
+    roots = _roots(folder)
+    sys.path[:] = [p for p in sys.path if not _under(p, roots)]
+    for key in [k for k in sys.path_importer_cache if _under(k, roots)]:
+        del sys.path_importer_cache[key]
+    _REMOVER.remove(folder)
+    return True
+
+
+def _this_platform_only(member: str) -> bool:
+    """Extract everything but other platforms' binaries."""
+    from fmpy import platform
+
+    return not member.startswith("binaries/") or member.startswith(f"binaries/{platform}/")
+
+
+def _process_logger():
+    """The one logger callback of the process: it hands each message to the Cosimulation it belongs to."""
+    if not _PROCESS_CALLBACKS:
+        from fmpy import calloc, free
+        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackLoggerTYPE
+
+        def logger(env, instance_name, status, category, message):
+            sim = _BY_ENVIRONMENT.get(env or 0)
+            if sim is not None:
+                sim._log(instance_name, status, message)
+
+        _PROCESS_CALLBACKS.update(logger=fmi2CallbackLoggerTYPE(logger),
+                                  allocate=fmi2CallbackAllocateMemoryTYPE(calloc),
+                                  free=fmi2CallbackFreeMemoryTYPE(free))
+    return _PROCESS_CALLBACKS
+
+
+class CosimState(dict):
+    """What :meth:`Cosimulation.get_state` returns: a dict (``time``, ``k``, ``values``, ``fmus``,
+    ``blocks``) that knows the Cosimulation it came from and whether it was freed."""
+
+    __slots__ = ("owner", "serial", "freed")
+
+    def __init__(self, data: dict, owner: int, serial: int):
+        super().__init__(data)
+        self.owner, self.serial, self.freed = owner, serial, False
 
 
 _VAR = re.compile(r"^(?P<fmu>[A-Za-z_][A-Za-z0-9_]*)\.(?P<var>.+)$")
@@ -125,6 +306,7 @@ class FmuInstance:
     messages: list = field(default_factory=list)
     failed: bool = False
     initialised: bool = False
+    freed: bool = False
 
     def value_reference(self, var: str) -> int:
         try:
@@ -198,6 +380,10 @@ class Cosimulation:
         self._k = 0
         self._tmpdirs = []
         self._callbacks = None
+        self._env = next(_SERIAL)          # this Cosimulation's componentEnvironment for the logger
+        _BY_ENVIRONMENT[self._env] = self
+        self._states: dict = {}            # serial -> CosimState not yet freed
+        self._closed = False
         self._initialised = False
         self._snap = {}
         self._offsets = {}
@@ -222,22 +408,37 @@ class Cosimulation:
         md = read_model_description(path)
         if md.coSimulation is None:
             raise ValueError(f"{path}: not a co-simulation FMU")
-        tmp = tempfile.mkdtemp(prefix=f"pcvg_{name}_")
+        if self._closed:
+            raise ValueError("this Cosimulation is closed: make a new one")
+        tmp = tempfile.mkdtemp(prefix=f"pcvg_{name}_", dir=extraction_root())
+        _EXTRACTED.add(tmp)
+        try:
+            unzip = str(extract(path, unzipdir=tmp, include=_this_platform_only))
+        except BaseException:
+            _release_folder(tmp)
+            raise
         self._tmpdirs.append(tmp)
-        unzip = extract(path, unzipdir=tmp)
         vr = {v.name: v.valueReference for v in md.modelVariables if v.type in ("Real", "Boolean")}
         booleans = {v.valueReference for v in md.modelVariables if v.type == "Boolean"}
         causality = {v.name: v.causality for v in md.modelVariables}
         if sampled is None:
             sampled = "sample_period" in vr
-        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
-                          instanceName=name)
+        try:
+            slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
+                              instanceName=name)
+        except BaseException:
+            self._tmpdirs.remove(tmp)
+            _release_folder(tmp)
+            raise
         inst = FmuInstance(name, path, md, slave, unzip, vr, causality, sampled, booleans)
         self.fmus[name] = inst
         try:
             self._call(inst, "instantiate", callbacks=self._logger_callbacks(), loggingOn=True)
         except CosimError:
+            # No instance to free: a failed instantiation keeps nothing but its loaded library.
             del self.fmus[name]
+            self._tmpdirs.remove(tmp)
+            _release_folder(tmp)
             raise
         self._pending_parameters[name] = dict(parameters or {})
         for key in self._pending_parameters[name]:
@@ -265,25 +466,18 @@ class Cosimulation:
         return block
 
     def _logger_callbacks(self):
+        """This Cosimulation's callback structure: the process's logger, with this Cosimulation as environment."""
         if self._callbacks is None:
             from ctypes import byref
 
-            from fmpy import calloc, free
-            from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                                   fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+            from fmpy.fmi2 import fmi2CallbackFunctions
 
-            def logger(env, instance_name, status, category, message):
-                name = instance_name.decode("utf-8", "replace") if instance_name else "?"
-                text = message.decode("utf-8", "replace") if message else ""
-                if name in self.fmus:
-                    self.fmus[name].messages.append(text)
-                elif status >= 2:
-                    self._orphan_messages.append(f"{name}: {text}")
-
+            shared = _process_logger()
             cb = fmi2CallbackFunctions()
-            cb.logger = fmi2CallbackLoggerTYPE(logger)
-            cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            cb.logger = shared["logger"]
+            cb.allocateMemory = shared["allocate"]
+            cb.freeMemory = shared["free"]
+            cb.componentEnvironment = self._env
             try:
                 from fmpy.logging import addLoggerProxy
 
@@ -291,8 +485,17 @@ class Cosimulation:
             except Exception:  # pragma: no cover - the proxy only formats printf-style messages
                 pass
             self._callbacks = cb
-            _KEEP_ALIVE.append((cb, logger))
+            _STRUCTURES[self._env] = cb
         return self._callbacks
+
+    def _log(self, instance_name, status, message) -> None:
+        name = instance_name.decode("utf-8", "replace") if instance_name else "?"
+        text = message.decode("utf-8", "replace") if message else ""
+        inst = self.fmus.get(name)
+        if inst is not None and not isinstance(inst, PythonBlock):
+            inst.messages.append(text)
+        elif status >= 2:
+            self._orphan_messages.append(f"{name}: {text}")
 
     def connect(self, source: str, destination: str, offset: float = 0.0) -> None:
         """Connect an output to an input: ``connect("controller.tau[1]", "plant.tau[1]")``.
@@ -347,6 +550,8 @@ class Cosimulation:
         if inst.failed:
             raise CosimError(inst.name, function, 3, inst.messages + ["the FMU failed before; not called again"],
                              self.time)
+        if inst.freed:
+            raise ValueError(f"FMU '{inst.name}' was freed when its Cosimulation closed: {function} refused")
         try:
             return getattr(inst.slave, function)(*args, **kwargs)
         except FMICallException as exc:
@@ -362,6 +567,7 @@ class Cosimulation:
 
     def initialize(self) -> None:
         """setupExperiment, parameters, enter/exit initialisation mode for every FMU."""
+        self._check_open("initialize")
         for name, inst in self.fmus.items():
             if isinstance(inst, PythonBlock):
                 inst.values = [0.0] * (len(inst.outputs) + len(inst.inputs))
@@ -490,6 +696,7 @@ class Cosimulation:
 
         Rows are at the communication points t0, t0 + h, ..., the last one before ``stop_time``.
         """
+        self._check_open("run")
         if not self._initialised:
             self.initialize()
         n = int(round((stop_time - self.time) / self.step_size))
@@ -512,14 +719,51 @@ class Cosimulation:
         return _as_structured(table, names)
 
     # ----------------------------------------------------------- FMU state
-    def get_state(self) -> dict:
-        """Every FMU's FMU state plus the master's own (time, cached values)."""
-        return {"time": self.time, "k": self._k, "values": {k: list(v) for k, v in self._values.items()},
-                "fmus": {name: self._call(inst, "getFMUstate") for name, inst in self.fmus.items()
-                         if not isinstance(inst, PythonBlock)},
-                "blocks": {name: list(b.values) for name, b in self.fmus.items() if isinstance(b, PythonBlock)}}
+    def get_state(self) -> CosimState:
+        """Every FMU's FMU state plus the master's own (time, cached values).
 
-    def set_state(self, state: dict) -> None:
+        Free it with :meth:`free_state` when no longer needed (close frees the
+        ones left).  Only this Cosimulation can restore it, and only until freed.
+        """
+        self._check_open("get_state")
+        fmus = {}
+        try:
+            for name, inst in self.fmus.items():
+                if not isinstance(inst, PythonBlock):
+                    fmus[name] = self._call(inst, "getFMUstate")
+        except Exception:
+            for name, fmu_state in fmus.items():      # the states already taken
+                try:
+                    self._call(self.fmus[name], "freeFMUstate", fmu_state)
+                except Exception:
+                    pass
+            raise
+        state = CosimState({"time": self.time, "k": self._k, "values": {k: list(v) for k, v in self._values.items()},
+                            "fmus": fmus,
+                            "blocks": {name: list(b.values) for name, b in self.fmus.items()
+                                       if isinstance(b, PythonBlock)}},
+                           owner=self._env, serial=next(_SERIAL))
+        self._states[state.serial] = state
+        return state
+
+    def _check_open(self, function: str) -> None:
+        if self._closed:
+            raise ValueError(f"{function}: this Cosimulation is closed")
+
+    def _check_state(self, state, function: str) -> None:
+        """Refuse a state the FMUs cannot take: freed, of another Cosimulation, or not a state at all."""
+        self._check_open(function)
+        if not isinstance(state, CosimState):
+            raise ValueError(f"{function}: expected a state from get_state(), got {type(state).__name__}")
+        if state.owner != self._env:
+            raise ValueError(f"{function}: state #{state.serial} belongs to another Cosimulation")
+        if state.freed or state.serial not in self._states:
+            raise ValueError(f"{function}: state #{state.serial} (t = {state['time']:g} s) was freed "
+                             "by free_state or close")
+
+    def set_state(self, state: CosimState) -> None:
+        """Restore a state from :meth:`get_state` (ValueError if freed or of another Cosimulation)."""
+        self._check_state(state, "set_state")
         for name, inst in self.fmus.items():
             if isinstance(inst, PythonBlock):
                 inst.values[:] = state["blocks"][name]
@@ -528,35 +772,63 @@ class Cosimulation:
         self.time, self._k = state["time"], state["k"]
         self._values = {k: list(v) for k, v in state["values"].items()}
 
-    def free_state(self, state: dict) -> None:
+    def free_state(self, state: CosimState) -> None:
+        """Free the FMU states of ``state``; it cannot be restored afterwards."""
+        self._check_state(state, "free_state")
+        state.freed = True
+        del self._states[state.serial]
         for name, fmu_state in state["fmus"].items():
             self._call(self.fmus[name], "freeFMUstate", fmu_state)
 
     # ------------------------------------------------------------- closing
     def close(self) -> None:
-        """Terminate and free every FMU that has not failed; remove the extracted files.
+        """Free the states left, terminate and free every FMU that has not failed; remove the extracted files.
 
         Every FMU is closed even if one fails to; the failures are then raised
         together as one :class:`CosimError` (a failed FMU is left alone: a
-        further call may crash it).
+        further call may crash it).  Each FMU's folder is removed unless modules
+        were imported from it (then at exit; see the module docstring).  A
+        closed Cosimulation refuses further use with :class:`ValueError`.
         """
         errors = []
+        for state in list(self._states.values()):          # states left: free them while the FMUs live
+            state.freed = True
+            for name, fmu_state in state["fmus"].items():
+                inst = self.fmus.get(name)
+                if inst is not None and not inst.failed:
+                    try:
+                        self._call(inst, "freeFMUstate", fmu_state)
+                    except Exception:
+                        pass
+        self._states.clear()
+        keep_callbacks = False
         for inst in self.fmus.values():
-            if isinstance(inst, PythonBlock) or inst.failed:
+            if isinstance(inst, PythonBlock):
                 continue
-            for function in (("terminate", "freeInstance") if inst.initialised else ("freeInstance",)):
-                try:
-                    self._call(inst, function)
-                except CosimError as exc:
-                    errors.append(exc)
-                    break
+            if not inst.failed:
+                for function in (("terminate", "freeInstance") if inst.initialised else ("freeInstance",)):
+                    try:
+                        self._call(inst, function)
+                    except CosimError as exc:
+                        errors.append(exc)
+                        break
+                else:
+                    inst.freed = True
+            # fmpy's freeInstance also unloads the library; a failed or unfreed instance keeps its
+            # library loaded and may still hold the callback structure.
+            keep_callbacks = keep_callbacks or not inst.freed
+            if inst.unzip_dir in self._tmpdirs:
+                self._tmpdirs.remove(inst.unzip_dir)
+                _release_folder(inst.unzip_dir)
         self.fmus.clear()
-        # The extracted folders are removed at interpreter exit, not here: pythonfmu
-        # keeps the bundled modules imported after freeInstance, and removing their
-        # files while the process lives was seen to corrupt a later instantiation
-        # (SystemError in the third run of one process).
-        _EXTRACTED.extend(self._tmpdirs)
+        self._closed = True
+        for tmp in self._tmpdirs:          # none expected: every folder belongs to an instance
+            _release_folder(tmp)
         self._tmpdirs.clear()
+        structure = _STRUCTURES.pop(self._env, None)
+        if structure is not None and keep_callbacks:
+            _KEEP_ALIVE.append(structure)
+        self._callbacks = None
         if errors:
             first = errors[0]
             raise CosimError(first.fmu, first.function, first.status,

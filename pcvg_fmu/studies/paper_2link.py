@@ -6,7 +6,7 @@ from pathlib import Path
 from ..core.controllers import make_controller
 from ..analysis.metrics import Funnel, joint_metrics, metrics_table
 from .scenarios import CONTROLLER_ORDER, PaperTwoLinkCase
-from ..io import write_json
+from ..io import atomic_open, write_json
 from ..simulation import run_closed_loop, with_lumped_uncertainty, with_replayed_observer, write_csv
 
 __all__ = ["run_paper_2link", "score", "write_outputs", "reproduce_paper_2link"]
@@ -110,16 +110,27 @@ def write_outputs(results: dict, metrics: dict, case: PaperTwoLinkCase, out_dir)
         draw(path)
         written.append(path)
     table = metrics_table(metrics)
-    (out / "table.txt").write_text(table + "\n", encoding="utf-8")
+    with atomic_open(out / "table.txt") as fh:
+        fh.write(table + "\n")
     written.append(out / "table.txt")
     return written
 
 
 def reproduce_paper_2link(out_dir="results/paper-2link", progress=None, case: PaperTwoLinkCase | None = None,
                           engine: str = "python", fmu_dir=None, scenario: str | None = None):
-    """Run, score and write the Section 4 study; returns (metrics, written paths)."""
+    """Run, score and write the Section 4 study; returns (metrics, written paths).
+
+    The folder ``out_dir`` is written as a whole (:func:`pcvg_fmu.io.result_folder`):
+    into a hidden sibling first, with a ``manifest.json`` of every file, then
+    renamed into place, replacing an older result set entirely.  Whether it can
+    be written is checked before the simulation (:class:`pcvg_fmu.io.InputError`).
+    """
+    from ..io import result_folder
+
     case = case or PaperTwoLinkCase()
-    results = run_paper_2link(case, progress=progress, engine=engine, fmu_dir=fmu_dir)
-    metrics = score(results, case, scenario)
-    metrics["engine"] = engine
-    return metrics, write_outputs(results, metrics, case, out_dir)
+    with result_folder(out_dir) as folder:
+        results = run_paper_2link(case, progress=progress, engine=engine, fmu_dir=fmu_dir)
+        metrics = score(results, case, scenario)
+        metrics["engine"] = engine
+        written = folder.final(write_outputs(results, metrics, case, folder.path))
+    return metrics, written

@@ -64,6 +64,9 @@ def _build_start_values(resources: str | None, known: dict) -> dict:
 #: Largest |input| accepted (rad, rad/s, rad/s2): beyond these a value is a mistake, not an arm.
 INPUT_LIMITS = {"q": 1e3, "q_ref": 1e3, "dq_ref": 1e4, "ddq_ref": 1e6}
 
+#: Most controller samples one doStep may run (a bound on the time one call takes).
+MAX_TICKS_PER_STEP = 10_000
+
 #: A tick is "at" a time when it lies within this fraction of Ts of it.
 TICK_TOLERANCE = 1e-6
 
@@ -216,6 +219,10 @@ class ControllerSlave(Fmi2Slave):
                     return False
         ts = core.params.sample_period
         end = current_time + step_size - self._t0 - TICK_TOLERANCE * ts
+        if end / ts - self._next_tick > MAX_TICKS_PER_STEP:
+            self.log(f"doStep(h = {step_size:g} s) spans more than {MAX_TICKS_PER_STEP} samples of "
+                     f"{ts:g} s: use a shorter communication step", Fmi2Status.error)
+            return False
         inp = self._in
         stepped = False
         tick0 = self._next_tick

@@ -21,7 +21,7 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 
 from ...references.cartesian import DEFAULT_START_POSE, CartesianSquareReference
-from ..compat import StepContract, checked_references, fail_initialisation, register_real
+from ..compat import StepContract, checked_references, fail_initialisation, register
 from ...references.kinematics import forward_kinematics
 from ...references.trajectories import CosineReference
 
@@ -34,6 +34,10 @@ JOINT_TRAJECTORY = 1
 CARTESIAN_CASES = (3, 4, 5)
 #: Case 1 defaults: joints 2 and 3 move by 0.0873 (1 - cos(pi t)).
 DEFAULT_AMPLITUDE = (0.0, 0.0873, 0.0873, 0.0, 0.0, 0.0)
+
+
+#: Physical range of each parameter (inclusive): a value outside is refused at initialisation.
+PARAMETER_RANGES = {"trajectory": (1.0, 5.0), "omega": (0.0, 1e3), "start": (-1e3, 1e3), "amplitude": (-10.0, 10.0)}
 
 
 class ReferenceSlave(Fmi2Slave):
@@ -66,7 +70,7 @@ class ReferenceSlave(Fmi2Slave):
             self._add(key, Fmi2Causality.parameter, Fmi2Variability.fixed, unit,
                       desc + (f", joint {idx.rstrip(']')}" if idx else ""),
                       getter=(lambda k=key: self.p[k]), setter=(lambda v, k=key: self.p.__setitem__(k, float(v))),
-                      start=self.p[key])
+                      start=self.p[key], bounds=PARAMETER_RANGES[base])
         params = list(self.p)
         for name, unit, desc in (("q_ref", "rad", "reference joint position"),
                                  ("dq_ref", "rad/s", "reference joint velocity"),
@@ -82,7 +86,7 @@ class ReferenceSlave(Fmi2Slave):
         self._real_vrs = frozenset(v.value_reference for v in self.vars.values() if type(v).__name__ == "Real")
 
     def _add(self, name, *args, **kwargs):
-        register_real(self, name, *args, **kwargs)
+        register(self, name, *args, **kwargs)
 
     @property
     def initialised(self) -> bool:
@@ -105,6 +109,10 @@ class ReferenceSlave(Fmi2Slave):
         self.contract.terminated = True
 
     def _build(self):
+        for key, value in self.p.items():
+            lo, hi = PARAMETER_RANGES[key.partition("[")[0]]
+            if not (math.isfinite(value) and lo <= value <= hi):
+                raise ValueError(f"{key} = {value}: must be >= {lo:g} and <= {hi:g}")
         kind = self.p["trajectory"]
         start = [self.p[f"start[{i + 1}]"] for i in range(N)]
         if kind == JOINT_TRAJECTORY:
@@ -115,7 +123,20 @@ class ReferenceSlave(Fmi2Slave):
             return CartesianSquareReference.case(int(kind), start_pose=start)
         raise ValueError(f"trajectory = {kind}: must be 1 (joint cosine) or 3, 4, 5 (Cartesian square case)")
 
-    def _publish(self, t):
+    def _publish(self, t) -> bool:
+        """Outputs at ``t``; False (and the outputs unchanged) if any would not be finite."""
+        previous = {k: list(v) for k, v in self.y.items()}
+        try:
+            self._evaluate(t)
+        except (ArithmeticError, ValueError):
+            pass
+        if all(math.isfinite(v) for vs in self.y.values() for v in vs):
+            return True
+        for k, v in previous.items():
+            self.y[k][:] = v
+        return False
+
+    def _evaluate(self, t):
         q, dq, ddq = self.ref.evaluate(t - self.t0)
         self.y["q_ref"][:], self.y["dq_ref"][:], self.y["ddq_ref"][:] = q, dq, ddq
         p = self.ref.cartesian(t - self.t0) if self.cartesian else forward_kinematics(q).tolist()
@@ -127,7 +148,9 @@ class ReferenceSlave(Fmi2Slave):
         except ValueError as exc:
             fail_initialisation(self, exc)
         self.contract.time = self.t0
-        self._publish(self.t0)
+        if not self._publish(self.t0):
+            self.ref = None
+            fail_initialisation(self, ValueError(f"the reference is not finite at t = {self.t0:g} s"))
         return True
 
     def do_step(self, current_time, step_size):
@@ -140,7 +163,10 @@ class ReferenceSlave(Fmi2Slave):
         if refusal is not None:
             self.log(refusal, Fmi2Status.error)
             return False
-        self._publish(current_time + step_size)
+        if not self._publish(current_time + step_size):
+            self.log(f"the reference at t = {current_time + step_size:g} s is not finite: the step is refused "
+                     "and the outputs keep their last finite values", Fmi2Status.error)
+            return False
         self.contract.time = current_time + step_size
         return True
 

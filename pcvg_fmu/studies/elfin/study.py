@@ -102,16 +102,24 @@ def table4_markdown(cartesian: dict) -> str:
 
 def reproduce_elfin(study: str, out_dir=None, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progress=None):
     """Run, score and write one Section 5 study; returns (metrics, written paths)."""
-    from ...analysis.metrics import metrics_table
-    from ...plots import plot_cartesian_errors, plot_joint_errors
-    from ...io import write_json
+    from ...io import result_folder
 
     if study not in STUDIES:
         raise ValueError(f"study {study!r}: choose from {sorted(STUDIES)}")
     numbers = STUDIES[study]
-    out = Path(out_dir or f"results/{study}")
-    out.mkdir(parents=True, exist_ok=True)
-    results = run_elfin_cases(numbers, engine, fmu_dir, progress)
+    with result_folder(out_dir or f"results/{study}") as folder:   # checked writable before the runs
+        results = run_elfin_cases(numbers, engine, fmu_dir, progress)
+        metrics, written, table = _write_elfin(study, numbers, results, engine, folder.path)
+        written = folder.final(written)
+    return metrics, written, table
+
+
+def _write_elfin(study, numbers, results, engine, out: Path):
+    """metrics.json, the time series, the figures and tables of one study into ``out``."""
+    from ...analysis.metrics import metrics_table
+    from ...plots import plot_cartesian_errors, plot_joint_errors
+    from ...io import atomic_open, write_json
+
     params = elfin_controller_params()
     metrics = {"scenario": study, "engine": engine,
                "gains": {name: p.to_dict() for name, p in params.items()}, "cases": {}}
@@ -149,9 +157,11 @@ def reproduce_elfin(study: str, out_dir=None, engine: str = "fmu", fmu_dir=DEFAU
         plot_cartesian_errors(results, {n: elfin_case(n).score_window for n in numbers}, path)
         written.append(path)
         md = table4_markdown(metrics["cartesian"])
-        (out / "table4.md").write_text(md, encoding="utf-8")
+        with atomic_open(out / "table4.md") as fh:
+            fh.write(md)
         written.append(out / "table4.md")
         tables.append(md)
-    (out / "table.txt").write_text("\n\n".join(tables) + "\n", encoding="utf-8")
+    with atomic_open(out / "table.txt") as fh:
+        fh.write("\n\n".join(tables) + "\n")
     written.append(out / "table.txt")
     return metrics, written, "\n\n".join(tables)
