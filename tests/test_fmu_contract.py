@@ -35,8 +35,10 @@ def test_flags_are_booleans_and_rules_are_bounds(fmu_dir, name):
     assert by_name["saturated[1]"].type == "Boolean"
     if "PpcVgfeso" in name:
         assert by_name["inside[1]"].type == "Boolean"
-        for p in ("mu0[1]", "rho1[1]", "k2[1]", "R[1]", "sample_period", "torque_limit[1]"):
+        for p in ("mu0[1]", "rho1[1]", "k2[1]", "R[1]", "torque_limit[1]"):
             assert by_name[p].min is not None and float(by_name[p].min) == 0.0, p
+        assert float(by_name["sample_period"].min) == 1e-5 and float(by_name["sample_period"].max) == 0.1
+        assert float(by_name["b0[1]"].max) == 1e6
     with zipfile.ZipFile(fmu_dir / f"{name}.fmu") as zf:
         assert "numpy" in zf.read("resources/requirements.txt").decode()
         doc = zf.read("documentation/index.html").decode()

@@ -62,10 +62,14 @@ def _digest(root: Path, files, data_files=(), extra: str = "") -> str:
 
 def _entry(package: str, module: str, base: str, model_id: str, doc: str, body: str = "    pass\n") -> str:
     """The generated entry module of an FMU: the slave class, after pythonfmu workaround 2 (:mod:`.compat`)."""
+    indented = "".join(f"    {line}\n" if line.strip() else "\n" for line in body.splitlines())
     return (f'"""FMU entry point: {doc} (generated)."""\n'
             f"{ENTRY_NAMESPACE_FIX}"
-            f"from {package}.{module} import {base} as _Base\n\n\n"
-            f"class {model_id}(_Base):\n{body}")
+            f"from {package}.{module} import {base} as _Base\n\n"
+            f"if locals() is not globals() and {model_id!r} in globals():\n"
+            f"    {model_id} = globals()[{model_id!r}]   # re-executed by pythonfmu: the class, not a new copy\n"
+            f"else:\n"
+            f"    class {model_id}(_Base):\n{indented}")
 
 
 @dataclass(frozen=True)
