@@ -150,7 +150,7 @@ def test_kill_9_leaves_no_partial_files_fast(fmus, tmp_path, cached_study):
 
 
 _CRASH_CHILD = """
-import os, shutil, sys
+import os, shutil, signal, sys
 from pathlib import Path
 import pcvg_fmu.io as io
 
@@ -161,7 +161,7 @@ def dies(real):
         global calls
         calls += 1
         if calls == die_at:
-            os._exit(9)                      # like kill -9: no cleanup code runs
+            os.kill(os.getpid(), signal.SIGKILL)   # kill -9: no cleanup code runs
         return real(*args, **kwargs)
     return call
 io.os.replace = dies(os.replace)
@@ -175,7 +175,7 @@ print(calls)
 
 
 def test_a_crash_at_any_rename_of_the_commit_leaves_the_old_set_or_none(tmp_path):
-    """The process dies at each os.replace / rmtree of writing and committing a set in turn (os._exit)."""
+    """The process dies at each os.replace / rmtree of writing and committing a set in turn (SIGKILL)."""
     out = tmp_path / "set"
 
     def child(die_at, version):
