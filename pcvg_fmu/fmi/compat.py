@@ -31,7 +31,7 @@ from __future__ import annotations
 from pythonfmu import Boolean, Real
 
 __all__ = ["register", "register_real", "fail_initialisation", "raise_to_host", "checked_references",
-           "StepContract", "ENTRY_NAMESPACE_FIX"]
+           "StepContract", "CheckedAccess", "ENTRY_NAMESPACE_FIX"]
 
 #: Objects handed to pythonfmu's binary when an initialisation fails (see :func:`fail_initialisation`).
 _HELD_AFTER_FAILURE: list = []
@@ -155,3 +155,45 @@ class StepContract:
             return (f"doStep(t = {current_time:.12g} s): the FMU is at t = {self.time:.12g} s; a step must start "
                     "where the last one ended (roll back with setFMUstate)")
         return None
+
+
+class CheckedAccess:
+    """Mixin for a pythonfmu slave: get/set that refuse bad value references, and fmi2Terminate recorded.
+
+    The slave defines ``initialised`` and ``contract`` (a :class:`StepContract`).
+    Sets of inputs and of Reals are built at the first call, so the common
+    case (inputs set, Reals read) costs one subset test.
+    """
+
+    _fast_inputs = _fast_reals = None
+
+    def _fast_sets(self):
+        reals = [v for v in self.vars.values() if type(v).__name__ == "Real"]
+        self._fast_reals = frozenset(v.value_reference for v in reals)
+        self._fast_inputs = frozenset(v.value_reference for v in reals
+                                      if getattr(v.causality, "name", "") == "input")
+
+    def set_real(self, vrs, values):
+        if self._fast_inputs is None:
+            self._fast_sets()
+        if not self._fast_inputs.issuperset(vrs):
+            checked_references(self, vrs, "Real", writing=True)
+        super().set_real(vrs, values)
+
+    def get_real(self, vrs):
+        if self._fast_reals is None:
+            self._fast_sets()
+        if not self._fast_reals.issuperset(vrs):
+            checked_references(self, vrs, "Real", writing=False)
+        return super().get_real(vrs)
+
+    def set_boolean(self, vrs, values):
+        checked_references(self, vrs, "Boolean", writing=True)
+        super().set_boolean(vrs, values)
+
+    def get_boolean(self, vrs):
+        checked_references(self, vrs, "Boolean", writing=False)
+        return super().get_boolean(vrs)
+
+    def terminate(self):
+        self.contract.terminated = True

@@ -30,7 +30,7 @@ from pythonfmu.default_experiment import DefaultExperiment
 from ...core.controllers.registry import (INPUTS, PARAMETER_BOUNDS, default_params, get_kind, make_controller,
                                          params_from_flat)
 from ...core.params import ParameterError, flat_params
-from ..compat import StepContract, checked_references, fail_initialisation, register
+from ..compat import CheckedAccess, StepContract, fail_initialisation, register
 
 __all__ = ["ControllerSlave"]
 
@@ -71,7 +71,7 @@ MAX_TICKS_PER_STEP = 10_000
 TICK_TOLERANCE = 1e-6
 
 
-class ControllerSlave(Fmi2Slave):
+class ControllerSlave(CheckedAccess, Fmi2Slave):
     """Base of the controller FMUs; a concrete FMU sets ``KIND`` and ``N_JOINTS``.
 
     ``fmu_meta`` maps each variable name to ``(unit, output dependencies,
@@ -124,9 +124,6 @@ class ControllerSlave(Fmi2Slave):
                                deps=[f"{d}[{i + 1}]" for d in sig.depends_on], init_deps=init_deps,
                                boolean=sig.boolean)
 
-        self._input_vrs = frozenset(v.value_reference for v in self.vars.values()
-                                    if getattr(v.causality, "name", "") == "input" and type(v).__name__ == "Real")
-        self._real_vrs = frozenset(v.value_reference for v in self.vars.values() if type(v).__name__ == "Real")
 
     # ------------------------------------------------------------ registration
     def _register(self, name, *args, **kwargs):
@@ -154,36 +151,14 @@ class ControllerSlave(Fmi2Slave):
             store[i] = float(value)
         return set_
 
-    # ------------------------------------------------------ checked get/set
     @property
     def initialised(self) -> bool:
         return self.core is not None
-
-    def set_real(self, vrs, values):
-        if not self._input_vrs.issuperset(vrs):
-            checked_references(self, vrs, "Real", writing=True)
-        super().set_real(vrs, values)
-
-    def get_real(self, vrs):
-        if not self._real_vrs.issuperset(vrs):
-            checked_references(self, vrs, "Real", writing=False)
-        return super().get_real(vrs)
-
-    def set_boolean(self, vrs, values):
-        checked_references(self, vrs, "Boolean", writing=True)
-        super().set_boolean(vrs, values)
-
-    def get_boolean(self, vrs):
-        checked_references(self, vrs, "Boolean", writing=False)
-        return super().get_boolean(vrs)
 
     # ----------------------------------------------------------- FMI interface
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._t0 = float(start_time or 0.0)
         self.contract.time = self._t0
-
-    def terminate(self):
-        self.contract.terminated = True
 
     def exit_initialization_mode(self):
         try:

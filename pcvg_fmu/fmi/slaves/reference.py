@@ -21,7 +21,7 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 
 from ...references.cartesian import DEFAULT_START_POSE, CartesianSquareReference
-from ..compat import StepContract, checked_references, fail_initialisation, register
+from ..compat import CheckedAccess, StepContract, fail_initialisation, register
 from ...references.kinematics import forward_kinematics
 from ...references.trajectories import CosineReference
 
@@ -40,7 +40,7 @@ DEFAULT_AMPLITUDE = (0.0, 0.0873, 0.0873, 0.0, 0.0, 0.0)
 PARAMETER_RANGES = {"trajectory": (1.0, 5.0), "omega": (0.0, 1e3), "start": (-1e3, 1e3), "amplitude": (-10.0, 10.0)}
 
 
-class ReferenceSlave(Fmi2Slave):
+class ReferenceSlave(CheckedAccess, Fmi2Slave):
     """Reference-trajectory FMU (see the module docstring)."""
 
     author = "pcvg-fmu"
@@ -83,7 +83,6 @@ class ReferenceSlave(Fmi2Slave):
             self._add(f"{axis}_d", Fmi2Causality.output, Fmi2Variability.continuous, "m",
                       f"desired tool point {axis} (base frame)", getter=(lambda k=k: self.y["p_d"][k]), deps=[],
                       init_deps=params)
-        self._real_vrs = frozenset(v.value_reference for v in self.vars.values() if type(v).__name__ == "Real")
 
     def _add(self, name, *args, **kwargs):
         register(self, name, *args, **kwargs)
@@ -92,21 +91,9 @@ class ReferenceSlave(Fmi2Slave):
     def initialised(self) -> bool:
         return self.ref is not None
 
-    def set_real(self, vrs, values):
-        checked_references(self, vrs, "Real", writing=True)
-        super().set_real(vrs, values)
-
-    def get_real(self, vrs):
-        if not self._real_vrs.issuperset(vrs):
-            checked_references(self, vrs, "Real", writing=False)
-        return super().get_real(vrs)
-
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.t0 = float(start_time or 0.0)
         self.contract.time = self.t0
-
-    def terminate(self):
-        self.contract.terminated = True
 
     def _build(self):
         for key, value in self.p.items():
