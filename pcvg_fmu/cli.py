@@ -45,17 +45,16 @@ def _check_fmu(path) -> dict:
     return info
 
 
-def _study_fmus(fmu_dir, joints, plants):
+def _study_fmus(fmu_dir, joints, plants, native=False):
     """The FMUs a study needs in ``fmu_dir`` (those :func:`ensure_fmus` builds)."""
     from .core.controllers.registry import KIND_ORDER
-    from .fmi.build import PlantSpec
-    from .fmi.loops import fmu_path
+    from .fmi.loops import fmu_path, plant_path
 
-    paths = [fmu_path(fmu_dir, kind, n) for n in joints for kind in KIND_ORDER]
-    return paths + [Path(fmu_dir) / f"{PlantSpec(p).model_identifier}.fmu" for p in plants]
+    paths = [fmu_path(fmu_dir, kind, n, native) for n in joints for kind in KIND_ORDER]
+    return paths + [plant_path(fmu_dir, p, native) for p in plants]
 
 
-def _ensure_study_fmus(fmu_dir, joints, plants) -> None:
+def _ensure_study_fmus(fmu_dir, joints, plants, native=False) -> None:
     """Check the FMUs already in ``fmu_dir``, build the missing or stale ones, then check them all.
 
     A corrupt FMU in the folder is reported (exit 2), not silently replaced.
@@ -66,11 +65,11 @@ def _ensure_study_fmus(fmu_dir, joints, plants) -> None:
     fmu_dir = Path(fmu_dir)
     if fmu_dir.exists() and not fmu_dir.is_dir():
         raise InputError(f"{fmu_dir}: --fmu-dir must be a folder")
-    paths = _study_fmus(fmu_dir, joints, plants)
+    paths = _study_fmus(fmu_dir, joints, plants, native)
     for path in paths:
         if path.exists():
             check_fmu_file(path)
-    ensure_fmus(fmu_dir, joints=joints, plants=plants, log=_log)
+    ensure_fmus(fmu_dir, joints=joints, plants=plants, log=_log, native=native)
     for path in paths:
         check_fmu_file(path)
 
@@ -92,32 +91,37 @@ def cmd_demo(args) -> int:
     from .studies.paper_2link import reproduce_paper_2link
 
     check_result_target(args.out)
-    _ensure_study_fmus(args.fmu_dir, (2,), ("two_link",))
-    metrics, written = reproduce_paper_2link(args.out, progress=_progress(args), engine="fmu", fmu_dir=args.fmu_dir,
+    _ensure_study_fmus(args.fmu_dir, (2,), ("two_link",), args.native)
+    metrics, written = reproduce_paper_2link(args.out, progress=_progress(args),
+                                             engine="native" if args.native else "fmu", fmu_dir=args.fmu_dir,
                                              scenario="paper-2link")
     _report(metrics, written)
     return 0
 
 
 def cmd_reproduce(args) -> int:
-    from .io import check_result_target
+    from .io import InputError, check_result_target
     from .studies.paper_2link import reproduce_paper_2link
 
     args.out = args.out or f"results/{args.study}"
     check_result_target(args.out)
+    if args.native:
+        if args.engine not in (None, "native"):
+            raise InputError(f"--native with --engine {args.engine}: choose one")
+        args.engine = "native"
     if args.study.startswith("elfin"):
         from .studies.elfin.study import reproduce_elfin
 
         engine = args.engine or "fmu"
-        if engine == "fmu":
-            _ensure_study_fmus(args.fmu_dir, (6,), ("elfin3",))
+        if engine in ("fmu", "native"):
+            _ensure_study_fmus(args.fmu_dir, (6,), ("elfin3",), engine == "native")
         metrics, written, table = reproduce_elfin(args.study, args.out, engine, args.fmu_dir, _progress(args))
         print(table)
         print(f"wrote {len(written)} files to {written[0].parent}")
         return 0
     args.engine = args.engine or "python"
-    if args.engine == "fmu":
-        _ensure_study_fmus(args.fmu_dir, (2,), ("two_link",))
+    if args.engine in ("fmu", "native"):
+        _ensure_study_fmus(args.fmu_dir, (2,), ("two_link",), args.engine == "native")
     metrics, written = reproduce_paper_2link(args.out, progress=_progress(args),
                                              engine=args.engine, fmu_dir=args.fmu_dir)
     _report(metrics, written)
@@ -130,7 +134,8 @@ def cmd_build(args) -> int:
     if args.friction:
         _friction_model(args.friction)
     for path in build_all(args.out, tuple(args.joints), progress=lambda k, n, name: _log(f"[{k}/{n}] {name}.fmu"),
-                          friction=args.friction, friction_joint=args.friction_joint):
+                          friction=args.friction, friction_joint=args.friction_joint,
+                          native=False if args.python_only else None, note=_log):
         print(path)
     return 0
 
@@ -224,9 +229,26 @@ def _reference(args, n_joints):
     return ExpressionReference(exprs)
 
 
+def _native_twin(path) -> str:
+    """``dist/fmus/PcvgPid2.fmu`` -> ``dist/fmus/PcvgPid2_fmi2.fmu``, its native twin (a native FMU is kept)."""
+    from .fmi.naming import NATIVE_SUFFIX
+    from .io import InputError
+
+    p = Path(path)
+    if any(p.stem.endswith(sfx) for sfx in NATIVE_SUFFIX.values()):
+        return str(p)
+    twin = p.with_name(p.stem + NATIVE_SUFFIX[2] + p.suffix)
+    if not twin.exists():
+        raise InputError(f"{twin}: no native twin of {p} (pcvg build makes one beside each FMU of this project)")
+    return str(twin)
+
+
 def cmd_simulate(args) -> int:
     from .fmi.loops import load_start_values, simulate
     from .io import InputError, check_writable_folder
+
+    if args.native:
+        args.controller, args.plant = _native_twin(args.controller), _native_twin(args.plant)
 
     _positive_finite("--stop-time", args.stop_time)
     _positive_finite("--step", args.step)
@@ -340,20 +362,24 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pcvg", description="PPC-VGFESO robot-arm control as FMI co-simulation FMUs")
     sub = parser.add_subparsers(dest="command", required=True)
     fmu_dir = dict(default="dist/fmus", help="folder of the FMUs (built there if missing; default dist/fmus)")
+    native = dict(action="store_true", help="use the native (C, FMI 2) twins of the FMUs, *_fmi2.fmu (needs a C "
+                                            "compiler to build them)")
 
     p = sub.add_parser("demo", help="the main job: builds the FMUs if missing and co-simulates the paper's two-link "
                                     "case for the three controllers; metrics table and figures in results/demo")
     p.add_argument("--out", default="results/demo", help="output folder (default results/demo)")
     p.add_argument("--fmu-dir", **fmu_dir)
+    p.add_argument("--native", **native)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("reproduce", help="reproduce a study of the paper")
     p.add_argument("study", choices=["paper-2link", "elfin-joint", "elfin-cartesian"],
                    help="paper-2link: Section 4; elfin-joint: Cases 1-2; elfin-cartesian: Cases 3-5 (Table 4)")
-    p.add_argument("--engine", choices=["python", "fmu"],
-                   help="pure-Python closed loop or the FMUs co-simulated by fmpy (default: python for "
-                        "paper-2link, fmu for the Elfin3 studies)")
+    p.add_argument("--engine", choices=["python", "fmu", "native"],
+                   help="pure-Python closed loop, the FMUs co-simulated by fmpy, or their native twins (default: "
+                        "python for paper-2link, fmu for the Elfin3 studies)")
+    p.add_argument("--native", **native)
     p.add_argument("--out", help="output folder (default results/<study>)")
     p.add_argument("--fmu-dir", **fmu_dir)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -365,6 +391,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--friction", help="friction parameters JSON (pcvg identify-friction) baked into the PPC-VGFESO "
                                       "FMUs as start values")
     p.add_argument("--friction-joint", type=int, help="joint of a one-joint friction file")
+    p.add_argument("--python-only", action="store_true", help="only the pythonfmu FMUs, not their native (C) twins")
     p.set_defaults(func=cmd_build)
 
     p = sub.add_parser("simulate", help="co-simulate any controller FMU with any plant FMU")
@@ -381,6 +408,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--params", help="friction parameters JSON (from pcvg identify-friction) for the controller")
     p.add_argument("--friction-joint", type=int, help="joint of a one-joint friction file")
     p.add_argument("--out", default="results/simulate.csv", help="result CSV (default results/simulate.csv)")
+    p.add_argument("--native", action="store_true", help="use the native twins (NAME_fmi2.fmu beside each given FMU)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_simulate)
 

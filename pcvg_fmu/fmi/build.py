@@ -24,9 +24,10 @@ from pathlib import Path
 from ..core.controllers.registry import KIND_ORDER, get_kind
 from . import packaging
 from .compat import ENTRY_NAMESPACE_FIX
-from .naming import REFERENCE_MODEL_IDENTIFIER, UNITS, model_identifier
+from .naming import NATIVE_SUFFIX, REFERENCE_MODEL_IDENTIFIER, UNITS, model_identifier
 
-__all__ = ["ControllerSpec", "PlantSpec", "ReferenceSpec", "fmu_specs", "build_all", "ensure_fmus",
+__all__ = ["ControllerSpec", "PlantSpec", "ReferenceSpec", "NativePlantSpec", "fmu_specs", "build_all", "ensure_fmus",
+           "native_available",
            "default_start_values", "friction_start_values", "DEFAULT_OUT", "ELFIN_JOINTS", "main"]
 
 DEFAULT_OUT = Path("dist") / "fmus"
@@ -146,6 +147,44 @@ class PlantSpec:
 
 
 @dataclass(frozen=True)
+class NativePlantSpec:
+    """The native (C, FMI 2) twin of a plant FMU, built by plant_models' own native build."""
+
+    name: str = "two_link"
+
+    @property
+    def model_identifier(self) -> str:
+        return PlantSpec(self.name).model_identifier + NATIVE_SUFFIX[2]
+
+    @property
+    def digest(self) -> str:
+        from plant_models.native.build import native_sources
+
+        return packaging.source_digest(native_sources(self.name), None, self.name)
+
+    def build(self, out: Path) -> Path:
+        from plant_models.native.build import build_native_plant
+
+        info = {"model_identifier": self.model_identifier, "digest": self.digest, "native": True, "fmi_version": 2}
+        return build_native_plant(self.name, out, resources={packaging.BUILD_INFO: json.dumps(info, indent=1)})
+
+
+def native_available() -> bool:
+    """True if this machine can build the native FMUs (a C compiler and fmpy's FMI headers)."""
+    from .ccompiler import find_compiler, fmi_headers
+
+    try:
+        fmi_headers()
+    except (FileNotFoundError, ImportError):
+        return False
+    return find_compiler() is not None
+
+
+NO_COMPILER_NOTE = ("no C compiler found ($CC, cc, gcc or clang): building the Python (pythonfmu) FMUs only; "
+                    "install one (e.g. apt install gcc) for the native FMUs")
+
+
+@dataclass(frozen=True)
 class ReferenceSpec:
     """The reference-trajectory FMU of the Elfin3 experiments (pcvg_fmu side)."""
 
@@ -219,12 +258,26 @@ def default_start_values(kind: str, n_joints: int, friction=None, friction_joint
 
 
 def fmu_specs(joints=(2, 6), kinds=KIND_ORDER, plants=("two_link", "elfin3"), reference=True, friction=None,
-              friction_joint=None) -> list:
-    """The specs of the FMUs to build: ``kinds`` x ``joints`` controllers, then ``plants`` and the reference."""
-    specs = [ControllerSpec(k, n, tuple(sorted(default_start_values(k, n, friction, friction_joint).items())))
-             for n in joints for k in kinds]
-    specs += [PlantSpec(p) for p in plants]
-    if reference:
+              friction_joint=None, python=True, native=(2, 3)) -> list:
+    """The specs of the FMUs to build: ``kinds`` x ``joints`` controllers, then ``plants`` and the reference.
+
+    ``python``: the pythonfmu FMUs; ``native``: the FMI versions of the native (C) twins to add (controllers
+    in each version, plants in FMI 2), ``()`` for none.
+    """
+    from .native_build import NativeControllerSpec
+
+    specs = []
+    for n in joints:
+        for k in kinds:
+            values = tuple(sorted(default_start_values(k, n, friction, friction_joint).items()))
+            if python:
+                specs.append(ControllerSpec(k, n, values))
+            specs += [NativeControllerSpec(k, n, fmi, values) for fmi in native]
+    if python:
+        specs += [PlantSpec(p) for p in plants]
+    if native:
+        specs += [NativePlantSpec(p) for p in plants]
+    if reference and python:
         specs.append(ReferenceSpec())
     return specs
 
@@ -235,10 +288,17 @@ def _is_current(spec, fmu_dir: Path) -> bool:
 
 
 def ensure_fmus(fmu_dir=DEFAULT_OUT, kinds=KIND_ORDER, joints=(2,), plants=("two_link",), reference=False,
-                log=None) -> list[Path]:
-    """Build the FMUs that are missing from ``fmu_dir`` or stale (built from other sources); return those built."""
+                log=None, native=False) -> list[Path]:
+    """Build the FMUs that are missing from ``fmu_dir`` or stale (built from other sources); return those built.
+
+    ``native``: the native FMI 2 twins instead of the pythonfmu FMUs (CompilerMissing if there is no compiler).
+    """
     fmu_dir = Path(fmu_dir)
-    specs = fmu_specs(joints, kinds, plants, reference)
+    if native and not native_available():
+        from .ccompiler import CompilerMissing
+
+        raise CompilerMissing(NO_COMPILER_NOTE.split(":")[0] + ": the native FMUs cannot be built")
+    specs = fmu_specs(joints, kinds, plants, reference, python=not native, native=(2,) if native else ())
     todo = [s for s in specs if not _is_current(s, fmu_dir)]
     built = []
     for k, spec in enumerate(todo, start=1):
@@ -249,16 +309,22 @@ def ensure_fmus(fmu_dir=DEFAULT_OUT, kinds=KIND_ORDER, joints=(2,), plants=("two
 
 
 def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=KIND_ORDER, plants=True, progress=None,
-              friction=None, friction_joint=None) -> list[Path]:
+              friction=None, friction_joint=None, native=None, note=None) -> list[Path]:
     """Build the controller FMUs for ``joints`` x ``kinds`` and (``plants``) the plant and reference FMUs into ``out``.
 
     ``friction``: a friction parameters JSON (``pcvg identify-friction``) whose
-    values become the friction start values of the PPC-VGFESO FMUs.
+    values become the friction start values of the PPC-VGFESO FMUs.  ``native``: also the native twins
+    (None: if a C compiler is found; ``note`` is told when it is not).
     """
     out = Path(out)
     from plant_models.fmi.specs import PLANTS
 
-    specs = fmu_specs(joints, kinds, tuple(PLANTS) if plants else (), bool(plants), friction, friction_joint)
+    if native is None:
+        native = native_available()
+        if not native and note:
+            note(NO_COMPILER_NOTE)
+    specs = fmu_specs(joints, kinds, tuple(PLANTS) if plants else (), bool(plants), friction, friction_joint,
+                      native=(2, 3) if native else ())
     built = []
     for k, spec in enumerate(specs, start=1):
         if progress:
@@ -282,6 +348,6 @@ def main(argv=None) -> int:
     parser.add_argument("--friction-joint", type=int, help="joint of a one-joint friction file")
     args = parser.parse_args(argv)
     for path in build_all(args.out, tuple(args.joints), progress=_print_progress, friction=args.friction,
-                          friction_joint=args.friction_joint):
+                          friction_joint=args.friction_joint, note=lambda m: print(m, file=sys.stderr)):
         print(path)
     return 0

@@ -10,22 +10,28 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .build import PlantSpec, ensure_fmus, friction_start_values
+from .build import NativePlantSpec, PlantSpec, ensure_fmus, friction_start_values
 from .master import Cosimulation
 from .naming import fmu_file
 from ..core.params import flat_params
 from ..simulation import ClosedLoopResult, _structured
 
-__all__ = ["DEFAULT_FMU_DIR", "LoopConfig", "fmu_path", "ensure_fmus", "cosimulate_closed_loop", "cosimulate_case",
+__all__ = ["DEFAULT_FMU_DIR", "LoopConfig", "fmu_path", "plant_path", "ensure_fmus", "cosimulate_closed_loop", "cosimulate_case",
            "simulate", "load_start_values"]
 
 DEFAULT_FMU_DIR = Path("dist") / "fmus"
 
 
 
-def fmu_path(fmu_dir, kind: str, n_joints: int) -> Path:
-    """The controller FMU of ``kind`` for ``n_joints`` in ``fmu_dir``."""
-    return fmu_file(fmu_dir, kind, n_joints)
+def fmu_path(fmu_dir, kind: str, n_joints: int, native: bool = False) -> Path:
+    """The controller FMU of ``kind`` for ``n_joints`` in ``fmu_dir`` (``native``: its C twin, FMI 2)."""
+    return fmu_file(fmu_dir, kind, n_joints, native=2 if native else None)
+
+
+def plant_path(fmu_dir, name: str, native: bool = False) -> Path:
+    """The plant FMU ``name`` (``two_link``, ``elfin3``) in ``fmu_dir`` (``native``: its C twin, FMI 2)."""
+    spec = NativePlantSpec(name) if native else PlantSpec(name)
+    return Path(fmu_dir) / f"{spec.model_identifier}.fmu"
 
 
 @dataclass(frozen=True)
@@ -113,13 +119,14 @@ def _rename(data):
 
 
 def cosimulate_case(case, kind: str, fmu_dir=None, progress=None, label: str | None = None,
-                    step_size: float | None = None, order: str = "gauss-seidel") -> ClosedLoopResult:
-    """The paper's two-link case for controller ``kind`` through FMUs (built if missing)."""
+                    step_size: float | None = None, order: str = "gauss-seidel",
+                    native: bool = False) -> ClosedLoopResult:
+    """The paper's two-link case for controller ``kind`` through FMUs (built if missing; ``native``: the C twins)."""
     fmu_dir = Path(fmu_dir or DEFAULT_FMU_DIR)
-    ensure_fmus(fmu_dir, kinds=(kind,), joints=(2,))
+    ensure_fmus(fmu_dir, kinds=(kind,), joints=(2,), native=native)
     params = case.controller_params()[kind]
     plant = {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep}
-    config = LoopConfig(fmu_path(fmu_dir, kind, 2), fmu_dir / f"{PlantSpec('two_link').model_identifier}.fmu",
+    config = LoopConfig(fmu_path(fmu_dir, kind, 2, native), plant_path(fmu_dir, "two_link", native),
                         case.reference(), case.duration, step_size or case.sample_period,
                         controller_params=flat_params(params), plant_params=plant, order=order,
                         label=label or f"{case.name} {kind} (fmu)", controller_name=kind)

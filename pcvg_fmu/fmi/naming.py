@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..core.controllers.registry import get_kind
 
-__all__ = ["UNITS", "model_identifier", "fmu_file", "indexed", "base_name", "REFERENCE_MODEL_IDENTIFIER"]
+__all__ = ["UNITS", "NATIVE_SUFFIX", "model_identifier", "fmu_file", "indexed", "base_name", "REFERENCE_MODEL_IDENTIFIER"]
 
 #: Every unit a controller-side FMU uses, with its SI base-unit exponents (kg, m, s, rad).
 UNITS = {"rad": dict(rad=1), "rad/s": dict(rad=1, s=-1), "rad/s2": dict(rad=1, s=-2), "rad/s3": dict(rad=1, s=-3),
@@ -23,14 +23,20 @@ UNITS = {"rad": dict(rad=1), "rad/s": dict(rad=1, s=-1), "rad/s2": dict(rad=1, s
 REFERENCE_MODEL_IDENTIFIER = "PcvgElfinReference"
 
 
-def model_identifier(kind: str, n_joints: int) -> str:
-    """``Pcvg<Kind><n>``, e.g. ``PcvgPpcVgfeso2``."""
-    return get_kind(kind).model_identifier(n_joints)
+#: The native (C) twin of an FMU carries its stem plus the FMI version it implements:
+#: ``PcvgPpcVgfeso2`` (pythonfmu, FMI 2), ``PcvgPpcVgfeso2_fmi2`` and ``PcvgPpcVgfeso2_fmi3`` (C).
+NATIVE_SUFFIX = {2: "_fmi2", 3: "_fmi3"}
 
 
-def fmu_file(fmu_dir, kind: str, n_joints: int) -> Path:
-    """Path of the controller FMU of ``kind`` for ``n_joints`` joints in ``fmu_dir``."""
-    return Path(fmu_dir) / f"{model_identifier(kind, n_joints)}.fmu"
+def model_identifier(kind: str, n_joints: int, native: int | None = None) -> str:
+    """``Pcvg<Kind><n>``, e.g. ``PcvgPpcVgfeso2``; ``native=2`` or ``3``: the C twin for that FMI version."""
+    base = get_kind(kind).model_identifier(n_joints)
+    return base + NATIVE_SUFFIX[native] if native else base
+
+
+def fmu_file(fmu_dir, kind: str, n_joints: int, native: int | None = None) -> Path:
+    """Path of the controller FMU of ``kind`` for ``n_joints`` joints in ``fmu_dir`` (``native``: its C twin)."""
+    return Path(fmu_dir) / f"{model_identifier(kind, n_joints, native)}.fmu"
 
 
 def indexed(name: str, joint: int) -> str:

@@ -27,7 +27,8 @@ from xml.dom.minidom import parseString
 from xml.etree import ElementTree as ET
 
 __all__ = ["source_digest", "bundle_package", "build_fmu", "complete_model_description", "documentation_html",
-           "read_build_info", "BUILD_INFO", "HOST_REQUIREMENTS"]
+           "read_build_info", "BUILD_INFO", "HOST_REQUIREMENTS",
+           "documentation_page", "unit_definitions"]
 
 #: Build record inside each FMU (under resources/).
 BUILD_INFO = "pcvg_build.json"
@@ -92,7 +93,7 @@ def bundle_package(src_dir: Path, modules, dest: Path, package_name: str, extra_
     return pkg
 
 
-def _unit_definitions(units: dict) -> ET.Element:
+def unit_definitions(units: dict) -> ET.Element:
     node = ET.Element("UnitDefinitions")
     for name in sorted(units):
         unit = ET.SubElement(node, "Unit", name=name)
@@ -136,7 +137,7 @@ def complete_model_description(xml_bytes: bytes, meta: dict, units: dict, doc_no
     if old is not None:
         root.remove(old)
     cosim = list(root).index(root.find("CoSimulation"))
-    root.insert(cosim + 1, _unit_definitions({u: units[u] for u in used_units}))
+    root.insert(cosim + 1, unit_definitions({u: units[u] for u in used_units}))
 
     structure = root.find("ModelStructure")
     root.remove(structure)
@@ -166,7 +167,7 @@ def complete_model_description(xml_bytes: bytes, meta: dict, units: dict, doc_no
 
 
 def documentation_html(title: str, summary: str, equations: str, meta: dict, xml_bytes: bytes) -> str:
-    """documentation/index.html: what the FMU implements and a table of its variables."""
+    """documentation/index.html of a pythonfmu FMU: what it implements and a table of its variables."""
     root = ET.fromstring(xml_bytes)
     rows = []
     for sv in root.find("ModelVariables").findall("ScalarVariable"):
@@ -175,19 +176,25 @@ def documentation_html(title: str, summary: str, equations: str, meta: dict, xml
         unit = (meta.get(sv.get("name")) or {}).get("unit") or ""
         bounds = " .. ".join(typed.get(b, "") for b in ("min", "max")) if typed is not None and (
             typed.get("min") or typed.get("max")) else ""
-        rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
-            sv.get("name"), typed.tag if typed is not None else "", sv.get("causality"), sv.get("variability"),
-            unit, start, bounds, sv.get("description", ""))) + "</tr>")
+        rows.append((sv.get("name"), typed.tag if typed is not None else "", sv.get("causality"),
+                     sv.get("variability"), unit, start, bounds, sv.get("description", "")))
+    return documentation_page(title, summary, HOST_NOTE, equations, rows)
+
+
+def documentation_page(title: str, summary: str, host_note: str, equations: str, rows) -> str:
+    """An FMU's documentation/index.html; ``rows``: (name, type, causality, variability, unit, start,
+    bounds, description) per variable."""
+    cells = ["<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in row) + "</tr>" for row in rows]
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
 <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}
 table{{border-collapse:collapse}}pre{{background:#f6f6f6;padding:1em}}</style></head>
 <body><h1>{html.escape(title)}</h1><p>{html.escape(summary)}</p>
-<h2>Host</h2><p>{html.escape(HOST_NOTE)}</p>
+<h2>Host</h2><p>{html.escape(host_note)}</p>
 <h2>Equations</h2><pre>{html.escape(equations)}</pre>
 <h2>Variables</h2><table><tr><th>name</th><th>type</th><th>causality</th><th>variability</th><th>unit</th>
 <th>start</th><th>min .. max</th><th>description</th></tr>
-{chr(10).join(rows)}
+{chr(10).join(cells)}
 </table></body></html>
 """
 

@@ -18,7 +18,7 @@ def run_paper_2link(case: PaperTwoLinkCase | None = None, controllers=CONTROLLER
 
     ``engine="python"``: the pure-Python closed loop; ``engine="fmu"``: the
     controller and plant FMUs co-simulated by fmpy (built into ``fmu_dir`` if
-    missing).  Either way the true lumped uncertainty ``f`` (3) is added from
+    missing); ``engine="native"``: the same through their native (C) twins.  Either way the true lumped uncertainty ``f`` (3) is added from
     the recorded state (with the PPC-VGFESO's b0 and nominal friction, for
     every controller alike) and, on the PPC-VGFESO run, a constant-gain LESO
     is replayed on the same measured q and applied torque.
@@ -32,12 +32,13 @@ def run_paper_2link(case: PaperTwoLinkCase | None = None, controllers=CONTROLLER
         if engine == "python":
             res = run_closed_loop(make_controller(name, params[name]), case.make_plant(), case.reference(),
                                   case.duration, progress=progress, label=label)
-        elif engine == "fmu":
+        elif engine in ("fmu", "native"):
             from ..fmi.loops import cosimulate_case
 
-            res = cosimulate_case(case, name, fmu_dir=fmu_dir, progress=progress, label=label)
+            res = cosimulate_case(case, name, fmu_dir=fmu_dir, progress=progress, label=label,
+                                  native=engine == "native")
         else:
-            raise ValueError(f"engine = {engine!r}: must be 'python' or 'fmu'")
+            raise ValueError(f"engine = {engine!r}: must be 'python', 'fmu' or 'native'")
         res = with_lumped_uncertainty(res, ppc.b0, ppc.friction)
         if name == "ppc_vgfeso":
             res = with_replayed_observer(res, "leso", case.comparison_leso())

@@ -16,7 +16,7 @@ from .cases import CONTROLLER_ORDER, PAPER_TABLE4_MM, elfin_case
 from .gains import elfin_controller_params
 from .loop import run_case_python
 from .scoring import score_case
-from ...fmi.loops import DEFAULT_FMU_DIR, LoopConfig, cosimulate_closed_loop, ensure_fmus, fmu_path
+from ...fmi.loops import DEFAULT_FMU_DIR, LoopConfig, cosimulate_closed_loop, ensure_fmus, fmu_path, plant_path
 from ...core.params import flat_params
 from ...simulation import ClosedLoopResult, with_columns, write_csv
 
@@ -31,13 +31,16 @@ FIGURE_JOINTS = (2, 3)
 TRANSIENT_WINDOW = 1.0
 
 
-def cosimulate_elfin_case(case, kind: str, params=None, fmu_dir=DEFAULT_FMU_DIR, progress=None) -> ClosedLoopResult:
-    """One case for controller ``kind`` through the 6-joint controller FMU and the Elfin3 plant FMU."""
+def cosimulate_elfin_case(case, kind: str, params=None, fmu_dir=DEFAULT_FMU_DIR, progress=None,
+                          native: bool = False) -> ClosedLoopResult:
+    """One case for controller ``kind`` through the 6-joint controller FMU and the Elfin3 plant FMU
+    (``native``: their C twins)."""
     fmu_dir = Path(fmu_dir)
-    ensure_fmus(fmu_dir, kinds=(kind,), joints=(6,), plants=("elfin3",))
+    ensure_fmus(fmu_dir, kinds=(kind,), joints=(6,), plants=("elfin3",), native=native)
     params = params or elfin_controller_params(case.sample_period)[kind]
     offset = [-float(o) for o in case.joint_offset]
-    config = LoopConfig(fmu_path(fmu_dir, kind, 6), fmu_dir / "Elfin3Arm.fmu", case.controller_reference(),
+    config = LoopConfig(fmu_path(fmu_dir, kind, 6, native), plant_path(fmu_dir, "elfin3", native),
+                        case.controller_reference(),
                         case.duration, case.sample_period, controller_params=flat_params(params),
                         plant_params=case.plant_params(), controller_name=kind,
                         label=f"elfin case {case.number} {kind} (fmu)", q_offset=offset)
@@ -64,12 +67,13 @@ def run_elfin_cases(numbers, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progr
         case = elfin_case(n)
         out[n] = {}
         for name in controllers:
-            if engine == "fmu":
-                out[n][name] = cosimulate_elfin_case(case, name, params[name], fmu_dir, progress)
+            if engine in ("fmu", "native"):
+                out[n][name] = cosimulate_elfin_case(case, name, params[name], fmu_dir, progress,
+                                                     native=engine == "native")
             elif engine == "python":
                 out[n][name] = run_case_python(case, name, params[name], progress)
             else:
-                raise ValueError(f"engine = {engine!r}: must be 'python' or 'fmu'")
+                raise ValueError(f"engine = {engine!r}: must be 'python', 'fmu' or 'native'")
     return out
 
 

@@ -1,0 +1,537 @@
+/* pcvg_core.c: the C99 mirror of the Python core (pcvg_fmu.core), see pcvg_core.h.
+ *
+ * Every expression below is evaluated in exactly the order and association of the Python line it mirrors
+ * (named in the comment above it): Python's `a * b * c` is `(a * b) * c`, `-k1 * z * r` is `((-k1) * z) * r`,
+ * `e * dmu / mu` is `(e * dmu) / mu`.  The functions of libm (exp, log, tanh, sqrt, fabs) are the ones
+ * CPython's math module calls, so with -ffp-contract=off and without -ffast-math the results are bitwise
+ * those of Python.  Do not "simplify" an expression here (x - 0.0, b0 * 0.0, ...): signed zeros and NaN make
+ * such rewrites inexact, and the compiler, without -ffast-math, will not do them either.
+ *
+ * The controller is one block: a small fixed header (no pointers) and a flexible array of doubles whose
+ * parts sit at offsets computed from the kind and n:
+ *
+ *   [0, np)                   the flat parameter vector, as given to pcvg_core_init
+ *   [np, np + NSIG n)         the signals, signal s of joint i at np + s n + i
+ *   [np + NSIG n, ...)        the state the next step needs:
+ *       PPC-VGFESO: x1, x2, x3, omega (observer), r1, r2 (tracking differentiator)    6 n
+ *       ADRC:       x1, x2, x3, omega (observer)                                        4 n
+ *       PID:        e_prev, integral, de_prev                                           3 n
+ *
+ * so memcpy of pcvg_core_bytes(c) bytes copies the whole controller.
+ *
+ * Public functions carry PCVG_CORE_API, empty by default (the FMUs compile with -fvisibility=hidden, so the
+ * core stays private to each FMU); a test build defines it as __attribute__((visibility("default"))).
+ */
+#include "pcvg_core.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef PCVG_CORE_API
+#define PCVG_CORE_API
+#endif
+
+/* pcvg_fmu.core.performance.FUNNEL_MARGIN */
+#define PCVG_FUNNEL_MARGIN 1e-3
+
+struct pcvg_core {
+    int kind;           /* enum pcvg_kind */
+    int n;              /* joints */
+    int td_started;     /* TrackingDifferentiator.started (PPC-VGFESO) */
+    int pid_started;    /* PID.started */
+    size_t bytes;       /* pcvg_core_size(kind, n) */
+    size_t np;          /* pcvg_param_count(kind, n): the signals start at d + np */
+    size_t state_off;   /* np + PCVG_NSIGNALS n: the state starts at d + state_off */
+    double d[];         /* parameters, signals, state: see the top of this file */
+};
+
+/* ------------------------------------------------------------------------------------------- names */
+static const char *const PPC_FIELDS[PPC_NFIELDS] = {
+    "mu0", "mu_inf", "l", "rho1", "rho2", "k1", "k2", "omegaT", "b0", "R", "omega0", "tL", "torque_limit"};
+static const char *const ADRC_FIELDS[ADRC_NFIELDS] = {
+    "kp", "kv", "b0", "omegaT", "omega0", "tL", "torque_limit"};
+static const char *const PID_FIELDS[PID_NFIELDS] = {
+    "kp", "ki", "kd", "derivative_filter", "torque_limit"};
+static const char *const SIGNAL_NAMES[PCVG_NSIGNALS] = {
+    "tau", "tau_command", "saturated", "x1_hat", "x2_hat", "x3_hat", "e", "e_upper", "e_lower", "z", "r",
+    "alpha1", "alpha1_dot", "omega", "inside", "integral", "de"};
+
+static int state_per_joint(int kind)
+{
+    switch (kind) {
+    case PCVG_PPC_VGFESO: return 6;
+    case PCVG_ADRC: return 4;
+    case PCVG_PID: return 3;
+    default: return -1;
+    }
+}
+
+PCVG_CORE_API int pcvg_field_count(int kind)
+{
+    switch (kind) {
+    case PCVG_PPC_VGFESO: return PPC_NFIELDS;
+    case PCVG_ADRC: return ADRC_NFIELDS;
+    case PCVG_PID: return PID_NFIELDS;
+    default: return -1;
+    }
+}
+
+PCVG_CORE_API const char *pcvg_field_name(int kind, int field)
+{
+    if (field < 0 || field >= pcvg_field_count(kind))
+        return NULL;
+    switch (kind) {
+    case PCVG_PPC_VGFESO: return PPC_FIELDS[field];
+    case PCVG_ADRC: return ADRC_FIELDS[field];
+    default: return PID_FIELDS[field];
+    }
+}
+
+PCVG_CORE_API int pcvg_param_count(int kind, int n)
+{
+    int nf = pcvg_field_count(kind);
+    if (nf < 0 || n < 1)
+        return -1;
+    return nf * n + (kind == PCVG_PPC_VGFESO ? 6 * n : 0) + 1;
+}
+
+PCVG_CORE_API const char *pcvg_signal_name(int signal)
+{
+    return signal >= 0 && signal < PCVG_NSIGNALS ? SIGNAL_NAMES[signal] : NULL;
+}
+
+static size_t doubles_of(int kind, int n)
+{
+    return (size_t)pcvg_param_count(kind, n) + (size_t)PCVG_NSIGNALS * (size_t)n
+           + (size_t)state_per_joint(kind) * (size_t)n;
+}
+
+PCVG_CORE_API size_t pcvg_core_size(int kind, int n)
+{
+    size_t bytes;
+    if (pcvg_param_count(kind, n) < 0)
+        return 0;
+    bytes = offsetof(struct pcvg_core, d) + doubles_of(kind, n) * sizeof(double);
+    return bytes < sizeof(struct pcvg_core) ? sizeof(struct pcvg_core) : bytes;
+}
+
+/* ------------------------------------------------------------------------------ block layout */
+/* Parameter field f of joint i: par[f * n + i]. */
+#define PAR(c, f, i) ((c)->d[(size_t)(f) * (size_t)(c)->n + (size_t)(i)])
+
+static double *par_base(pcvg_core *c) { return c->d; }
+
+static size_t sig_offset(const pcvg_core *c, int s)
+{
+    return c->np + (size_t)s * (size_t)c->n;
+}
+
+static double *sig(pcvg_core *c, int s) { return c->d + sig_offset(c, s); }
+
+/* State array k (0-based, see the top of the file). */
+static double *state(pcvg_core *c, int k)
+{
+    return c->d + c->state_off + (size_t)k * (size_t)c->n;
+}
+
+enum { ST_X1 = 0, ST_X2 = 1, ST_X3 = 2, ST_OMEGA = 3, ST_R1 = 4, ST_R2 = 5 };     /* PPC-VGFESO, ADRC */
+enum { ST_E_PREV = 0, ST_INTEGRAL = 1, ST_DE_PREV = 2 };                          /* PID */
+
+static double sample_period_of(const pcvg_core *c)
+{
+    return c->d[c->np - 1];
+}
+
+/* Friction parameter g(k+1) of joint i (PPC-VGFESO). */
+static const double *friction_row(pcvg_core *c, int i)
+{
+    return c->d + (size_t)PPC_NFIELDS * (size_t)c->n + 6u * (size_t)i;
+}
+
+/* ------------------------------------------------------------------------------ kernels */
+/* pcvg_fmu.core.controllers.base.clip */
+static double clip(double u, double limit)
+{
+    return u > limit ? limit : (u < -limit ? -limit : u);
+}
+
+/* pcvg_fmu.core.observer.bandwidth */
+static double bandwidth(double t, double w0, double wT, double tL)
+{
+    double s;
+    if (t >= tL)
+        return wT;
+    s = t / tL;
+    return w0 + (((wT - w0) * s) * s) * s;
+}
+
+/* pcvg_fmu.core.observer.friction_and_slope (with a row; a row of zeros gives 0, 0 for finite v, as None) */
+static void friction_and_slope(double v, const double *g, double *fr, double *dfr)
+{
+    double g1 = g[0], g2 = g[1], g3 = g[2], g4 = g[3], g5 = g[4], g6 = g[5];
+    double t2 = tanh(g2 * v), t3 = tanh(g3 * v), t5 = tanh(g5 * v);
+    *fr = ((g1 * (t2 - t3)) + (g4 * t5)) + (g6 * v);
+    *dfr = ((g1 * ((g2 * (1.0 - (t2 * t2))) - (g3 * (1.0 - (t3 * t3))))) + ((g4 * g5) * (1.0 - (t5 * t5)))) + g6;
+}
+
+/* pcvg_fmu.core.observer.eso_kernel: advances x1, x2, x3 in place. */
+static void eso_kernel(double *x1, double *x2, double *x3, double y, double u, double w, double b0, double fr,
+                       double dfr, double ts)
+{
+    double e = y - *x1;
+    double stiff = b0 * dfr;
+    double gain = stiff > 0.0 ? ts / (1.0 + (ts * stiff)) : ts;
+    double n1 = *x1 + (ts * (*x2 + ((3.0 * w) * e)));
+    double n2 = *x2 + (gain * ((((*x3 + (((3.0 * w) * w) * e)) - (b0 * fr)) + (b0 * u))));
+    double n3 = *x3 + (ts * (((w * w) * w) * e));
+    *x1 = n1;
+    *x2 = n2;
+    *x3 = n3;
+}
+
+/* pcvg_fmu.core.differentiator.fhan */
+static double fhan(double x1, double x2, double R, double h)
+{
+    double d = R * h;
+    double d0 = h * d;
+    double y = x1 + (h * x2);
+    double ay = fabs(y);
+    double a;
+    if (ay > d0)
+        a = x2 + ((0.5 * (sqrt((d * d) + ((8.0 * R) * ay)) - d)) * (y > 0 ? 1.0 : -1.0));
+    else
+        a = x2 + (y / h);
+    if (fabs(a) > d)
+        return a > 0 ? -R : R;
+    return ((-R) * a) / d;
+}
+
+/* pcvg_fmu.core.performance.transform_scalar; Python's max(lam, lo) keeps lam unless lo > lam, and
+ * min(lam, hi) keeps lam unless hi < lam (so a NaN lam stays NaN). */
+static void transform_scalar(double e, double mu, double rho1, double rho2, double *z, double *r, int *inside)
+{
+    double lam = e / mu, a, b;
+    *inside = (-rho1 < lam) && (lam < rho2);
+    if (!*inside) {
+        double margin = PCVG_FUNNEL_MARGIN * (rho1 + rho2);
+        double lo = (-rho1) + margin, hi = rho2 - margin;
+        if (lo > lam)
+            lam = lo;
+        if (hi < lam)
+            lam = hi;
+    }
+    a = lam + rho1;
+    b = rho2 - lam;
+    *z = 0.5 * log(a / b);
+    *r = (0.5 / mu) * ((1.0 / a) + (1.0 / b));
+}
+
+/* ------------------------------------------------------------------------------ check, init, reset */
+/* A double as Python's repr writes it: the shortest digits that read back, fixed notation for decimal
+ * exponents -4..15 (with ".0" if integral), otherwise d.ddde+XX. */
+static void py_repr(double v, char *out, size_t len)
+{
+    char buf[40], digits[20];
+    int p, nd = 0, exp10, neg, k;
+    size_t pos = 0;
+    const char *s;
+
+    if (len == 0)
+        return;
+    if (isnan(v)) { snprintf(out, len, "%s", "nan"); return; }
+    if (isinf(v)) { snprintf(out, len, "%s", v > 0 ? "inf" : "-inf"); return; }
+    if (v == 0.0) { snprintf(out, len, "%s", signbit(v) ? "-0.0" : "0.0"); return; }
+    for (p = 1; p <= 17; p++) {
+        snprintf(buf, sizeof buf, "%.*e", p - 1, v);
+        if (strtod(buf, NULL) == v)
+            break;
+    }
+    /* buf: [-]d[<point>ddd]e<sign>dd..., the point being whatever the locale writes */
+    s = buf;
+    neg = *s == '-';
+    if (neg)
+        s++;
+    for (; *s && *s != 'e' && *s != 'E'; s++)
+        if (*s >= '0' && *s <= '9' && nd < (int)sizeof digits - 1)
+            digits[nd++] = *s;
+    exp10 = *s ? atoi(s + 1) : 0;
+    while (nd > 1 && digits[nd - 1] == '0')
+        nd--;
+    digits[nd] = '\0';
+
+#define PUT(ch) do { if (pos + 1 < len) out[pos++] = (ch); } while (0)
+    if (neg)
+        PUT('-');
+    if (exp10 >= -4 && exp10 < 16) {
+        if (exp10 < 0) {
+            PUT('0'); PUT('.');
+            for (k = 0; k < -exp10 - 1; k++) PUT('0');
+            for (k = 0; k < nd; k++) PUT(digits[k]);
+        } else {
+            for (k = 0; k <= exp10; k++) PUT(k < nd ? digits[k] : '0');
+            PUT('.');
+            if (nd > exp10 + 1)
+                for (k = exp10 + 1; k < nd; k++) PUT(digits[k]);
+            else
+                PUT('0');
+        }
+    } else {
+        char ebuf[16];
+        PUT(digits[0]);
+        if (nd > 1) {
+            PUT('.');
+            for (k = 1; k < nd; k++) PUT(digits[k]);
+        }
+        snprintf(ebuf, sizeof ebuf, "e%c%02d", exp10 < 0 ? '-' : '+', exp10 < 0 ? -exp10 : exp10);
+        for (k = 0; ebuf[k]; k++) PUT(ebuf[k]);
+    }
+#undef PUT
+    out[pos] = '\0';
+}
+
+static int fail(char *msg, size_t len, const char *name, int i, double v, const char *rule, const char *other,
+                double ov, const char *tail)
+{
+    char vs[40], os[40];
+    if (msg == NULL || len == 0)
+        return 1;
+    py_repr(v, vs, sizeof vs);
+    if (other != NULL) {
+        py_repr(ov, os, sizeof os);
+        snprintf(msg, len, "%s[%d] = %s: %s %s[%d] = %s%s", name, i + 1, vs, rule, other, i + 1, os, tail);
+    } else {
+        snprintf(msg, len, "%s[%d] = %s: %s", name, i + 1, vs, rule);
+    }
+    return 1;
+}
+
+/* The rules of PPCParams / ADRCParams / ObserverParams.__post_init__ that are not ranges, in Python's order. */
+PCVG_CORE_API int pcvg_core_check(int kind, int n, const double *par, char *msg, size_t len)
+{
+    int i, f_b0, f_wT, f_w0;
+    if (msg != NULL && len > 0)
+        msg[0] = '\0';
+    if (pcvg_param_count(kind, n) < 0) {
+        if (msg != NULL && len > 0)
+            snprintf(msg, len, "unknown controller kind %d or joint count %d", kind, n);
+        return 1;
+    }
+    if (kind == PCVG_PID)
+        return 0;
+    if (kind == PCVG_PPC_VGFESO) {
+        for (i = 0; i < n; i++) {
+            double m0 = par[PPC_MU0 * n + i], mi = par[PPC_MU_INF * n + i];
+            if (!(mi < m0))
+                return fail(msg, len, "mu_inf", i, mi, "must be <", "mu0", m0, " (eq. 5: mu0 > mu_inf > 0)");
+        }
+        f_b0 = PPC_B0; f_wT = PPC_OMEGAT; f_w0 = PPC_OMEGA0;
+    } else {
+        f_b0 = ADRC_B0; f_wT = ADRC_OMEGAT; f_w0 = ADRC_OMEGA0;
+    }
+    for (i = 0; i < n; i++) {
+        double b0 = par[f_b0 * n + i];
+        if (!(b0 != 0))
+            return fail(msg, len, "b0", i, b0, "must be nonzero (it divides the control law)", NULL, 0.0, "");
+    }
+    for (i = 0; i < n; i++) {
+        double w0 = par[f_w0 * n + i], wt = par[f_wT * n + i];
+        if (wt < w0)
+            return fail(msg, len, "omegaT", i, wt, "must be >=", "omega0", w0, "");
+        if (wt <= 0)
+            return fail(msg, len, "omegaT", i, wt, "must be > 0", NULL, 0.0, "");
+    }
+    return 0;
+}
+
+PCVG_CORE_API int pcvg_core_init(pcvg_core *c, int kind, int n, const double *par)
+{
+    int np = pcvg_param_count(kind, n);
+    if (c == NULL || par == NULL || np < 0)
+        return -1;
+    c->kind = kind;
+    c->n = n;
+    c->bytes = pcvg_core_size(kind, n);
+    c->np = (size_t)np;
+    c->state_off = (size_t)np + (size_t)PCVG_NSIGNALS * (size_t)n;
+    memcpy(par_base(c), par, (size_t)np * sizeof(double));
+    pcvg_core_reset(c);
+    return 0;
+}
+
+PCVG_CORE_API void pcvg_core_reset(pcvg_core *c)
+{
+    int n = c->n, i;
+    size_t k, end = c->state_off + (size_t)state_per_joint(c->kind) * (size_t)n;
+    /* signals and state all to zero (Controller.reset, ExtendedStateObserver.reset, ...) */
+    for (k = c->np; k < end; k++)
+        c->d[k] = 0.0;
+    c->td_started = 0;
+    c->pid_started = 0;
+    if (c->kind == PCVG_PPC_VGFESO) {
+        double *up = sig(c, PCVG_SIG_E_UPPER), *lo = sig(c, PCVG_SIG_E_LOWER), *om = state(c, ST_OMEGA);
+        for (i = 0; i < n; i++) {
+            /* what the Python FMU outputs before its first sample (slaves/controller.py) */
+            up[i] = PAR(c, PPC_RHO2, i) * PAR(c, PPC_MU0, i);
+            lo[i] = (-PAR(c, PPC_RHO1, i)) * PAR(c, PPC_MU0, i);
+            om[i] = bandwidth(0.0, PAR(c, PPC_OMEGA0, i), PAR(c, PPC_OMEGAT, i), PAR(c, PPC_TL, i));
+        }
+    } else if (c->kind == PCVG_ADRC) {
+        double *om = state(c, ST_OMEGA);
+        for (i = 0; i < n; i++)
+            om[i] = bandwidth(0.0, PAR(c, ADRC_OMEGA0, i), PAR(c, ADRC_OMEGAT, i), PAR(c, ADRC_TL, i));
+    }
+}
+
+/* ------------------------------------------------------------------------------ the three laws */
+/* pcvg_fmu.core.controllers.ppc_vgfeso.PPCVGFESO.step */
+static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_ref, const double *dq_ref)
+{
+    int n = c->n, i;
+    double ts = sample_period_of(c);
+    double *x1 = state(c, ST_X1), *x2 = state(c, ST_X2), *x3 = state(c, ST_X3), *om = state(c, ST_OMEGA);
+    double *r1 = state(c, ST_R1), *r2 = state(c, ST_R2);
+    double *s_tau = sig(c, PCVG_SIG_TAU), *s_u = sig(c, PCVG_SIG_TAU_COMMAND), *s_sat = sig(c, PCVG_SIG_SATURATED);
+    double *s_x1 = sig(c, PCVG_SIG_X1_HAT), *s_x2 = sig(c, PCVG_SIG_X2_HAT), *s_x3 = sig(c, PCVG_SIG_X3_HAT);
+    double *s_e = sig(c, PCVG_SIG_E), *s_up = sig(c, PCVG_SIG_E_UPPER), *s_lo = sig(c, PCVG_SIG_E_LOWER);
+    double *s_z = sig(c, PCVG_SIG_Z), *s_r = sig(c, PCVG_SIG_R), *alpha = sig(c, PCVG_SIG_ALPHA1);
+    double *a1dot = sig(c, PCVG_SIG_ALPHA1_DOT), *s_w = sig(c, PCVG_SIG_OMEGA), *s_in = sig(c, PCVG_SIG_INSIDE);
+
+    /* first joint loop: funnel, transform, virtual control alpha1 (21).  The Python keeps z, r, e, mu,
+     * inside in a list until the second loop; their signals (and e_upper, e_lower, which only depend on
+     * mu) are written here instead, which is the same since nothing reads them in between. */
+    for (i = 0; i < n; i++) {
+        double mu0 = PAR(c, PPC_MU0, i), mu_inf = PAR(c, PPC_MU_INF, i), l = PAR(c, PPC_L, i);
+        double rho1 = PAR(c, PPC_RHO1, i), rho2 = PAR(c, PPC_RHO2, i), k1 = PAR(c, PPC_K1, i);
+        double decay = (mu0 - mu_inf) * exp((-l) * t);
+        double mu = decay + mu_inf, dmu = (-l) * decay;
+        double e = q[i] - q_ref[i], z, r;
+        int inside;
+        transform_scalar(e, mu, rho1, rho2, &z, &r, &inside);
+        alpha[i] = ((((-k1) * z) * r) + dq_ref[i]) + ((e * dmu) / mu);
+        s_e[i] = e;
+        s_up[i] = rho2 * mu;
+        s_lo[i] = (-rho1) * mu;
+        s_z[i] = z;
+        s_r[i] = r;
+        s_in[i] = inside ? 1.0 : 0.0;
+    }
+
+    /* TrackingDifferentiator.update(alpha) over all joints, h0 = Ts, init_on_first */
+    if (!c->td_started) {
+        for (i = 0; i < n; i++)
+            r1[i] = alpha[i];
+        c->td_started = 1;
+    }
+    for (i = 0; i < n; i++) {
+        double a = r1[i], b = r2[i];
+        r1[i] = a + (ts * b);
+        r2[i] = b + (ts * fhan(a - alpha[i], b, PAR(c, PPC_R, i), ts));
+        a1dot[i] = r2[i];
+    }
+
+    /* second joint loop: control law (26), saturation, VGFESO (15) */
+    for (i = 0; i < n; i++) {
+        double k2 = PAR(c, PPC_K2, i), b0 = PAR(c, PPC_B0, i), lim = PAR(c, PPC_TORQUE_LIMIT, i);
+        double x2h = x2[i], fr, dfr, zr, u, tau, w;
+        friction_and_slope(x2h, friction_row(c, i), &fr, &dfr);
+        zr = s_z[i] * s_r[i];
+        u = (((((-x3[i]) + a1dot[i]) - zr) - (k2 * (x2h - alpha[i]))) / b0) + fr;
+        tau = clip(u, lim);
+        w = bandwidth(t, PAR(c, PPC_OMEGA0, i), PAR(c, PPC_OMEGAT, i), PAR(c, PPC_TL, i));
+        s_x1[i] = x1[i];
+        s_x2[i] = x2h;
+        s_x3[i] = x3[i];
+        eso_kernel(&x1[i], &x2[i], &x3[i], q[i], tau, w, b0, fr, dfr, ts);
+        s_tau[i] = tau;
+        s_u[i] = u;
+        s_sat[i] = tau != u ? 1.0 : 0.0;
+        s_w[i] = w;
+        om[i] = w;
+    }
+}
+
+/* pcvg_fmu.core.controllers.adrc.ADRC.step */
+static void step_adrc(pcvg_core *c, double t, const double *q, const double *q_ref, const double *dq_ref,
+                      const double *ddq_ref)
+{
+    int n = c->n, i;
+    double ts = sample_period_of(c);
+    double *x1 = state(c, ST_X1), *x2 = state(c, ST_X2), *x3 = state(c, ST_X3), *om = state(c, ST_OMEGA);
+    double *s_tau = sig(c, PCVG_SIG_TAU), *s_u = sig(c, PCVG_SIG_TAU_COMMAND), *s_sat = sig(c, PCVG_SIG_SATURATED);
+    double *s_x1 = sig(c, PCVG_SIG_X1_HAT), *s_x2 = sig(c, PCVG_SIG_X2_HAT), *s_x3 = sig(c, PCVG_SIG_X3_HAT);
+    double *s_w = sig(c, PCVG_SIG_OMEGA);
+    for (i = 0; i < n; i++) {
+        double kp = PAR(c, ADRC_KP, i), kv = PAR(c, ADRC_KV, i), b0 = PAR(c, ADRC_B0, i);
+        double lim = PAR(c, ADRC_TORQUE_LIMIT, i);
+        double u = ((((kp * (q_ref[i] - x1[i])) + (kv * (dq_ref[i] - x2[i]))) + ddq_ref[i]) - x3[i]) / b0;
+        double tau = clip(u, lim);
+        double w = bandwidth(t, PAR(c, ADRC_OMEGA0, i), PAR(c, ADRC_OMEGAT, i), PAR(c, ADRC_TL, i));
+        s_x1[i] = x1[i];
+        s_x2[i] = x2[i];
+        s_x3[i] = x3[i];
+        eso_kernel(&x1[i], &x2[i], &x3[i], q[i], tau, w, b0, 0.0, 0.0, ts);
+        s_tau[i] = tau;
+        s_u[i] = u;
+        s_sat[i] = tau != u ? 1.0 : 0.0;
+        s_w[i] = w;
+        om[i] = w;
+    }
+}
+
+/* pcvg_fmu.core.controllers.pid.PID.step */
+static void step_pid(pcvg_core *c, const double *q, const double *q_ref)
+{
+    int n = c->n, i;
+    double ts = sample_period_of(c);
+    double *e_prev = state(c, ST_E_PREV), *integral = state(c, ST_INTEGRAL), *de_prev = state(c, ST_DE_PREV);
+    double *s_tau = sig(c, PCVG_SIG_TAU), *s_u = sig(c, PCVG_SIG_TAU_COMMAND), *s_sat = sig(c, PCVG_SIG_SATURATED);
+    double *s_e = sig(c, PCVG_SIG_E), *s_int = sig(c, PCVG_SIG_INTEGRAL), *s_de = sig(c, PCVG_SIG_DE);
+    for (i = 0; i < n; i++) {
+        double kp = PAR(c, PID_KP, i), ki = PAR(c, PID_KI, i), kd = PAR(c, PID_KD, i);
+        double lim = PAR(c, PID_TORQUE_LIMIT, i);
+        double blend = ts / (PAR(c, PID_DERIVATIVE_FILTER, i) + ts);     /* PID.__init__ */
+        double e = q[i] - q_ref[i];
+        double raw = c->pid_started ? (e - e_prev[i]) / ts : 0.0;
+        double de = de_prev[i] + (blend * (raw - de_prev[i]));
+        double u, tau;
+        integral[i] = integral[i] + (e * ts);
+        u = -(((kp * e) + (ki * integral[i])) + (kd * de));
+        tau = clip(u, lim);
+        s_tau[i] = tau;
+        s_u[i] = u;
+        s_sat[i] = tau != u ? 1.0 : 0.0;
+        s_e[i] = e;
+        s_int[i] = integral[i];
+        s_de[i] = de;
+        e_prev[i] = e;
+        de_prev[i] = de;
+    }
+    c->pid_started = 1;
+}
+
+PCVG_CORE_API void pcvg_core_step(pcvg_core *c, double t, const double *q, const double *q_ref,
+                                  const double *dq_ref, const double *ddq_ref)
+{
+    switch (c->kind) {
+    case PCVG_PPC_VGFESO: step_ppc(c, t, q, q_ref, dq_ref); break;
+    case PCVG_ADRC: step_adrc(c, t, q, q_ref, dq_ref, ddq_ref); break;
+    case PCVG_PID: step_pid(c, q, q_ref); break;
+    default: break;
+    }
+}
+
+/* ------------------------------------------------------------------------------ accessors */
+PCVG_CORE_API const double *pcvg_core_signal(const pcvg_core *c, int signal)
+{
+    if (signal < 0 || signal >= PCVG_NSIGNALS)
+        return NULL;
+    return c->d + sig_offset(c, signal);
+}
+
+PCVG_CORE_API int pcvg_core_kind(const pcvg_core *c) { return c->kind; }
+PCVG_CORE_API int pcvg_core_joints(const pcvg_core *c) { return c->n; }
+PCVG_CORE_API size_t pcvg_core_bytes(const pcvg_core *c) { return c->bytes; }
+PCVG_CORE_API double pcvg_core_sample_period(const pcvg_core *c) { return sample_period_of(c); }
