@@ -4,9 +4,19 @@ import pytest
 
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory):
-    """Every FMU of the project, built into a temporary folder."""
+    """Every FMU of the project (pythonfmu and native), built into a temporary folder.
+
+    ``PCVG_TEST_FMU_DIR=DIR`` uses the FMUs already in DIR instead (``pcvg build --out DIR``): a developer's
+    shortcut for repeated runs; CI never sets it.
+    """
+    import os
+    from pathlib import Path
+
     from pcvg_fmu.fmi.build import build_all
 
+    prebuilt = os.environ.get("PCVG_TEST_FMU_DIR")
+    if prebuilt:
+        return Path(prebuilt)
     out = tmp_path_factory.mktemp("fmus")
     build_all(out, joints=(2, 6))
     return out

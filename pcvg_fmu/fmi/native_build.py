@@ -91,7 +91,7 @@ def controller_values(kind_key: str, n: int, start_values=None) -> list[Value]:
         extra = {}
         if rng is not None:
             extra = dict(lo=rng.lo, hi=min(rng.hi, _FLOAT_MAX) if rng.hi != math.inf else math.inf,
-                         lo_open=rng.lo_open, rule=rng.rule)
+                         lo_open=rng.lo_open, rule=rng.rule + (" s" if base == "sample_period" else ""))
         values.append(Value(key, base, joint, "parameter", "fixed", False, unit,
                             desc + (f" of joint {joint}" if joint else ""), float(start), **extra))
     for sig in INPUTS:

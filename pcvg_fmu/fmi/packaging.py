@@ -130,6 +130,8 @@ def complete_model_description(xml_bytes: bytes, meta: dict, units: dict, doc_no
         for bound in ("min", "max"):
             if info.get(bound) is not None:
                 real.set(bound, repr(float(info[bound])))
+        if info.get("start") is not None and real.get("start") is not None:
+            real.set("start", repr(float(info["start"])))     # the exact value (repr reads back as itself)
     missing = used_units - set(units)
     if missing:
         raise ValueError(f"units without a definition: {sorted(missing)}")
@@ -234,7 +236,12 @@ def build_fmu(model_identifier: str, slave_source: str, src_dir: Path, modules, 
             fmu = FmuBuilder.build_FMU(script, dest=tmp / "out", project_files=[bundle, requirements, info],
                                        documentation_folder=docs, **CAPABILITIES)
             slave_class = getattr(importlib.import_module(model_identifier), model_identifier)
-            meta = slave_class(instance_name="build", resources=str(tmp)).fmu_meta
+            slave = slave_class(instance_name="build", resources=str(tmp))
+            meta = {name: dict(info) for name, info in slave.fmu_meta.items()}
+            for var in slave.vars.values():     # pythonfmu writes starts with 16 digits: not always the value
+                start = getattr(var, "start", None)
+                if isinstance(start, float):
+                    meta.setdefault(var.name, {})["start"] = start
         finally:
             sys.path.remove(str(tmp))
             for name in set(sys.modules) - before:      # the build must not leave the bundle imported

@@ -56,11 +56,17 @@ static const char *category(int status)
 static void say(glue *c, int status, const char *fmt, ...)
 {
     va_list ap;
+    char *p;
+    char text[PCVG_MSG];            /* the arguments may be c->msg itself */
     va_start(ap, fmt);
-    vsnprintf(c->msg, sizeof c->msg, fmt, ap);
+    vsnprintf(text, sizeof text, fmt, ap);
     va_end(ap);
+    memcpy(c->msg, text, sizeof text);
+    for (p = c->msg; *p; p++)       /* the message goes as the logger's format: no conversion in it */
+        if (*p == '%')
+            *p = ' ';
     if (c->cb.logger && (status != PCVG_OK || c->logging))
-        c->cb.logger(c->cb.componentEnvironment, c->name, (fmi2Status)status, category(status), "%s", c->msg);
+        c->cb.logger(c->cb.componentEnvironment, c->name, (fmi2Status)status, category(status), c->msg);
 }
 
 static fmi2Status done(glue *c, int status)

@@ -41,9 +41,11 @@ static const char *category(int status)
 static void say(glue *c, int status, const char *fmt, ...)
 {
     va_list ap;
+    char text[PCVG_MSG];            /* the arguments may be c->msg itself */
     va_start(ap, fmt);
-    vsnprintf(c->msg, sizeof c->msg, fmt, ap);
+    vsnprintf(text, sizeof text, fmt, ap);
     va_end(ap);
+    memcpy(c->msg, text, sizeof text);
     if (c->log && (status != PCVG_OK || c->logging))
         c->log(c->env, (fmi3Status)status, category(status), c->msg);
 }

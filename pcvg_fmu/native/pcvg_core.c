@@ -232,7 +232,7 @@ static void transform_scalar(double e, double mu, double rho1, double rho2, doub
 /* ------------------------------------------------------------------------------ check, init, reset */
 /* A double as Python's repr writes it: the shortest digits that read back, fixed notation for decimal
  * exponents -4..15 (with ".0" if integral), otherwise d.ddde+XX. */
-static void py_repr(double v, char *out, size_t len)
+PCVG_CORE_API void pcvg_repr(double v, char *out, size_t len)
 {
     char buf[40], digits[20];
     int p, nd = 0, exp10, neg, k;
@@ -298,9 +298,9 @@ static int fail(char *msg, size_t len, const char *name, int i, double v, const 
     char vs[40], os[40];
     if (msg == NULL || len == 0)
         return 1;
-    py_repr(v, vs, sizeof vs);
+    pcvg_repr(v, vs, sizeof vs);
     if (other != NULL) {
-        py_repr(ov, os, sizeof os);
+        pcvg_repr(ov, os, sizeof os);
         snprintf(msg, len, "%s[%d] = %s: %s %s[%d] = %s%s", name, i + 1, vs, rule, other, i + 1, os, tail);
     } else {
         snprintf(msg, len, "%s[%d] = %s: %s", name, i + 1, vs, rule);

@@ -74,6 +74,9 @@ void pcvg_core_step(pcvg_core *c, double t, const double *q, const double *q_ref
 /* The n values of a signal after the last step. */
 const double *pcvg_core_signal(const pcvg_core *c, int signal);
 
+/* v as Python's repr(float) writes it ("0.0", "1e-05", "inf", "nan"), into out (len bytes). */
+void pcvg_repr(double v, char *out, size_t len);
+
 /* Kind, joint count, bytes and sample period of a set-up controller. */
 int pcvg_core_kind(const pcvg_core *c);
 int pcvg_core_joints(const pcvg_core *c);

@@ -12,16 +12,6 @@ size_t pcvg_core_bytes_needed(void) { return pcvg_core_size(PCVG_KIND, PCVG_N); 
 
 size_t pcvg_state_bytes(void) { return sizeof(pcvg_state) + pcvg_core_bytes_needed(); }
 
-void pcvg_format(double x, char *buf, size_t len)
-{
-    int digits;
-    for (digits = 15; digits <= 17; digits++) {
-        snprintf(buf, len, "%.*g", digits, x);
-        if (strtod(buf, NULL) == x || x != x)
-            return;
-    }
-}
-
 static pcvg_core *core_of(pcvg_state *s) { return (pcvg_core *)s->core; }
 
 void pcvg_state_reset(pcvg_state *s)
@@ -96,7 +86,7 @@ static int check_parameters(const double *par, char *msg)
         double v = par[k];
         int ok = (pcvg_par_lo_open[k] ? v > pcvg_par_lo[k] : v >= pcvg_par_lo[k]) && v <= pcvg_par_hi[k];
         if (!ok) {
-            pcvg_format(v, text, sizeof text);
+            pcvg_repr(v, text, sizeof text);
             snprintf(msg, PCVG_MSG, "invalid parameter: %s = %s: %s", pcvg_par_name[k], text, pcvg_par_rule[k]);
             return PCVG_ERROR;
         }
@@ -144,7 +134,7 @@ static int outputs_finite(const pcvg_state *s, char *msg, double t)
         const double *sig = pcvg_core_signal((const pcvg_core *)s->core, pcvg_out_signal[o]);
         for (i = 0; i < PCVG_N; i++) {
             if (!isfinite(sig[i])) {
-                pcvg_format(sig[i], text, sizeof text);
+                pcvg_repr(sig[i], text, sizeof text);
                 snprintf(msg, PCVG_MSG, "output %s[%d] = %s at t = %g s is not finite: the step is refused and "
                          "the outputs keep their last finite values", pcvg_out_name[o], i + 1, text, t);
                 return 0;
@@ -189,7 +179,7 @@ int pcvg_do_step(pcvg_state *s, void *scratch, double t, double h, char *msg)
             double x = in[k * PCVG_N + i];
             if (!(isfinite(x) && fabs(x) <= pcvg_input_limit[k])) {
                 char text[40];
-                pcvg_format(x, text, sizeof text);
+                pcvg_repr(x, text, sizeof text);
                 snprintf(msg, PCVG_MSG, "input %s[%d] = %s at t = %g s: inputs must be finite and |%s| <= %g; "
                          "outputs keep their last values", INPUT_NAMES[k], i + 1, text, t, INPUT_NAMES[k],
                          pcvg_input_limit[k]);

@@ -71,7 +71,4 @@ void pcvg_index_name(int index, char *buf, size_t len);
 double pcvg_get(const pcvg_state *s, int index);
 int pcvg_set(pcvg_state *s, int index, double value, char *msg);
 
-/* Shortest decimal text of x that reads back as x (like Python's repr). */
-void pcvg_format(double x, char *buf, size_t len);
-
 #endif
