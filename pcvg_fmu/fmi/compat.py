@@ -35,6 +35,44 @@ __all__ = ["register", "register_real", "fail_initialisation", "raise_to_host", 
 
 #: Objects handed to pythonfmu's binary when an initialisation fails (see :func:`fail_initialisation`).
 _HELD_AFTER_FAILURE: list = []
+
+#: The slave methods pythonfmu's binary calls on an instance (PySlaveInstance.cpp, 0.7).  An exception that
+#: leaves any of them makes the binary release the instance, its class and its log queue one time too many,
+#: whoever raised it (our checks, pythonfmu's own get_integer on a bad reference, a bug): every one of them
+#: is therefore guarded (:class:`CheckedAccess`), not only the failures this package raises on purpose.
+ENTRY_POINTS = ("setup_experiment", "enter_initialization_mode", "exit_initialization_mode", "do_step",
+                "terminate", "get_real", "set_real", "get_integer", "set_integer", "get_boolean", "set_boolean",
+                "get_string", "set_string", "_get_fmu_state", "_set_fmu_state")
+
+
+def _hold(slave, exc: BaseException) -> None:
+    """Keep one extra reference to what pythonfmu's error handler releases, once per escaping exception."""
+    if getattr(exc, "_pcvg_held", False):
+        return
+    try:
+        exc._pcvg_held = True
+    except AttributeError:       # pragma: no cover - an exception type without a __dict__
+        pass
+    _HELD_AFTER_FAILURE.append((slave, type(slave), getattr(slave, "log_queue", None)))
+
+
+def _guarded(method):
+    """``method`` with every escaping exception answered by :func:`_hold` (no cost when none escapes)."""
+    import functools
+
+    if getattr(method, "_pcvg_guarded", False):
+        return method
+
+    @functools.wraps(method)
+    def guarded(self, *args, **kwargs):
+        try:
+            return method(self, *args, **kwargs)
+        except BaseException as exc:
+            _hold(self, exc)
+            raise
+
+    guarded._pcvg_guarded = True
+    return guarded
 #: Code at the top of every generated entry module (workaround 2 of the module docstring).
 ENTRY_NAMESPACE_FIX = (
     "import ctypes as _ctypes\n"
@@ -80,7 +118,7 @@ def raise_to_host(slave, exc: Exception) -> None:
     from pythonfmu.enums import Fmi2Status
 
     slave.log(str(exc), Fmi2Status.error)
-    _HELD_AFTER_FAILURE.append((slave, type(slave), slave.log_queue))
+    _hold(slave, exc)
     raise exc
 
 
@@ -120,7 +158,7 @@ def fail_initialisation(slave, exc: Exception) -> None:
     from pythonfmu.enums import Fmi2Status
 
     slave.log(f"invalid parameter: {exc}", Fmi2Status.error)
-    _HELD_AFTER_FAILURE.append((slave, type(slave), slave.log_queue))
+    _hold(slave, exc)
     raise exc
 
 
@@ -167,6 +205,12 @@ class CheckedAccess:
 
     _fast_inputs = _fast_reals = None
 
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        for name in ENTRY_POINTS:          # the entry points a slave class defines itself
+            if name in cls.__dict__:
+                setattr(cls, name, _guarded(cls.__dict__[name]))
+
     def _fast_sets(self):
         reals = [v for v in self.vars.values() if type(v).__name__ == "Real"]
         self._fast_reals = frozenset(v.value_reference for v in reals)
@@ -197,3 +241,27 @@ class CheckedAccess:
 
     def terminate(self):
         self.contract.terminated = True
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        return super().setup_experiment(start_time, stop_time, tolerance)
+
+    def enter_initialization_mode(self):
+        return super().enter_initialization_mode()
+
+    def get_integer(self, vrs):
+        return super().get_integer(vrs)
+
+    def set_integer(self, vrs, values):
+        return super().set_integer(vrs, values)
+
+    def get_string(self, vrs):
+        return super().get_string(vrs)
+
+    def set_string(self, vrs, values):
+        return super().set_string(vrs, values)
+
+
+for _name in ENTRY_POINTS:
+    if _name in CheckedAccess.__dict__:
+        setattr(CheckedAccess, _name, _guarded(CheckedAccess.__dict__[_name]))
+del _name

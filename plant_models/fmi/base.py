@@ -25,9 +25,37 @@ from .limits import LIMITS, check_parameters
 
 __all__ = ["PlantSlave", "RULES", "ordinal"]
 
-#: Objects handed to pythonfmu's binary when an initialisation failed: its error path releases the
-#: instance, its class and its log queue twice (once in the handler, once on destruction).
+#: Objects handed to pythonfmu's binary when a call failed: its error path releases the instance, its
+#: class and its log queue twice (once in the handler, once on destruction).
 _KEEP_AFTER_FAILURE: list = []
+
+#: What pythonfmu 0.7's binary calls on an instance; an exception escaping any of them, whatever raised
+#: it, gets one extra reference kept (see _keep), so every one is wrapped.
+_CALLED_BY_THE_BINARY = ("setup_experiment", "enter_initialization_mode", "exit_initialization_mode", "do_step",
+                         "terminate", "get_real", "set_real", "get_integer", "set_integer", "get_boolean",
+                         "set_boolean", "get_string", "set_string", "_get_fmu_state", "_set_fmu_state")
+
+
+def _keep(slave, exc) -> None:
+    """One extra reference to the instance, its class and its log queue per exception that escapes."""
+    if not getattr(exc, "_plant_kept", False):
+        exc._plant_kept = True
+        _KEEP_AFTER_FAILURE.append((slave, type(slave), getattr(slave, "log_queue", None)))
+
+
+def _wrapped(method):
+    if getattr(method, "_plant_wrapped", False):
+        return method
+
+    def call(self, *args, **kwargs):
+        try:
+            return method(self, *args, **kwargs)
+        except BaseException as exc:
+            _keep(self, exc)
+            raise
+
+    call.__name__, call.__doc__, call._plant_wrapped = method.__name__, method.__doc__, True
+    return call
 
 
 #: Largest communication step a plant FMU accepts (s), and the allowed distance between doStep's
@@ -55,6 +83,12 @@ class PlantSlave(Fmi2Slave):
     UNITS: dict = {}
 
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        for name in _CALLED_BY_THE_BINARY:
+            if name in cls.__dict__:
+                setattr(cls, name, _wrapped(cls.__dict__[name]))
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -131,7 +165,7 @@ class PlantSlave(Fmi2Slave):
                                          "exitInitializationMode")
             if problem is not None:
                 self.log(str(problem), Fmi2Status.error)
-                _KEEP_AFTER_FAILURE.append((self, type(self), self.log_queue))
+                _keep(self, problem)
                 raise problem
 
     def set_real(self, vrs, values):
@@ -165,7 +199,7 @@ class PlantSlave(Fmi2Slave):
             # pythonfmu ignores this call's return value: raising is the only non-OK status (fmi2Fatal).
             # One extra reference each balances the double release on that path.
             self.log(f"invalid parameter: {exc}", Fmi2Status.error)
-            _KEEP_AFTER_FAILURE.append((self, type(self), self.log_queue))
+            _keep(self, exc)
             raise
         self._publish()
         return True
@@ -240,3 +274,8 @@ class PlantSlave(Fmi2Slave):
 
     def _publish(self):  # pragma: no cover - abstract
         raise NotImplementedError
+
+
+for _name in _CALLED_BY_THE_BINARY:      # PlantSlave's own, and those it inherits from Fmi2Slave
+    setattr(PlantSlave, _name, _wrapped(PlantSlave.__dict__.get(_name) or getattr(Fmi2Slave, _name)))
+del _name

@@ -1,0 +1,600 @@
+"""`pcvg bench --native`: what the native (C) FMUs cost, measured against their aims (prints figures, asserts nothing).
+
+In one run, :func:`bench_native` measures
+
+* the native controllers' doStep alone, in the C host ``tests/native_host.c`` (no Python in the process),
+  2 and 6 joints -- aim: PPC-VGFESO <= 2 us per doStep with 6 joints;
+* setReal + doStep + getReal through fmpy on the native controller against the same three calls on an
+  EMPTY native FMI 2 FMU (``pcvg_fmu/native/empty_fmi2.c``: the FMI call floor of a Python master);
+* the wall time of the paper's 10 s two-link closed loop with the native controller and plant in our master
+  (:func:`pcvg_fmu.fmi.loops.cosimulate_closed_loop`), in libcosim (libcosimpy) and in the C host, and with
+  the pythonfmu FMUs in our master -- aim: <= 0.5 s per 10 s in our master;
+* the Elfin3 Case 3 loop with native FMUs, wall s per simulated s (if the native Elfin3 plant can be built)
+  -- aim: <= 0.1;
+* our master's per-step cost on two empty FMUs (controller- and plant-shaped) against the FMI call floor
+  (the 7 fmpy calls it makes per step) and against libcosim on the same two empty FMUs -- aim: <= 2x the
+  floor and faster than libcosim.
+
+The helpers below (extracting an FMU's binary, the host's configuration file, compiling and running the
+host, the empty FMU) are shared with tests/test_native_hosts.py and tests/test_native_reliability.py.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import uuid
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+__all__ = ["HOST_SOURCE", "EMPTY_SOURCE", "Extracted", "extract_fmu", "compile_host", "host_config", "run_host",
+           "read_rows", "build_empty_fmu", "has_libpython", "paper_host_params", "run_libcosim", "fmpy_set_step_get_us",
+           "fmpy_floor_per_step_us", "bench_native", "AIMS"]
+
+ROOT = Path(__file__).resolve().parent.parent
+#: The C master (a test file: it is only in a source checkout).
+HOST_SOURCE = ROOT / "tests" / "native_host.c"
+EMPTY_SOURCE = Path(__file__).resolve().parent / "native" / "empty_fmi2.c"
+
+#: The aims the figures are printed next to.
+AIMS = {"ppc_dostep_us_6": 2.0, "two_link_native_master_s": 0.5, "elfin_case3_wall_per_sim_s": 0.1,
+        "master_over_floor": 2.0}
+
+#: ``-ffp-contract=off`` for the host too (its reference must round as Python's); compile_program has no
+#: flags argument, so it rides along with the libraries (gcc takes options anywhere on the line).
+HOST_LIBS = ("-ffp-contract=off", "-lm", "-ldl")
+
+
+# ------------------------------------------------------------------ FMUs on disk
+@dataclass
+class Extracted:
+    """An FMU unpacked: its FMI 2 binary, GUID, resource URI and variables."""
+
+    fmu: Path
+    folder: Path
+    so: Path
+    guid: str
+    resources: str
+    fmi: int
+    vr: dict = field(default_factory=dict)          # name -> value reference
+    causality: dict = field(default_factory=dict)   # name -> causality
+    model_identifier: str = ""
+
+
+def extract_fmu(fmu, into) -> Extracted:
+    """Unzip ``fmu`` into the folder ``into`` (created) and find its linux binary."""
+    from fmpy import read_model_description
+
+    fmu, into = Path(fmu), Path(into)
+    into.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(fmu) as zf:
+        zf.extractall(into)
+    md = read_model_description(str(fmu))
+    fmi = 3 if md.fmiVersion.startswith("3") else 2
+    ident = md.coSimulation.modelIdentifier
+    platform = "linux64" if fmi == 2 else "x86_64-linux"
+    so = into / "binaries" / platform / f"{ident}.so"
+    token = md.guid if fmi == 2 else md.instantiationToken
+    return Extracted(fmu, into, so, token, (into / "resources").resolve().as_uri(), fmi,
+                     {v.name: v.valueReference for v in md.modelVariables},
+                     {v.name: v.causality for v in md.modelVariables}, ident)
+
+
+def compile_host(out_dir) -> Path:
+    """Compile tests/native_host.c into ``out_dir``/native_host (CompilerMissing if there is no compiler)."""
+    from .fmi import ccompiler
+
+    if not HOST_SOURCE.is_file():
+        raise FileNotFoundError(f"{HOST_SOURCE}: the C host is in the source checkout's tests/ folder")
+    return ccompiler.compile_program([HOST_SOURCE], Path(out_dir) / "native_host",
+                                     include_dirs=[ccompiler.fmi_headers()], libs=HOST_LIBS)
+
+
+def _vrs(fmu: Extracted, base: str, n: int) -> str:
+    return " ".join(str(fmu.vr[f"{base}[{i}]"]) for i in range(1, n + 1))
+
+
+def host_config(path, controller: Extracted, n: int, *, plant: Extracted | None = None, steps: int = 10000,
+                h: float = 1e-3, controller_params=None, plant_params=None, fixed=None, out=None,
+                reference=(0.05, math.pi), with_io: bool = True) -> Path:
+    """Write the host's configuration (see the top of tests/native_host.c); ``with_io=False``: no value
+    references (the cycles mode on an FMU without controller inputs, a plant)."""
+    lines = [f"controller_so {controller.so}", f"controller_guid {controller.guid}",
+             f"controller_resources {controller.resources}", f"n {n}", f"h {h!r}", f"steps {int(steps)}",
+             f"ref_decay {reference[0]!r}", f"ref_omega {reference[1]!r}"]
+    if with_io:
+        for key, base in (("c_q", "q"), ("c_qref", "q_ref"), ("c_dqref", "dq_ref"), ("c_ddqref", "ddq_ref"),
+                          ("c_tau", "tau")):
+            lines.append(f"{key} {_vrs(controller, base, n)}")
+    for name, value in dict(controller_params or {}).items():
+        lines.append(f"c_param {controller.vr[name]} {float(value)!r}")
+    if plant is not None:
+        lines += [f"plant_so {plant.so}", f"plant_guid {plant.guid}", f"plant_resources {plant.resources}",
+                  f"p_q {_vrs(plant, 'q', n)}", f"p_tau {_vrs(plant, 'tau', n)}"]
+        for name, value in dict(plant_params or {}).items():
+            lines.append(f"p_param {plant.vr[name]} {float(value)!r}")
+    if fixed is not None:
+        lines.append("fixed " + " ".join(repr(float(v)) for v in fixed))
+    if out is not None:
+        lines.append(f"out {out}")
+    path = Path(path)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def run_host(host, mode: str, config, timeout: float = 120.0) -> dict:
+    """Run the host; its JSON summary (RuntimeError with its stderr if it fails)."""
+    proc = subprocess.run([str(host), mode, str(config)], capture_output=True, text=True, timeout=timeout)
+    summary = [line for line in proc.stdout.splitlines() if line.startswith("{")]
+    if proc.returncode != 0 or not summary:
+        raise RuntimeError(f"native_host {mode} {config}: exit {proc.returncode}\n{proc.stderr[-3000:]}")
+    out = json.loads(summary[-1])
+    out["stderr"] = proc.stderr
+    return out
+
+
+def read_rows(path, n: int):
+    """The loop's rows (t, q[1..n], tau[1..n]) written by the host: an array (steps, 1 + 2n)."""
+    import numpy as np
+
+    return np.fromfile(path, dtype=np.float64).reshape(-1, 1 + 2 * n)
+
+
+def has_libpython(binary) -> bool:
+    """True if ``ldd binary`` lists a libpython (None if ldd is not there)."""
+    ldd = shutil.which("ldd")
+    if ldd is None:
+        return None
+    proc = subprocess.run([ldd, str(binary)], capture_output=True, text=True)
+    return "libpython" in proc.stdout + proc.stderr
+
+
+# ------------------------------------------------------------------ the empty FMU (the FMI call floor)
+EMPTY_SHAPES = {
+    # a controller of n joints: what our master connects and records
+    "controller": (("sample_period", "parameter", 1e-3),
+                   *((f"{b}[{{i}}]", "input", 0.0) for b in ("q", "q_ref", "dq_ref", "ddq_ref")),
+                   ("tau[{i}]", "output", None)),
+    # a plant of n joints
+    "plant": (("q0[{i}]", "parameter", 0.0), ("tau[{i}]", "input", 0.0), ("q[{i}]", "output", None),
+              ("dq[{i}]", "output", None)),
+}
+
+
+def _empty_description(ident: str, shape: str, n: int) -> bytes:
+    root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=ident, guid="{" + str(
+        uuid.uuid5(uuid.NAMESPACE_URL, f"pcvg-fmu:{ident}")) + "}", numberOfEventIndicators="0",
+                      generationTool="pcvg-fmu bench_native", variableNamingConvention="structured",
+                      description="An FMU that computes nothing: the FMI call floor")
+    ET.SubElement(root, "CoSimulation", modelIdentifier=ident, canHandleVariableCommunicationStepSize="true",
+                  canBeInstantiatedOnlyOncePerProcess="false", canNotUseMemoryManagementFunctions="false")
+    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime="10.0", stepSize="0.001")
+    mv = ET.SubElement(root, "ModelVariables")
+    outputs = []
+    vr = 0
+    for pattern, causality, start in EMPTY_SHAPES[shape]:
+        for i in (range(1, n + 1) if "{i}" in pattern else (None,)):
+            name = pattern.format(i=i)
+            attrs = {"name": name, "valueReference": str(vr), "causality": causality,
+                     "variability": "fixed" if causality == "parameter" else "continuous"}
+            if causality == "parameter":
+                attrs["initial"] = "exact"
+            sv = ET.SubElement(mv, "ScalarVariable", attrs)
+            ET.SubElement(sv, "Real", {} if start is None else {"start": repr(float(start))})
+            vr += 1
+            if causality == "output":
+                outputs.append(len(mv))
+    ms = ET.SubElement(root, "ModelStructure")
+    out = ET.SubElement(ms, "Outputs")
+    for index in outputs:
+        ET.SubElement(out, "Unknown", index=str(index), dependencies="")
+    init = ET.SubElement(ms, "InitialUnknowns")
+    for index in outputs:
+        ET.SubElement(init, "Unknown", index=str(index), dependencies="")
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def build_empty_fmu(out_dir, shape: str = "controller", n: int = 2) -> Path:
+    """``PcvgEmpty<Shape><n>.fmu`` in ``out_dir``: empty_fmi2.c behind the variables of a controller or a plant."""
+    from .fmi import ccompiler
+
+    ident = f"PcvgEmpty{shape.capitalize()}{n}"
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="pcvg_empty_") as tmp:
+        so = ccompiler.compile_shared([EMPTY_SOURCE], Path(tmp) / f"{ident}.so",
+                                      include_dirs=[ccompiler.fmi_headers()])
+        final = out_dir / f"{ident}.fmu"
+        with zipfile.ZipFile(final, "w", zipfile.ZIP_DEFLATED) as zf:
+            zf.writestr("modelDescription.xml", _empty_description(ident, shape, n))
+            zf.write(so, f"binaries/linux64/{ident}.so")
+            zf.write(EMPTY_SOURCE, "sources/empty_fmi2.c")
+    return final
+
+
+# ------------------------------------------------------------------ measurements
+def _fmpy_slave(fmu: Extracted, params=None):
+    from fmpy.fmi2 import FMU2Slave
+
+    s = FMU2Slave(guid=fmu.guid, unzipDirectory=str(fmu.folder), modelIdentifier=fmu.model_identifier,
+                  instanceName="bench")
+    s.instantiate(loggingOn=False)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    if params:
+        s.setReal([fmu.vr[k] for k in params], [float(v) for v in params.values()])
+    s.exitInitializationMode()
+    return s
+
+
+def fmpy_set_step_get_us(fmu: Extracted, n: int, steps: int = 20000, repeat: int = 5) -> float:
+    """Best-of-``repeat`` microseconds of setReal(4n inputs) + doStep + getReal(n tau) through fmpy."""
+    s = _fmpy_slave(fmu)
+    in_vrs = [fmu.vr[f"{b}[{i}]"] for b in ("q", "q_ref", "dq_ref", "ddq_ref") for i in range(1, n + 1)]
+    out_vrs = [fmu.vr[f"tau[{i}]"] for i in range(1, n + 1)]
+    values = [0.1] * n + [0.1] * n + [0.0] * (2 * n)
+    h, k, best = 1e-3, 0, math.inf
+    set_real, do_step, get_real = s.setReal, s.doStep, s.getReal
+    try:
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                set_real(in_vrs, values)
+                do_step(k * h, h)
+                get_real(out_vrs)
+                k += 1
+            best = min(best, (time.perf_counter() - t0) / steps)
+    finally:
+        s.terminate()
+        s.freeInstance()
+    return best * 1e6
+
+
+def fmpy_floor_per_step_us(ctrl: Extracted, plant: Extracted, n: int, steps: int = 10000, repeat: int = 3) -> float:
+    """The 7 fmpy calls our master makes per step of a controller + plant loop, on ``ctrl`` and ``plant``:
+    controller setReal, doStep, getReal; plant setReal, getReal, doStep, getReal (best of ``repeat``)."""
+    c, p = _fmpy_slave(ctrl), _fmpy_slave(plant)
+    c_in = [ctrl.vr[f"{b}[{i}]"] for b in ("q", "q_ref", "dq_ref", "ddq_ref") for i in range(1, n + 1)]
+    c_out = [v for name, v in ctrl.vr.items() if ctrl.causality[name] == "output"]
+    p_in = [plant.vr[f"tau[{i}]"] for i in range(1, n + 1)]
+    p_out = [v for name, v in plant.vr.items() if plant.causality[name] == "output"]
+    values = [0.0] * len(c_in)
+    h, k, best = 1e-3, 0, math.inf
+    try:
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                t = k * h
+                c.setReal(c_in, values)
+                c.doStep(t, h)
+                tau = c.getReal(c_out)
+                p.setReal(p_in, tau[:n])
+                p.getReal(p_out)
+                p.doStep(t, h)
+                p.getReal(p_out)
+                k += 1
+            best = min(best, (time.perf_counter() - t0) / steps)
+    finally:
+        for s in (c, p):
+            s.terminate()
+            s.freeInstance()
+    return best * 1e6
+
+
+def _paper_loop_config(ctrl_fmu, plant_fmu, kind: str, reference=None, order="gauss-seidel"):
+    from .core.params import flat_params
+    from .fmi.loops import LoopConfig
+    from .studies.scenarios import PaperTwoLinkCase
+
+    case = PaperTwoLinkCase()
+    plant = {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep}
+    return LoopConfig(ctrl_fmu, plant_fmu, reference or case.reference(), case.duration, case.sample_period,
+                      controller_params=flat_params(case.controller_params()[kind]), plant_params=plant,
+                      order=order, label=f"paper {kind}", controller_name=kind)
+
+
+def paper_host_params(kind: str) -> tuple[dict, dict]:
+    """The paper case's controller and plant start values, as cosimulate_case sets them."""
+    from .core.params import flat_params
+    from .studies.scenarios import PaperTwoLinkCase
+
+    case = PaperTwoLinkCase()
+    return (flat_params(case.controller_params()[kind]),
+            {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep})
+
+
+#: libcosim run as its own process (libcosim and fmpy in one process is what tests/osp_closed_loop.py avoids):
+#: argv = controller plant n stop [params.json]; the reference is the start values (q_ref = 0, hold).
+LIBCOSIM_SCRIPT = r"""
+import json, sys, time
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
+from libcosimpy.CosimSlave import CosimLocalSlave
+NS = 1_000_000_000
+ctrl, plant, n, stop = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
+params = json.loads(sys.argv[5]) if len(sys.argv) > 5 else {}
+log_output_level(CosimLogLevel.ERROR)
+ex = CosimExecution.from_step_size(step_size=int(round(1e-3 * NS)))
+c = ex.add_local_slave(CosimLocalSlave(fmu_path=ctrl, instance_name="controller"))
+p = ex.add_local_slave(CosimLocalSlave(fmu_path=plant, instance_name="plant"))
+refs = {idx: {v.name.decode(): v.reference for v in ex.slave_variables(idx)} for idx in (c, p)}
+for who, idx in (("controller", c), ("plant", p)):
+    for name, value in params.get(who, {}).items():
+        ex.real_initial_value(idx, refs[idx][name], float(value))
+for i in range(1, n + 1):
+    ex.connect_real_variables(p, refs[p][f"q[{i}]"], c, refs[c][f"q[{i}]"])
+    ex.connect_real_variables(c, refs[c][f"tau[{i}]"], p, refs[p][f"tau[{i}]"])
+obs = CosimObserver.create_last_value()
+ex.add_observer(obs)
+t0 = time.perf_counter()
+ex.simulate_until(int(round(stop * NS)))
+wall = time.perf_counter() - t0
+q = obs.last_real_values(p, [refs[p][f"q[{i}]"] for i in range(1, n + 1)])
+tau = obs.last_real_values(c, [refs[c][f"tau[{i}]"] for i in range(1, n + 1)])
+print(json.dumps({"time": ex.status().current_time / NS, "wall_s": wall, "q": list(q), "tau": list(tau)}))
+"""
+
+
+def run_libcosim(ctrl_fmu, plant_fmu, n: int, stop: float, params=None, timeout: float = 300.0) -> dict:
+    """A controller + plant loop in libcosim (its own process); its final q, tau and the wall time of
+    simulate_until.  None if libcosimpy is not installed."""
+    import importlib.util
+
+    if importlib.util.find_spec("libcosimpy") is None:
+        return None
+    args = [sys.executable, "-c", LIBCOSIM_SCRIPT, str(ctrl_fmu), str(plant_fmu), str(n), repr(float(stop))]
+    if params:
+        args.append(json.dumps(params))
+    proc = subprocess.run(args, capture_output=True, text=True, timeout=timeout)
+    lines = [line for line in proc.stdout.splitlines() if line.startswith("{")]
+    if proc.returncode != 0 or not lines:
+        raise RuntimeError(f"libcosim run failed (exit {proc.returncode}): {proc.stderr[-2000:]}")
+    return json.loads(lines[-1])
+
+
+def _master_empty_per_step_us(ctrl_fmu, plant_fmu, n: int, steps: int = 10000, repeat: int = 3) -> float:
+    """Our master (Cosimulation, Gauss-Seidel, everything recorded) on two empty FMUs: us per step."""
+    from .fmi.master import Cosimulation
+    from .references.trajectories import HoldReference
+
+    best = math.inf
+    for _ in range(repeat):
+        with Cosimulation(1e-3) as sim:
+            sim.add_fmu("controller", ctrl_fmu, sampled=True)
+            sim.add_fmu("plant", plant_fmu)
+            for i in range(1, n + 1):
+                sim.connect(f"plant.q[{i}]", f"controller.q[{i}]")
+                sim.connect(f"controller.tau[{i}]", f"plant.tau[{i}]")
+            sim.set_reference(HoldReference([0.0] * n), "controller")
+            sim.record(["plant.*", "controller.*"])
+            sim.initialize()
+            t0 = time.perf_counter()
+            sim.run(steps * 1e-3)
+            best = min(best, (time.perf_counter() - t0) / steps)
+    return best * 1e6
+
+
+def _timed(fn):
+    t0 = time.perf_counter()
+    value = fn()
+    return value, time.perf_counter() - t0
+
+
+def _aim(ok) -> str:
+    return "" if ok is None else ("meets the aim" if ok else "MISSES the aim")
+
+
+def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")) -> dict:
+    """Every figure of the module docstring, printed as tables with the aims; returned as a dict.
+
+    ``fmu_dir``: where the FMUs are (missing or stale ones are built there); None: a temporary folder.
+    A part that cannot run here (no libcosimpy, no native Elfin3 plant, no C host source) is reported and
+    its figures are None.
+    """
+    from .core.controllers.registry import get_kind
+    from .fmi.build import ensure_fmus
+    from .fmi.ccompiler import find_compiler
+    from .fmi.loops import cosimulate_closed_loop, fmu_path, plant_path
+
+    res: dict = {"aims": dict(AIMS), "notes": []}
+    if find_compiler() is None:
+        report("bench --native: no C compiler: the native FMUs cannot be built")
+        res["notes"].append("no C compiler")
+        return res
+    tmp = Path(tempfile.mkdtemp(prefix="pcvg_bench_native_"))
+    fmu_dir = Path(fmu_dir) if fmu_dir is not None else tmp / "fmus"
+    try:
+        report(f"bench --native: FMUs in {fmu_dir}")
+        ensure_fmus(fmu_dir, kinds=kinds, joints=(2, 6), plants=(), native=True)
+        ensure_fmus(fmu_dir, kinds=kinds, joints=(2,), plants=("two_link",), native=False)
+        native_plant = None
+        try:
+            ensure_fmus(fmu_dir, kinds=(), joints=(), plants=("two_link",), native=True)
+            native_plant = plant_path(fmu_dir, "two_link", native=True)
+        except Exception as exc:           # the native plant's build is not there (yet)
+            res["notes"].append(f"no native two-link plant: {type(exc).__name__}: {exc}")
+        ex = {}
+
+        def extracted(path):
+            path = Path(path)
+            if path not in ex:
+                ex[path] = extract_fmu(path, tmp / "x" / path.stem)
+            return ex[path]
+
+        # 1. doStep alone in the C host
+        host = None
+        try:
+            host = compile_host(tmp)
+        except FileNotFoundError as exc:
+            res["notes"].append(str(exc))
+        res["host_dostep_us"] = {}
+        res["host_set_dostep_get_us"] = {}
+        if host is not None:
+            for n in (2, 6):
+                for kind in kinds:
+                    fmu = extracted(fmu_path(fmu_dir, kind, n, native=True))
+                    cfg = host_config(tmp / f"time_{kind}{n}.cfg", fmu, n, steps=1_000_000,
+                                      fixed=[0.1] * (2 * n) + [0.0] * (2 * n))
+                    r = run_host(host, "time", cfg)
+                    res["host_dostep_us"][f"{kind}{n}"] = r["us_per_dostep"]
+                    res["host_set_dostep_get_us"][f"{kind}{n}"] = r["us_per_set_dostep_get"]
+            empty_c = {n: extracted(build_empty_fmu(tmp / "empty", "controller", n)) for n in (2, 6)}
+            for n in (2, 6):
+                cfg = host_config(tmp / f"time_empty{n}.cfg", empty_c[n], n, steps=1_000_000)
+                r = run_host(host, "time", cfg)
+                res["host_dostep_us"][f"empty{n}"] = r["us_per_dostep"]
+                res["host_set_dostep_get_us"][f"empty{n}"] = r["us_per_set_dostep_get"]
+        else:
+            empty_c = {n: extracted(build_empty_fmu(tmp / "empty", "controller", n)) for n in (2, 6)}
+        empty_p = extracted(build_empty_fmu(tmp / "empty", "plant", 2))
+
+        # 2. set + doStep + get through fmpy: native controller vs the empty FMU
+        res["fmpy_set_dostep_get_us"] = {}
+        for n in (2, 6):
+            res["fmpy_set_dostep_get_us"][f"ppc_vgfeso{n}"] = fmpy_set_step_get_us(
+                extracted(fmu_path(fmu_dir, "ppc_vgfeso", n, native=True)), n)
+            res["fmpy_set_dostep_get_us"][f"empty{n}"] = fmpy_set_step_get_us(empty_c[n], n)
+
+        # 3. the 10 s two-link loop
+        loops = {}
+        for kind in kinds:
+            row = {}
+            _, row["python_fmus_master_s"] = _timed(lambda: cosimulate_closed_loop(_paper_loop_config(
+                fmu_path(fmu_dir, kind, 2), plant_path(fmu_dir, "two_link"), kind)))
+            if native_plant is not None:
+                _, row["native_master_s"] = _timed(lambda: cosimulate_closed_loop(_paper_loop_config(
+                    fmu_path(fmu_dir, kind, 2, native=True), native_plant, kind)))
+                cparams, pparams = paper_host_params(kind)
+                if host is not None:
+                    cfg = host_config(tmp / f"loop_{kind}.cfg", extracted(fmu_path(fmu_dir, kind, 2, native=True)), 2,
+                                      plant=extracted(native_plant), controller_params=cparams,
+                                      plant_params=pparams, out=tmp / f"loop_{kind}.bin")
+                    r = run_host(host, "loop", cfg)
+                    row["native_c_host_s"] = r["loop_s"]
+                    row["native_c_host_with_load_s"] = r["loop_s"] + r["init_s"]
+                try:
+                    lc = run_libcosim(fmu_path(fmu_dir, kind, 2, native=True), native_plant, 2, 10.0,
+                                      {"controller": cparams, "plant": pparams})
+                    row["native_libcosim_s"] = None if lc is None else lc["wall_s"]
+                except Exception as exc:
+                    res["notes"].append(f"libcosim {kind}: {exc}")
+            loops[kind] = row
+        res["two_link_loop_s"] = loops
+
+        # 4. Elfin3 Case 3 with native FMUs
+        res["elfin_case3"] = None
+        try:
+            from .studies.elfin.cases import elfin_case
+            from .studies.elfin.study import cosimulate_elfin_case
+
+            ensure_fmus(fmu_dir, kinds=kinds, joints=(6,), plants=("elfin3",), native=True)
+            case = elfin_case(3)
+            res["elfin_case3"] = {}
+            for kind in kinds:
+                _, wall = _timed(lambda: cosimulate_elfin_case(case, kind, fmu_dir=fmu_dir, native=True))
+                res["elfin_case3"][kind] = {"wall_s": wall, "sim_s": case.duration,
+                                            "wall_per_sim_s": wall / case.duration}
+        except Exception as exc:
+            res["notes"].append(f"Elfin3 Case 3 native: {type(exc).__name__}: {exc}")
+            res["elfin_case3"] = None
+
+        # 5. our master's overhead vs the FMI call floor, and libcosim, on two empty FMUs
+        floor = fmpy_floor_per_step_us(empty_c[2], empty_p, 2)
+        master = _master_empty_per_step_us(empty_c[2].fmu, empty_p.fmu, 2)
+        try:
+            lc = run_libcosim(empty_c[2].fmu, empty_p.fmu, 2, 10.0)
+            libcosim_us = None if lc is None else lc["wall_s"] / 10000 * 1e6
+        except Exception as exc:
+            res["notes"].append(f"libcosim on the empty FMUs: {exc}")
+            libcosim_us = None
+        res["empty_loop_us_per_step"] = {"fmi_floor_fmpy": floor, "our_master": master,
+                                         "master_overhead": master - floor, "master_over_floor": master / floor,
+                                         "libcosim": libcosim_us}
+        _print(report, res, kinds, get_kind)
+        return res
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _fmt(x, unit="", digits=3) -> str:
+    return "-" if x is None else f"{x:.{digits}g}{unit}"
+
+
+def _print(report, res, kinds, get_kind) -> None:
+    report("")
+    report("native controller, doStep alone in the C host (us; best of 5 blocks of 200,000)")
+    report(f"  {'controller':14s} {'2 joints':>10s} {'6 joints':>10s} {'set+doStep+get (6)':>20s}")
+    for kind in (*kinds, "empty"):
+        d, c = res["host_dostep_us"], res["host_set_dostep_get_us"]
+        report(f"  {kind:14s} {_fmt(d.get(kind + '2')):>10s} {_fmt(d.get(kind + '6')):>10s} "
+               f"{_fmt(c.get(kind + '6')):>20s}")
+    ppc6 = res["host_dostep_us"].get("ppc_vgfeso6")
+    report(f"  aim: PPC-VGFESO doStep <= {AIMS['ppc_dostep_us_6']} us (6 joints): {_fmt(ppc6, ' us')} "
+           f"{_aim(None if ppc6 is None else ppc6 <= AIMS['ppc_dostep_us_6'])}")
+    report("")
+    report("setReal + doStep + getReal through fmpy (us per step)")
+    f = res["fmpy_set_dostep_get_us"]
+    for n in (2, 6):
+        native, empty = f[f"ppc_vgfeso{n}"], f[f"empty{n}"]
+        report(f"  {n} joints: native PPC-VGFESO {native:.3g} us, empty FMU (FMI floor) {empty:.3g} us, "
+               f"ratio {native / empty:.2f}, the controller's own share {native - empty:.3g} us")
+    report("")
+    report("10 s two-link closed loop (paper case), wall s")
+    report(f"  {'controller':12s} {'python FMUs':>12s} {'native/master':>14s} {'native/libcosim*':>17s} "
+           f"{'native/C host':>14s}")
+    for kind, row in res["two_link_loop_s"].items():
+        report(f"  {kind:12s} {_fmt(row.get('python_fmus_master_s')):>12s} {_fmt(row.get('native_master_s')):>14s} "
+               f"{_fmt(row.get('native_libcosim_s')):>17s} {_fmt(row.get('native_c_host_s')):>14s}")
+    ppc = res["two_link_loop_s"].get("ppc_vgfeso", {}).get("native_master_s")
+    report(f"  aim: native loop in our master <= {AIMS['two_link_native_master_s']} s per 10 s: {_fmt(ppc, ' s')} "
+           f"{_aim(None if ppc is None else ppc <= AIMS['two_link_native_master_s'])}")
+    py = res["two_link_loop_s"].get("ppc_vgfeso", {}).get("python_fmus_master_s")
+    if ppc and py:
+        report(f"  native / python FMUs in our master: {py / ppc:.1f}x faster")
+    report("  * libcosim: Jacobi order, q_ref held at its start value 0 (no Python reference in its loop); "
+           "simulate_until only")
+    report("")
+    e = res.get("elfin_case3")
+    if e:
+        report("Elfin3 Case 3 with native FMUs in our master, wall s per simulated s")
+        for kind, row in e.items():
+            report(f"  {kind:12s} {row['wall_per_sim_s']:.3g} ({row['wall_s']:.3g} s for {row['sim_s']:g} s) "
+                   f"{_aim(row['wall_per_sim_s'] <= AIMS['elfin_case3_wall_per_sim_s'])}")
+    else:
+        report("Elfin3 Case 3 with native FMUs: not measured (see the notes)")
+    report("")
+    m = res["empty_loop_us_per_step"]
+    report("per-step cost on two EMPTY FMUs (controller + plant shaped, 2 joints), us per step")
+    report(f"  FMI call floor (the 7 fmpy calls per step) {m['fmi_floor_fmpy']:.3g}; our master "
+           f"{m['our_master']:.3g} (overhead {m['master_overhead']:.3g}, {m['master_over_floor']:.2f}x the floor); "
+           f"libcosim {_fmt(m['libcosim'])}")
+    report(f"  aim: master <= {AIMS['master_over_floor']}x the floor: "
+           f"{_aim(m['master_over_floor'] <= AIMS['master_over_floor'])}; faster than libcosim: "
+           f"{_aim(None if m['libcosim'] is None else m['our_master'] < m['libcosim'])}")
+    for note in res["notes"]:
+        report(f"note: {note}")
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python -m pcvg_fmu.bench_native", description=__doc__.splitlines()[0])
+    p.add_argument("--fmu-dir", default=None, help="FMU folder (built there if missing); default: a temporary one")
+    p.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    args = p.parse_args(argv)
+    res = bench_native(fmu_dir=args.fmu_dir)
+    if args.json:
+        Path(args.json).write_text(json.dumps(res, indent=1, default=str), encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
