@@ -310,50 +310,83 @@ def paper_host_params(kind: str) -> tuple[dict, dict]:
             {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep})
 
 
-#: libcosim run as its own process (libcosim and fmpy in one process is what tests/osp_closed_loop.py avoids):
-#: argv = controller plant n stop [params.json]; the reference is the start values (q_ref = 0, hold).
+#: libcosim run as its own process (libcosim and fmpy in one process is what tests/osp_closed_loop.py avoids).
+#: argv[1] is a JSON job: controller, plant, n, stop, params {"controller": {...}, "plant": {...}}, and
+#: optionally reference [decay, omega] (the paper's, set each step through an override manipulator, from
+#: Python: one step() per macro step) and out (a file for the rows t, q[1..n], tau[1..n] after each step).
+#: Without a reference q_ref etc. keep their start values (0) and the run is one simulate_until.
 LIBCOSIM_SCRIPT = r"""
-import json, sys, time
+import json, math, sys, time
 from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimManipulator import CosimManipulator
 from libcosimpy.CosimObserver import CosimObserver
 from libcosimpy.CosimSlave import CosimLocalSlave
 NS = 1_000_000_000
-ctrl, plant, n, stop = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
-params = json.loads(sys.argv[5]) if len(sys.argv) > 5 else {}
+job = json.loads(sys.argv[1])
+n, stop, h = job["n"], job["stop"], job.get("h", 1e-3)
 log_output_level(CosimLogLevel.ERROR)
-ex = CosimExecution.from_step_size(step_size=int(round(1e-3 * NS)))
-c = ex.add_local_slave(CosimLocalSlave(fmu_path=ctrl, instance_name="controller"))
-p = ex.add_local_slave(CosimLocalSlave(fmu_path=plant, instance_name="plant"))
+ex = CosimExecution.from_step_size(step_size=int(round(h * NS)))
+c = ex.add_local_slave(CosimLocalSlave(fmu_path=job["controller"], instance_name="controller"))
+p = ex.add_local_slave(CosimLocalSlave(fmu_path=job["plant"], instance_name="plant"))
 refs = {idx: {v.name.decode(): v.reference for v in ex.slave_variables(idx)} for idx in (c, p)}
 for who, idx in (("controller", c), ("plant", p)):
-    for name, value in params.get(who, {}).items():
+    for name, value in job.get("params", {}).get(who, {}).items():
         ex.real_initial_value(idx, refs[idx][name], float(value))
 for i in range(1, n + 1):
     ex.connect_real_variables(p, refs[p][f"q[{i}]"], c, refs[c][f"q[{i}]"])
     ex.connect_real_variables(c, refs[c][f"tau[{i}]"], p, refs[p][f"tau[{i}]"])
 obs = CosimObserver.create_last_value()
 ex.add_observer(obs)
+q_vrs = [refs[p][f"q[{i}]"] for i in range(1, n + 1)]
+tau_vrs = [refs[c][f"tau[{i}]"] for i in range(1, n + 1)]
+rows = []
 t0 = time.perf_counter()
-ex.simulate_until(int(round(stop * NS)))
+if job.get("reference") is None:
+    ex.simulate_until(int(round(stop * NS)))
+else:
+    a, w = job["reference"]
+    manip = CosimManipulator.create_override()
+    ex.add_manipulator(manip)
+    ref_vrs = [refs[c][f"{b}[{i}]"] for b in ("q_ref", "dq_ref", "ddq_ref") for i in range(1, n + 1)]
+    for k in range(int(round(stop / h))):
+        t = k * h
+        ex_ = math.exp(-a * t)
+        s_, c_ = math.sin(w * t), math.cos(w * t)
+        env, denv, ddenv = 1.0 - ex_, a * ex_, -a * a * ex_
+        qd = env * s_
+        dqd = denv * s_ + env * w * c_
+        ddqd = ddenv * s_ + 2.0 * denv * w * c_ - env * w * w * s_
+        manip.slave_real_values(c, ref_vrs, [qd] * n + [dqd] * n + [ddqd] * n)
+        ex.step()
+        if "out" in job:
+            rows.append([t, *obs.last_real_values(p, q_vrs), *obs.last_real_values(c, tau_vrs)])
 wall = time.perf_counter() - t0
-q = obs.last_real_values(p, [refs[p][f"q[{i}]"] for i in range(1, n + 1)])
-tau = obs.last_real_values(c, [refs[c][f"tau[{i}]"] for i in range(1, n + 1)])
+if "out" in job:
+    import numpy as np
+    np.asarray(rows, dtype=float).tofile(job["out"])
+q = obs.last_real_values(p, q_vrs)
+tau = obs.last_real_values(c, tau_vrs)
 print(json.dumps({"time": ex.status().current_time / NS, "wall_s": wall, "q": list(q), "tau": list(tau)}))
 """
 
 
-def run_libcosim(ctrl_fmu, plant_fmu, n: int, stop: float, params=None, timeout: float = 300.0) -> dict:
-    """A controller + plant loop in libcosim (its own process); its final q, tau and the wall time of
-    simulate_until.  None if libcosimpy is not installed."""
+def run_libcosim(ctrl_fmu, plant_fmu, n: int, stop: float, params=None, reference=None, out=None,
+                 timeout: float = 300.0) -> dict:
+    """A controller + plant loop in libcosim (its own process): its final q and tau, and the wall time of
+    the stepping (see LIBCOSIM_SCRIPT).  None if libcosimpy is not installed."""
     import importlib.util
 
     if importlib.util.find_spec("libcosimpy") is None:
         return None
-    args = [sys.executable, "-c", LIBCOSIM_SCRIPT, str(ctrl_fmu), str(plant_fmu), str(n), repr(float(stop))]
-    if params:
-        args.append(json.dumps(params))
-    proc = subprocess.run(args, capture_output=True, text=True, timeout=timeout)
+    job = {"controller": str(ctrl_fmu), "plant": str(plant_fmu), "n": n, "stop": float(stop),
+           "params": params or {}}
+    if reference is not None:
+        job["reference"] = list(reference)
+    if out is not None:
+        job["out"] = str(out)
+    proc = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, json.dumps(job)], capture_output=True, text=True,
+                          timeout=timeout)
     lines = [line for line in proc.stdout.splitlines() if line.startswith("{")]
     if proc.returncode != 0 or not lines:
         raise RuntimeError(f"libcosim run failed (exit {proc.returncode}): {proc.stderr[-2000:]}")

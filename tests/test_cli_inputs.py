@@ -224,8 +224,13 @@ def test_a_failing_simulation_still_exits_1(fmus, tmp_path):
 
 def test_check_fmu_file_accepts_the_built_fmus(fmus):
     for path in sorted(fmus.glob("*.fmu")):
+        if path.stem.endswith("_fmi3"):
+            with pytest.raises(InputError, match=r"fmiVersion '3.0': only FMI 2.0 FMUs are supported"):
+                check_fmu_file(path)
+            continue
         info = check_fmu_file(path)
-        assert info["model_identifier"] == path.stem and info["pythonfmu"]
+        native = path.stem.endswith("_fmi2")
+        assert info["model_identifier"] == path.stem and info["pythonfmu"] is not native
 
 
 @pytest.mark.parametrize("kind", ALL_KINDS)

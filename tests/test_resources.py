@@ -151,6 +151,8 @@ fmu_dir, cycles = Path(sys.argv[1]), int(sys.argv[2])
 root = master.extraction_root()
 report = {}
 for fmu in sorted(fmu_dir.glob("*.fmu")):
+    if fmu.stem.endswith("_fmi3"):                   # our master runs FMI 2 FMUs
+        continue
     name = fmu.stem
     reference = name == "PcvgElfinReference"
     for k in range(cycles):
@@ -170,7 +172,7 @@ print(json.dumps(report))
 
 
 def test_instantiate_again_after_close_every_fmu(fmu_dir, tmp_path):
-    fmus = sorted(p.stem for p in Path(fmu_dir).glob("*.fmu"))
+    fmus = sorted(p.stem for p in Path(fmu_dir).glob("*.fmu") if not p.stem.endswith("_fmi3"))
     assert {"Elfin3Arm", "PcvgElfinReference", "PcvgPpcVgfeso6", "TwoLinkArm"} <= set(fmus)
     proc, folder = _run_fresh(AGAIN_SCRIPT, tmp_path, fmu_dir, 20)
     report = _last_json(proc)

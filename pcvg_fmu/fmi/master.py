@@ -406,6 +406,9 @@ class Cosimulation:
         if not os.path.isfile(path):
             raise FileNotFoundError(f"no FMU file at {path} (build the FMUs with 'pcvg build')")
         md = read_model_description(path)
+        if md.fmiVersion != "2.0":
+            raise ValueError(f"{path}: an FMI {md.fmiVersion} FMU; this master runs FMI 2.0 co-simulation FMUs "
+                             "(the native controllers have an FMI 2.0 twin, *_fmi2.fmu)")
         if md.coSimulation is None:
             raise ValueError(f"{path}: not a co-simulation FMU")
         if self._closed:

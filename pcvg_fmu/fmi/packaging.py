@@ -17,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import html
 import importlib
+import importlib.util
 import os
 import shutil
 import sys
@@ -235,7 +236,12 @@ def build_fmu(model_identifier: str, slave_source: str, src_dir: Path, modules, 
         try:
             fmu = FmuBuilder.build_FMU(script, dest=tmp / "out", project_files=[bundle, requirements, info],
                                        documentation_folder=docs, **CAPABILITIES)
-            slave_class = getattr(importlib.import_module(model_identifier), model_identifier)
+            # the entry module by its file, never by its name: a host in this process (pythonfmu's binary) may
+            # have imported another FMU's module of that name, with other start values
+            loader = importlib.util.spec_from_file_location(f"_pcvg_build_entry_{model_identifier}", script)
+            entry = importlib.util.module_from_spec(loader)
+            loader.loader.exec_module(entry)
+            slave_class = getattr(entry, model_identifier)
             slave = slave_class(instance_name="build", resources=str(tmp))
             meta = {name: dict(info) for name, info in slave.fmu_meta.items()}
             for var in slave.vars.values():     # pythonfmu writes starts with 16 digits: not always the value
