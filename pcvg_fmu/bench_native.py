@@ -288,6 +288,85 @@ def fmpy_floor_per_step_us(ctrl: Extracted, plant: Extracted, n: int, steps: int
     return best * 1e6
 
 
+def ctypes_floor_per_step_us(ctrl: Extracted, plant: Extracted, n: int, steps: int = 10000,
+                             repeat: int = 3) -> float:
+    """The same 7 calls per step as :func:`fmpy_floor_per_step_us`, straight through the ctypes function
+    pointers with arrays built once (what a Python master can reach without fmpy's per-call conversions)."""
+    import ctypes
+
+    c, p = _fmpy_slave(ctrl), _fmpy_slave(plant)
+    u32, f64 = ctypes.c_uint32, ctypes.c_double
+
+    def arr(kind, values):
+        return (kind * len(values))(*values)
+
+    c_in = arr(u32, [ctrl.vr[f"{b}[{i}]"] for b in ("q", "q_ref", "dq_ref", "ddq_ref") for i in range(1, n + 1)])
+    c_out = arr(u32, [v for name, v in ctrl.vr.items() if ctrl.causality[name] == "output"])
+    p_in = arr(u32, [plant.vr[f"tau[{i}]"] for i in range(1, n + 1)])
+    p_out = arr(u32, [v for name, v in plant.vr.items() if plant.causality[name] == "output"])
+    c_in_v, c_out_v = (f64 * len(c_in))(), (f64 * len(c_out))()
+    p_in_v, p_out_v = (f64 * len(p_in))(), (f64 * len(p_out))()
+    def functions(fmu):
+        lib = ctypes.CDLL(str(fmu.so))          # the library fmpy loaded (dlopen counts references)
+        setr, step, getr = lib.fmi2SetReal, lib.fmi2DoStep, lib.fmi2GetReal
+        for f in (setr, getr):
+            f.argtypes = [ctypes.c_void_p, ctypes.POINTER(u32), ctypes.c_size_t, ctypes.POINTER(f64)]
+            f.restype = ctypes.c_int
+        step.argtypes = [ctypes.c_void_p, f64, f64, ctypes.c_int]
+        step.restype = ctypes.c_int
+        return setr, step, getr
+
+    cset, cstep, cget = functions(ctrl)
+    pset, pstep, pget = functions(plant)
+    cc, pc = c.component, p.component
+    nci, nco, npi, npo = len(c_in), len(c_out), len(p_in), len(p_out)
+    h, k, best = 1e-3, 0, math.inf
+    try:
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                t = k * h
+                status = cset(cc, c_in, nci, c_in_v) | cstep(cc, t, h, 1) | cget(cc, c_out, nco, c_out_v)
+                for i in range(n):
+                    p_in_v[i] = c_out_v[i]
+                status |= pset(pc, p_in, npi, p_in_v) | pget(pc, p_out, npo, p_out_v)
+                status |= pstep(pc, t, h, 1) | pget(pc, p_out, npo, p_out_v)
+                if status:
+                    raise RuntimeError(f"an FMI call returned {status}")
+                k += 1
+            best = min(best, (time.perf_counter() - t0) / steps)
+    finally:
+        for s in (c, p):
+            s.terminate()
+            s.freeInstance()
+    return best * 1e6
+
+
+class StepTimer:
+    """A ``progress`` for the master: it notes when the stepping loop starts and ends (setup excluded)."""
+
+    def __init__(self):
+        self.start = self.end = None
+
+    def __call__(self, total, label=""):
+        return self
+
+    def __enter__(self):
+        self.start = time.perf_counter()
+        return self
+
+    def update(self, done) -> None:
+        pass
+
+    def __exit__(self, *exc):
+        self.end = time.perf_counter()
+        return False
+
+    @property
+    def seconds(self) -> float:
+        return self.end - self.start
+
+
 def _paper_loop_config(ctrl_fmu, plant_fmu, kind: str, reference=None, order="gauss-seidel"):
     from .core.params import flat_params
     from .fmi.loops import LoopConfig
@@ -393,10 +472,11 @@ def run_libcosim(ctrl_fmu, plant_fmu, n: int, stop: float, params=None, referenc
     return json.loads(lines[-1])
 
 
-def _master_empty_per_step_us(ctrl_fmu, plant_fmu, n: int, steps: int = 10000, repeat: int = 3) -> float:
-    """Our master (Cosimulation, Gauss-Seidel, everything recorded) on two empty FMUs: us per step."""
+def _master_empty_per_step_us(ctrl_fmu, plant_fmu, n: int, steps: int = 10000, repeat: int = 5) -> float:
+    """Our master (Cosimulation, Gauss-Seidel, the paper's reference, everything recorded, as
+    cosimulate_closed_loop) on two empty FMUs: us per step of the stepping loop (best of ``repeat``)."""
     from .fmi.master import Cosimulation
-    from .references.trajectories import HoldReference
+    from .references.trajectories import PaperTwoLinkReference
 
     best = math.inf
     for _ in range(repeat):
@@ -406,7 +486,7 @@ def _master_empty_per_step_us(ctrl_fmu, plant_fmu, n: int, steps: int = 10000, r
             for i in range(1, n + 1):
                 sim.connect(f"plant.q[{i}]", f"controller.q[{i}]")
                 sim.connect(f"controller.tau[{i}]", f"plant.tau[{i}]")
-            sim.set_reference(HoldReference([0.0] * n), "controller")
+            sim.set_reference(PaperTwoLinkReference(n_joints=n), "controller")
             sim.record(["plant.*", "controller.*"])
             sim.initialize()
             t0 = time.perf_counter()
@@ -500,23 +580,34 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
         loops = {}
         for kind in kinds:
             row = {}
+            timer = StepTimer()
             _, row["python_fmus_master_s"] = _timed(lambda: cosimulate_closed_loop(_paper_loop_config(
-                fmu_path(fmu_dir, kind, 2), plant_path(fmu_dir, "two_link"), kind)))
+                fmu_path(fmu_dir, kind, 2), plant_path(fmu_dir, "two_link"), kind), progress=timer))
+            row["python_fmus_master_stepping_s"] = timer.seconds
             if native_plant is not None:
-                _, row["native_master_s"] = _timed(lambda: cosimulate_closed_loop(_paper_loop_config(
-                    fmu_path(fmu_dir, kind, 2, native=True), native_plant, kind)))
+                best = None
+                for _ in range(3):                  # best of 3: the machine may be shared
+                    timer = StepTimer()
+                    _, wall = _timed(lambda: cosimulate_closed_loop(_paper_loop_config(
+                        fmu_path(fmu_dir, kind, 2, native=True), native_plant, kind), progress=timer))
+                    if best is None or wall < best[0]:
+                        best = (wall, timer.seconds)
+                row["native_master_s"], row["native_master_stepping_s"] = best
                 cparams, pparams = paper_host_params(kind)
                 if host is not None:
                     cfg = host_config(tmp / f"loop_{kind}.cfg", extracted(fmu_path(fmu_dir, kind, 2, native=True)), 2,
                                       plant=extracted(native_plant), controller_params=cparams,
                                       plant_params=pparams, out=tmp / f"loop_{kind}.bin")
-                    r = run_host(host, "loop", cfg)
+                    r = min((run_host(host, "loop", cfg) for _ in range(3)), key=lambda r: r["loop_s"])
                     row["native_c_host_s"] = r["loop_s"]
                     row["native_c_host_with_load_s"] = r["loop_s"] + r["init_s"]
                 try:
-                    lc = run_libcosim(fmu_path(fmu_dir, kind, 2, native=True), native_plant, 2, 10.0,
-                                      {"controller": cparams, "plant": pparams})
+                    params = {"controller": cparams, "plant": pparams}
+                    ctrl = fmu_path(fmu_dir, kind, 2, native=True)
+                    lc = run_libcosim(ctrl, native_plant, 2, 10.0, params)
                     row["native_libcosim_s"] = None if lc is None else lc["wall_s"]
+                    lc = run_libcosim(ctrl, native_plant, 2, 10.0, params, reference=(0.05, math.pi))
+                    row["native_libcosim_stepped_s"] = None if lc is None else lc["wall_s"]
                 except Exception as exc:
                     res["notes"].append(f"libcosim {kind}: {exc}")
             loops[kind] = row
@@ -530,17 +621,27 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
 
             ensure_fmus(fmu_dir, kinds=kinds, joints=(6,), plants=("elfin3",), native=True)
             case = elfin_case(3)
-            res["elfin_case3"] = {}
+            _, ensure_s = _timed(lambda: ensure_fmus(fmu_dir, kinds=(kinds[0],), joints=(6,), plants=("elfin3",),
+                                                     native=True))
+            reference = case.controller_reference()
+            steps = int(round(case.duration / case.sample_period))
+            _, ref_s = _timed(lambda: [reference.evaluate(k * case.sample_period) for k in range(steps)])
+            res["elfin_case3"] = {"sim_s": case.duration, "reference_evaluation_s": ref_s,
+                                  "ensure_fmus_s": ensure_s, "kinds": {}}
             for kind in kinds:
-                _, wall = _timed(lambda: cosimulate_elfin_case(case, kind, fmu_dir=fmu_dir, native=True))
-                res["elfin_case3"][kind] = {"wall_s": wall, "sim_s": case.duration,
-                                            "wall_per_sim_s": wall / case.duration}
+                timer = StepTimer()
+                _, wall = _timed(lambda: cosimulate_elfin_case(case, kind, fmu_dir=fmu_dir, native=True,
+                                                               progress=timer))
+                res["elfin_case3"]["kinds"][kind] = {"wall_s": wall, "stepping_s": timer.seconds,
+                                                     "wall_per_sim_s": wall / case.duration,
+                                                     "stepping_per_sim_s": timer.seconds / case.duration}
         except Exception as exc:
             res["notes"].append(f"Elfin3 Case 3 native: {type(exc).__name__}: {exc}")
             res["elfin_case3"] = None
 
         # 5. our master's overhead vs the FMI call floor, and libcosim, on two empty FMUs
         floor = fmpy_floor_per_step_us(empty_c[2], empty_p, 2)
+        raw = ctypes_floor_per_step_us(empty_c[2], empty_p, 2)
         master = _master_empty_per_step_us(empty_c[2].fmu, empty_p.fmu, 2)
         try:
             lc = run_libcosim(empty_c[2].fmu, empty_p.fmu, 2, 10.0)
@@ -548,7 +649,7 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
         except Exception as exc:
             res["notes"].append(f"libcosim on the empty FMUs: {exc}")
             libcosim_us = None
-        res["empty_loop_us_per_step"] = {"fmi_floor_fmpy": floor, "our_master": master,
+        res["empty_loop_us_per_step"] = {"fmi_floor_fmpy": floor, "fmi_floor_ctypes": raw, "our_master": master,
                                          "master_overhead": master - floor, "master_over_floor": master / floor,
                                          "libcosim": libcosim_us}
         _print(report, res, kinds, get_kind)
@@ -580,35 +681,40 @@ def _print(report, res, kinds, get_kind) -> None:
         report(f"  {n} joints: native PPC-VGFESO {native:.3g} us, empty FMU (FMI floor) {empty:.3g} us, "
                f"ratio {native / empty:.2f}, the controller's own share {native - empty:.3g} us")
     report("")
-    report("10 s two-link closed loop (paper case), wall s")
-    report(f"  {'controller':12s} {'python FMUs':>12s} {'native/master':>14s} {'native/libcosim*':>17s} "
-           f"{'native/C host':>14s}")
+    report("10 s two-link closed loop (paper case), wall s (in parentheses: the stepping loop alone)")
+    report(f"  {'controller':12s} {'python FMUs':>16s} {'native, master':>16s} {'libcosim*':>10s} "
+           f"{'libcosim**':>11s} {'C host':>8s}")
     for kind, row in res["two_link_loop_s"].items():
-        report(f"  {kind:12s} {_fmt(row.get('python_fmus_master_s')):>12s} {_fmt(row.get('native_master_s')):>14s} "
-               f"{_fmt(row.get('native_libcosim_s')):>17s} {_fmt(row.get('native_c_host_s')):>14s}")
+        py = f"{_fmt(row.get('python_fmus_master_s'))} ({_fmt(row.get('python_fmus_master_stepping_s'))})"
+        nat = f"{_fmt(row.get('native_master_s'))} ({_fmt(row.get('native_master_stepping_s'))})"
+        report(f"  {kind:12s} {py:>16s} {nat:>16s} {_fmt(row.get('native_libcosim_s')):>10s} "
+               f"{_fmt(row.get('native_libcosim_stepped_s')):>11s} {_fmt(row.get('native_c_host_s')):>8s}")
     ppc = res["two_link_loop_s"].get("ppc_vgfeso", {}).get("native_master_s")
     report(f"  aim: native loop in our master <= {AIMS['two_link_native_master_s']} s per 10 s: {_fmt(ppc, ' s')} "
-           f"{_aim(None if ppc is None else ppc <= AIMS['two_link_native_master_s'])}")
+           f"{_aim(None if ppc is None else ppc <= AIMS['two_link_native_master_s'])} (PPC-VGFESO, setup included)")
     py = res["two_link_loop_s"].get("ppc_vgfeso", {}).get("python_fmus_master_s")
     if ppc and py:
         report(f"  native / python FMUs in our master: {py / ppc:.1f}x faster")
-    report("  * libcosim: Jacobi order, q_ref held at its start value 0 (no Python reference in its loop); "
-           "simulate_until only")
+    report("  * libcosim simulate_until: Jacobi order, q_ref held at its start value 0 (no Python in its loop)")
+    report("  ** libcosim with the paper's reference set from Python before each step() (Jacobi order)")
     report("")
     e = res.get("elfin_case3")
     if e:
-        report("Elfin3 Case 3 with native FMUs in our master, wall s per simulated s")
-        for kind, row in e.items():
-            report(f"  {kind:12s} {row['wall_per_sim_s']:.3g} ({row['wall_s']:.3g} s for {row['sim_s']:g} s) "
-                   f"{_aim(row['wall_per_sim_s'] <= AIMS['elfin_case3_wall_per_sim_s'])}")
+        report(f"Elfin3 Case 3 with native FMUs in our master ({e['sim_s']:g} s simulated), wall s per simulated s")
+        for kind, row in e["kinds"].items():
+            report(f"  {kind:12s} {row['wall_per_sim_s']:.3g} (stepping alone {row['stepping_per_sim_s']:.3g}; "
+                   f"{row['wall_s']:.3g} s) {_aim(row['wall_per_sim_s'] <= AIMS['elfin_case3_wall_per_sim_s'])}")
+        report(f"  of which the Python Cartesian reference alone: {e['reference_evaluation_s'] / e['sim_s']:.3g} s "
+               f"per simulated s; the FMU freshness check (ensure_fmus): {e['ensure_fmus_s']:.3g} s per run")
     else:
         report("Elfin3 Case 3 with native FMUs: not measured (see the notes)")
     report("")
     m = res["empty_loop_us_per_step"]
     report("per-step cost on two EMPTY FMUs (controller + plant shaped, 2 joints), us per step")
-    report(f"  FMI call floor (the 7 fmpy calls per step) {m['fmi_floor_fmpy']:.3g}; our master "
-           f"{m['our_master']:.3g} (overhead {m['master_overhead']:.3g}, {m['master_over_floor']:.2f}x the floor); "
-           f"libcosim {_fmt(m['libcosim'])}")
+    report(f"  FMI call floor through fmpy (the master's 7 calls) {m['fmi_floor_fmpy']:.3g}; the same through ctypes "
+           f"with arrays built once {m['fmi_floor_ctypes']:.3g}")
+    report(f"  our master {m['our_master']:.3g} (overhead over the fmpy floor {m['master_overhead']:.3g}, "
+           f"{m['master_over_floor']:.2f}x the floor); libcosim {_fmt(m['libcosim'])}")
     report(f"  aim: master <= {AIMS['master_over_floor']}x the floor: "
            f"{_aim(m['master_over_floor'] <= AIMS['master_over_floor'])}; faster than libcosim: "
            f"{_aim(None if m['libcosim'] is None else m['our_master'] < m['libcosim'])}")

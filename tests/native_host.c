@@ -25,6 +25,8 @@
  *   loop CFG    the closed loop, Gauss-Seidel like pcvg_fmu.fmi.master.Cosimulation: at t = k h, set the
  *               controller's q (the plant's output) and the reference at t, doStep the controller, read
  *               tau, set the plant's tau, read the plant's q (the row's q at t), doStep the plant, read q.
+ *               The summary says whether a libpython was mapped into the process (/proc/self/maps) while
+ *               both FMUs were loaded.
  *   time CFG    the controller alone with fixed inputs: microseconds per doStep, then per
  *               setReal(4n inputs) + doStep + getReal(n torques) (the FMI call floor on an empty FMU).
  *   soak CFG    `steps` controller steps on a moving reference: every status OK and every torque finite;
@@ -266,15 +268,22 @@ static void load(fmu *m)
     m->dl = dlopen(m->so, RTLD_NOW | RTLD_LOCAL);
     if (!m->dl)
         die("%s: dlopen: %s", m->name, dlerror());
-    m->instantiate = (fmi2InstantiateTYPE *)sym(m, "fmi2Instantiate");
-    m->freeInstance = (fmi2FreeInstanceTYPE *)sym(m, "fmi2FreeInstance");
-    m->setupExperiment = (fmi2SetupExperimentTYPE *)sym(m, "fmi2SetupExperiment");
-    m->enterInit = (fmi2EnterInitializationModeTYPE *)sym(m, "fmi2EnterInitializationMode");
-    m->exitInit = (fmi2ExitInitializationModeTYPE *)sym(m, "fmi2ExitInitializationMode");
-    m->terminate = (fmi2TerminateTYPE *)sym(m, "fmi2Terminate");
-    m->setReal = (fmi2SetRealTYPE *)sym(m, "fmi2SetReal");
-    m->getReal = (fmi2GetRealTYPE *)sym(m, "fmi2GetReal");
-    m->doStep = (fmi2DoStepTYPE *)sym(m, "fmi2DoStep");
+    /* dlsym returns an object pointer: copy its bits into the function pointer (POSIX guarantees they fit) */
+#define LOAD(field, name)                                                                                   \
+    do {                                                                                                    \
+        void *p_ = sym(m, name);                                                                            \
+        memcpy(&m->field, &p_, sizeof p_);                                                                  \
+    } while (0)
+    LOAD(instantiate, "fmi2Instantiate");
+    LOAD(freeInstance, "fmi2FreeInstance");
+    LOAD(setupExperiment, "fmi2SetupExperiment");
+    LOAD(enterInit, "fmi2EnterInitializationMode");
+    LOAD(exitInit, "fmi2ExitInitializationMode");
+    LOAD(terminate, "fmi2Terminate");
+    LOAD(setReal, "fmi2SetReal");
+    LOAD(getReal, "fmi2GetReal");
+    LOAD(doStep, "fmi2DoStep");
+#undef LOAD
 }
 
 static void check(const fmu *m, fmi2Status status, const char *call, double t)

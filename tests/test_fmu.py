@@ -81,9 +81,10 @@ def test_two_instances_of_one_fmu_and_two_different_fmus(fmu_dir):
         sim.add_fmu("c", fmu_dir / "PcvgAdrc2.fmu")
         sim.add_fmu("plant", fmu_dir / "TwoLinkArm.fmu")
         sim.initialize()
-        cores = {"a": make_controller("ppc_vgfeso", paper_ppc_params()),
-                 "b": make_controller("ppc_vgfeso", paper_ppc_params(k2=10.0)),
-                 "c": make_controller("adrc", paper_adrc_params())}
+        measured = dict(observer_start=1.0)         # the FMUs' start value: the observer starts at q(0)
+        cores = {"a": make_controller("ppc_vgfeso", paper_ppc_params(**measured)),
+                 "b": make_controller("ppc_vgfeso", paper_ppc_params(k2=10.0, **measured)),
+                 "c": make_controller("adrc", paper_adrc_params(**measured))}
         ref = PaperTwoLinkReference()
         for k, qk in enumerate(q):
             t = k * 1e-3
@@ -163,13 +164,18 @@ def test_start_values_are_the_paper_case(fmu_dir):
     assert start["mu0[1]"] == 0.51 and start["k2[2]"] == 40.0 and start["b0[1]"] == 0.5 and start["b0[2]"] == 1.0
     assert start["friction_g2[1]"] == 1000.0 and start["friction_g1[1]"] == pytest.approx(0.4)
     assert start["torque_limit[1]"] == 300.0 and start["sample_period"] == 1e-3
+    assert start["observer_start"] == 1.0              # not the paper's start: absolute angles work
     from pcvg_fmu.studies.elfin.gains import elfin_controller_params
     from pcvg_fmu.core.params import flat_params
 
     for kind, name in (("ppc_vgfeso", "PcvgPpcVgfeso6"), ("adrc", "PcvgAdrc6"), ("pid", "PcvgPid6")):
         md = read_model_description(str(fmu_dir / f"{name}.fmu"))
         start = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
-        assert start == pytest.approx(flat_params(elfin_controller_params()[kind]), rel=1e-15), name
+        expected = flat_params(elfin_controller_params()[kind])
+        if "observer_start" in expected:
+            assert start["observer_start"] == 1.0, name      # every FMU starts its observer at q(0)
+            expected["observer_start"] = 1.0
+        assert start == pytest.approx(expected, rel=1e-15), name
     md = read_model_description(str(fmu_dir / "TwoLinkArm.fmu"))
     start = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
     assert start["m2"] == 2.0 and start["m2_after_step"] == 6.0 and start["q0[1]"] == 0.5

@@ -130,7 +130,7 @@ def _pid_custom(n):
 
 CASES = [(key, n, "default") for key in KIND_ORDER for n in (2, 6)] + [
     ("ppc_vgfeso", 2, "custom"), ("ppc_vgfeso", 6, "custom"), ("ppc_vgfeso", 2, "no_friction"),
-    ("adrc", 2, "custom"), ("pid", 6, "custom")]
+    ("adrc", 2, "custom"), ("pid", 6, "custom"), ("ppc_vgfeso", 6, "measured"), ("adrc", 2, "measured")]
 
 
 def _params(key, n, variant):
@@ -139,6 +139,8 @@ def _params(key, n, variant):
     p = default_params(key, n)
     if variant == "no_friction":
         p = type(p)(**{**p.__dict__, "friction": None})
+    if variant == "measured":           # the observer starts at the measured q (issue 10: absolute angles)
+        p = type(p)(**{**p.__dict__, "observer_start": 1.0})
     return p
 
 
@@ -147,7 +149,7 @@ def _flat(key, params):
     flat = flat_params(params)
     if key == "ppc_vgfeso" and params.friction is None:
         values = list(flat.values())
-        return values[:-1] + [0.0] * (6 * params.n_joints) + values[-1:]
+        return values[:-2] + [0.0] * (6 * params.n_joints) + values[-2:]
     return list(flat.values())
 
 
@@ -171,7 +173,7 @@ def test_names_and_counts(lib):
             expect = [f"{name}[{i + 1}]" for name in fields for i in range(n)]
             if key == "ppc_vgfeso":
                 expect += [f"friction_g{k + 1}[{i + 1}]" for i in range(n) for k in range(6)]
-            assert flat == expect + ["sample_period"]
+            assert flat == expect + ["sample_period"] + (["observer_start"] if key != "pid" else [])
         sigs = [lib.pcvg_signal_name(s).decode() for s in range(NSIGNALS)]
         assert set(make_controller(key, default_params(key, 2)).SIGNALS) <= set(sigs)
     assert lib.pcvg_signal_name(NSIGNALS) is None

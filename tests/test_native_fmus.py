@@ -315,7 +315,8 @@ def test_two_instances_and_two_fmus_keep_their_own_state(fmu_dir):
     fmus = {k: Fmu(fmu_dir / f"{_name(kind, 2, 2)}.fmu", p) for k, (kind, p) in params.items()}
     from pcvg_fmu.core.controllers.registry import params_from_flat
 
-    cores = {k: make_controller(kind, params_from_flat(kind, 2, p)) for k, (kind, p) in params.items()}
+    cores = {k: make_controller(kind, params_from_flat(kind, 2, {**p, "observer_start": 1.0}))
+             for k, (kind, p) in params.items()}
     history = {k: [] for k in fmus}
     for k in range(200):
         t = k * 1e-3

@@ -317,10 +317,12 @@ def test_ecos_with_the_fmi3_controller(env, ecos, tmp_path):
     reference = _fmi3_open_loop(path, steps=10, q=[0.1, 0.1])
     if "nValues" in log:
         refused = sorted({line.split("Error", 1)[1].strip() for line in log.splitlines() if "nValues" in line})
-        pytest.skip("Ecos 0.7.2 cannot drive this FMI 3 FMU: it reads and writes every FMI 3 variable as a scalar "
+        from importlib.metadata import version
+
+        pytest.skip(f"Ecos {version('ecospy')} cannot drive this FMI 3 FMU: it reads and writes every FMI 3 variable as a scalar "
                     "(nValues = the number of value references), so the FMU refuses every call that touches its "
                     "array variables (q, tau, ...): " + "; ".join(refused) + ". Ecos ignores the refusals and "
-                    f"reports tau[1] = {rows[-1, 0]!r}, sample_period = {rows[-1, 1]!r} after 10 steps (fmpy: tau = "
+                    f"reports tau[1] = {float(rows[-1, 0])!r}, sample_period = {float(rows[-1, 1])!r} after 10 steps (fmpy: tau = "
                     f"{reference[-1]!r}, sample_period = 0.001); a mixed FMI 3 controller + FMI 2 plant loop "
                     "cannot be connected either (its q and tau are arrays)")
     assert rows[:, 0].tolist() == [row[0] for row in reference]

@@ -10,7 +10,9 @@
 * the rules of the Python plants: bad parameters (the same accept/refuse as the Python slave over a grid of
   probe values), non-finite inputs, bad steps, a wrong GUID, calls after terminate, unknown value
   references and writes to outputs, the functions they do not support;
-* 10,000 instantiate/free cycles in one process do not grow the resident memory; the doStep time is printed.
+* 10,000 instantiate/free cycles in one process do not grow the resident memory; the doStep time is printed;
+* the FMI 3.0 twins (``_fmi3``, the per-joint variables as arrays) validate, give the FMI 2 results bit for
+  bit, roll back their state and keep the same rules.
 """
 from __future__ import annotations
 
@@ -301,7 +303,8 @@ def test_native_and_python_fmus_agree_over_ten_seconds(name, case, native, pytho
     ddq = max(np.max(np.abs(nat[f"dq[{i + 1}]"] - py[f"dq[{i + 1}]"])) for i in range(n))
     moved = max(np.ptp(py[f"q[{i + 1}]"]) for i in range(n))
     print(f"\n{name} ({case}): max |q_native - q_python| = {dq:.3g} rad, max |dq diff| = {ddq:.3g} rad/s over "
-          f"{DURATION:g} s (q ranges over {moved:.3g} rad); simulate_fmu {t_native:.2f} s native, {t_python:.2f} s Python")
+          f"{DURATION:g} s (q ranges over {moved:.3g} rad); simulate_fmu {t_native:.2f} s native, "
+          f"{t_python:.2f} s Python")
     assert moved > 0.5                      # the arm really moves
     assert dq <= 1e-9 and ddq <= 1e-7
 

@@ -75,13 +75,23 @@ class ExtendedStateObserver:
     def reset(self):
         n = self.params.n_joints
         self.x1, self.x2, self.x3 = [0.0] * n, [0.0] * n, [0.0] * n
+        #: False until the first sample; with ``observer_start = 1`` that sample sets x1_hat = q.
+        self.started = False
         self.omega = [bandwidth(0.0, w0, wT, tL) for w0, wT, tL in
                       zip(self.params.omega0, self.params.omegaT, self.params.tL)]
+
+    def start(self, y) -> None:
+        """The first sample: x1_hat = y if ``observer_start`` is 1 (measured), else left at 0 (the paper's)."""
+        if self.params.observer_start:
+            self.x1 = [float(v) for v in y]
+        self.started = True
 
     def update(self, t: float, y, u) -> None:
         """Advance one sample from time ``t`` with measurement ``y`` and applied torque ``u``."""
         p = self.params
         ts = p.sample_period
+        if not self.started:
+            self.start(y)
         for i in range(p.n_joints):
             w = bandwidth(t, p.omega0[i], p.omegaT[i], p.tL[i])
             fr, dfr = friction_and_slope(self.x2[i], self.friction_rows[i])
@@ -90,11 +100,13 @@ class ExtendedStateObserver:
                 self.x1[i], self.x2[i], self.x3[i], y[i], u[i], w, p.b0[i], fr, dfr, ts)
 
     def get_state(self) -> dict:
-        return {"x1": list(self.x1), "x2": list(self.x2), "x3": list(self.x3), "omega": list(self.omega)}
+        return {"x1": list(self.x1), "x2": list(self.x2), "x3": list(self.x3), "omega": list(self.omega),
+                "started": self.started}
 
     def set_state(self, state: dict) -> None:
         for k in ("x1", "x2", "x3", "omega"):
             setattr(self, k, [float(v) for v in state[k]])
+        self.started = bool(state.get("started", True))
 
 
 def leso_params(n_joints: int, b0, omega, sample_period: float) -> ObserverParams:

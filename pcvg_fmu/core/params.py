@@ -18,7 +18,8 @@ from .friction import FrictionModel
 
 __all__ = ["ParameterError", "PPCParams", "ADRCParams", "PIDParams", "ObserverParams",
            "paper_ppc_params", "paper_adrc_params", "paper_pid_params", "paper_friction_model",
-           "PAPER_TRUE_FRICTION", "PAPER_SAMPLE_PERIOD", "flat_params", "Range", "PARAMETER_RANGES"]
+           "PAPER_TRUE_FRICTION", "PAPER_SAMPLE_PERIOD", "flat_params", "Range", "PARAMETER_RANGES",
+           "OBSERVER_STARTS"]
 
 PerJoint = Union[float, Sequence[float]]
 
@@ -70,6 +71,9 @@ def _nonzero(name, values):
     _require(name, values, "must be nonzero (it divides the control law)", lambda v: v != 0)
 
 
+#: How an observer starts (the ``observer_start`` parameter): x1_hat(0) = 0 (the paper's) or = q(0).
+OBSERVER_STARTS = {"zero": 0.0, "measured": 1.0}
+
 #: Per-joint fields for which +inf is meaningful ("no limit").
 _MAY_BE_INFINITE = ("torque_limit",)
 
@@ -106,6 +110,7 @@ PARAMETER_RANGES = {
     "kp": Range(0.0, 1e9, lo_open=False), "kv": Range(0.0, 1e5, lo_open=False),
     "ki": Range(0.0, 1e10, lo_open=False), "kd": Range(0.0, 1e7, lo_open=False),
     "derivative_filter": Range(0.0, 10.0, lo_open=False),
+    "observer_start": Range(0.0, 1.0, lo_open=False),
     # friction model (10): amplitudes in N m, rates in s/rad, viscous in N m s/rad
     "friction_g1": Range(0.0, 1e4, lo_open=False), "friction_g2": Range(0.0, 1e5, lo_open=False),
     "friction_g3": Range(0.0, 1e5, lo_open=False), "friction_g4": Range(0.0, 1e4, lo_open=False),
@@ -135,6 +140,14 @@ class _JointParams:
                 and PARAMETER_RANGES["sample_period"].ok(ts)):
             raise ParameterError(f"sample_period = {ts}: {PARAMETER_RANGES['sample_period'].rule} s")
         object.__setattr__(self, "sample_period", float(ts))
+        if hasattr(self, "observer_start"):
+            start = self.observer_start
+            if isinstance(start, str):
+                start = OBSERVER_STARTS.get(start, start)
+            if start not in (0, 1) or isinstance(start, str):
+                raise ParameterError(f"observer_start = {self.observer_start!r}: must be 0 ('zero': x1_hat(0) = 0, "
+                                     "the paper's start) or 1 ('measured': x1_hat(0) = q(0))")
+            object.__setattr__(self, "observer_start", float(start))
         for name in self._per_joint_fields:
             if name in PARAMETER_RANGES:
                 _in_range(name, getattr(self, name))
@@ -179,6 +192,7 @@ class ObserverParams(_JointParams):
     friction: FrictionModel | None = None
     sample_period: float = PAPER_SAMPLE_PERIOD
     torque_limit: PerJoint = math.inf
+    observer_start: float = 0.0
 
     _per_joint_fields = ("b0", "omegaT", "omega0", "tL", "torque_limit")
 
@@ -218,6 +232,7 @@ class PPCParams(_JointParams):
     friction: FrictionModel | None = None
     torque_limit: PerJoint = math.inf
     sample_period: float = PAPER_SAMPLE_PERIOD
+    observer_start: float = 0.0
 
     _per_joint_fields = ("mu0", "mu_inf", "l", "rho1", "rho2", "k1", "k2", "omegaT", "b0", "R",
                          "omega0", "tL", "torque_limit")
@@ -240,7 +255,7 @@ class PPCParams(_JointParams):
 
     def observer_params(self) -> ObserverParams:
         return ObserverParams(self.n_joints, self.b0, self.omegaT, self.omega0, self.tL,
-                              self.friction, self.sample_period, self.torque_limit)
+                              self.friction, self.sample_period, self.torque_limit, self.observer_start)
 
 
 @dataclass(frozen=True)
@@ -261,6 +276,7 @@ class ADRCParams(_JointParams):
     tL: PerJoint = 0.0
     torque_limit: PerJoint = math.inf
     sample_period: float = PAPER_SAMPLE_PERIOD
+    observer_start: float = 0.0
 
     _per_joint_fields = ("kp", "kv", "b0", "omegaT", "omega0", "tL", "torque_limit")
 
@@ -272,7 +288,7 @@ class ADRCParams(_JointParams):
 
     def observer_params(self) -> ObserverParams:
         return ObserverParams(self.n_joints, self.b0, self.omegaT, self.omega0, self.tL,
-                              None, self.sample_period, self.torque_limit)
+                              None, self.sample_period, self.torque_limit, self.observer_start)
 
 
 @dataclass(frozen=True)
@@ -346,5 +362,7 @@ def flat_params(params) -> dict:
             for k, v in enumerate(row):
                 out[f"friction_g{k + 1}[{i + 1}]"] = v
     out["sample_period"] = params.sample_period
+    if hasattr(params, "observer_start"):
+        out["observer_start"] = params.observer_start
     return out
 

@@ -148,25 +148,28 @@ class PlantSpec:
 
 @dataclass(frozen=True)
 class NativePlantSpec:
-    """The native (C, FMI 2) twin of a plant FMU, built by plant_models' own native build."""
+    """The native (C) twin of a plant FMU for FMI version ``fmi``, built by plant_models' own native build."""
 
     name: str = "two_link"
+    fmi: int = 2
 
     @property
     def model_identifier(self) -> str:
-        return PlantSpec(self.name).model_identifier + NATIVE_SUFFIX[2]
+        return PlantSpec(self.name).model_identifier + NATIVE_SUFFIX[self.fmi]
 
     @property
     def digest(self) -> str:
         from plant_models.native.build import native_sources
 
-        return packaging.source_digest(native_sources(self.name), None, self.name)
+        return packaging.source_digest(native_sources(self.name, self.fmi), None, f"{self.name}{self.fmi}")
 
     def build(self, out: Path) -> Path:
         from plant_models.native.build import build_native_plant
 
-        info = {"model_identifier": self.model_identifier, "digest": self.digest, "native": True, "fmi_version": 2}
-        return build_native_plant(self.name, out, resources={packaging.BUILD_INFO: json.dumps(info, indent=1)})
+        info = {"model_identifier": self.model_identifier, "digest": self.digest, "native": True,
+                "fmi_version": self.fmi}
+        return build_native_plant(self.name, out, resources={packaging.BUILD_INFO: json.dumps(info, indent=1)},
+                                  fmi_version=self.fmi)
 
 
 def native_available() -> bool:
@@ -242,7 +245,9 @@ def default_start_values(kind: str, n_joints: int, friction=None, friction_joint
 
     Six-joint FMUs start with the gains tuned for the simulated Elfin3; a
     friction file (``pcvg identify-friction``) sets the PPC-VGFESO's friction
-    model.
+    model.  Every FMU with an observer starts it from the measured position
+    (``observer_start = 1``), so that absolute joint angles work; the paper's
+    studies pass their own ``observer_start = 0``.
     """
     values = {}
     if n_joints == ELFIN_JOINTS:
@@ -254,6 +259,11 @@ def default_start_values(kind: str, n_joints: int, friction=None, friction_joint
             values.update(flat_params(tuned))
     if friction is not None and kind == "ppc_vgfeso":
         values.update(friction_start_values(friction, n_joints, friction_joint))
+    from ..core.params import flat_params as _flat
+    from ..core.controllers.registry import default_params
+
+    if "observer_start" in _flat(default_params(kind, n_joints)):
+        values["observer_start"] = 1.0      # the FMUs work with whatever angles a master feeds them
     return values
 
 
@@ -261,8 +271,8 @@ def fmu_specs(joints=(2, 6), kinds=KIND_ORDER, plants=("two_link", "elfin3"), re
               friction_joint=None, python=True, native=(2, 3)) -> list:
     """The specs of the FMUs to build: ``kinds`` x ``joints`` controllers, then ``plants`` and the reference.
 
-    ``python``: the pythonfmu FMUs; ``native``: the FMI versions of the native (C) twins to add (controllers
-    in each version, plants in FMI 2), ``()`` for none.
+    ``python``: the pythonfmu FMUs; ``native``: the FMI versions of the native (C) twins to add, ``()`` for
+    none.
     """
     from .native_build import NativeControllerSpec
 
@@ -275,8 +285,7 @@ def fmu_specs(joints=(2, 6), kinds=KIND_ORDER, plants=("two_link", "elfin3"), re
             specs += [NativeControllerSpec(k, n, fmi, values) for fmi in native]
     if python:
         specs += [PlantSpec(p) for p in plants]
-    if native:
-        specs += [NativePlantSpec(p) for p in plants]
+    specs += [NativePlantSpec(p, fmi) for p in plants for fmi in native]
     if reference and python:
         specs.append(ReferenceSpec())
     return specs

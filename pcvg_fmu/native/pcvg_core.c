@@ -41,6 +41,7 @@ struct pcvg_core {
     int kind;           /* enum pcvg_kind */
     int n;              /* joints */
     int td_started;     /* TrackingDifferentiator.started (PPC-VGFESO) */
+    int obs_started;    /* ExtendedStateObserver.started (PPC-VGFESO, ADRC) */
     int pid_started;    /* PID.started */
     size_t bytes;       /* pcvg_core_size(kind, n) */
     size_t np;          /* pcvg_param_count(kind, n): the signals start at d + np */
@@ -95,7 +96,7 @@ PCVG_CORE_API int pcvg_param_count(int kind, int n)
     int nf = pcvg_field_count(kind);
     if (nf < 0 || n < 1)
         return -1;
-    return nf * n + (kind == PCVG_PPC_VGFESO ? 6 * n : 0) + 1;
+    return nf * n + (kind == PCVG_PPC_VGFESO ? 6 * n : 0) + 1 + (kind == PCVG_PID ? 0 : 1);
 }
 
 PCVG_CORE_API const char *pcvg_signal_name(int signal)
@@ -140,9 +141,32 @@ static double *state(pcvg_core *c, int k)
 enum { ST_X1 = 0, ST_X2 = 1, ST_X3 = 2, ST_OMEGA = 3, ST_R1 = 4, ST_R2 = 5 };     /* PPC-VGFESO, ADRC */
 enum { ST_E_PREV = 0, ST_INTEGRAL = 1, ST_DE_PREV = 2 };                          /* PID */
 
+/* sample_period, then (PPC-VGFESO, ADRC) observer_start, after the per-joint fields and friction rows. */
+static size_t scalar_offset(const pcvg_core *c)
+{
+    return (size_t)pcvg_field_count(c->kind) * (size_t)c->n + (c->kind == PCVG_PPC_VGFESO ? 6u * (size_t)c->n : 0u);
+}
+
+static double observer_start_of(const pcvg_core *c)
+{
+    return c->kind == PCVG_PID ? 0.0 : c->d[scalar_offset(c) + 1];
+}
+
+/* ExtendedStateObserver.start: at the first sample, x1_hat = q if observer_start is 1 (measured). */
+static void start_observer(pcvg_core *c, const double *q)
+{
+    int i;
+    if (c->obs_started)
+        return;
+    if (observer_start_of(c) != 0.0)
+        for (i = 0; i < c->n; i++)
+            state(c, ST_X1)[i] = q[i];
+    c->obs_started = 1;
+}
+
 static double sample_period_of(const pcvg_core *c)
 {
-    return c->d[c->np - 1];
+    return c->d[scalar_offset(c)];
 }
 
 /* Friction parameter g(k+1) of joint i (PPC-VGFESO). */
@@ -343,6 +367,18 @@ PCVG_CORE_API int pcvg_core_check(int kind, int n, const double *par, char *msg,
         if (wt <= 0)
             return fail(msg, len, "omegaT", i, wt, "must be > 0", NULL, 0.0, "");
     }
+    {
+        int nf = pcvg_field_count(kind);
+        double start = par[(size_t)nf * n + (kind == PCVG_PPC_VGFESO ? 6 * n : 0) + 1];
+        if (!(start == 0.0 || start == 1.0)) {
+            char vs[40];
+            pcvg_repr(start, vs, sizeof vs);
+            if (msg != NULL && len > 0)
+                snprintf(msg, len, "observer_start = %s: must be 0 ('zero': x1_hat(0) = 0, the paper's start) or 1 "
+                         "('measured': x1_hat(0) = q(0))", vs);
+            return 1;
+        }
+    }
     return 0;
 }
 
@@ -369,6 +405,7 @@ PCVG_CORE_API void pcvg_core_reset(pcvg_core *c)
     for (k = c->np; k < end; k++)
         c->d[k] = 0.0;
     c->td_started = 0;
+    c->obs_started = 0;
     c->pid_started = 0;
     if (c->kind == PCVG_PPC_VGFESO) {
         double *up = sig(c, PCVG_SIG_E_UPPER), *lo = sig(c, PCVG_SIG_E_LOWER), *om = state(c, ST_OMEGA);
@@ -391,6 +428,7 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
 {
     int n = c->n, i;
     double ts = sample_period_of(c);
+    start_observer(c, q);
     double *x1 = state(c, ST_X1), *x2 = state(c, ST_X2), *x3 = state(c, ST_X3), *om = state(c, ST_OMEGA);
     double *r1 = state(c, ST_R1), *r2 = state(c, ST_R2);
     double *s_tau = sig(c, PCVG_SIG_TAU), *s_u = sig(c, PCVG_SIG_TAU_COMMAND), *s_sat = sig(c, PCVG_SIG_SATURATED);
@@ -459,6 +497,7 @@ static void step_adrc(pcvg_core *c, double t, const double *q, const double *q_r
 {
     int n = c->n, i;
     double ts = sample_period_of(c);
+    start_observer(c, q);
     double *x1 = state(c, ST_X1), *x2 = state(c, ST_X2), *x3 = state(c, ST_X3), *om = state(c, ST_OMEGA);
     double *s_tau = sig(c, PCVG_SIG_TAU), *s_u = sig(c, PCVG_SIG_TAU_COMMAND), *s_sat = sig(c, PCVG_SIG_SATURATED);
     double *s_x1 = sig(c, PCVG_SIG_X1_HAT), *s_x2 = sig(c, PCVG_SIG_X2_HAT), *s_x3 = sig(c, PCVG_SIG_X3_HAT);

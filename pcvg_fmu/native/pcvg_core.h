@@ -29,7 +29,8 @@ enum { PID_KP, PID_KI, PID_KD, PID_DERIVATIVE_FILTER, PID_TORQUE_LIMIT, PID_NFIE
 /* Flat parameter vector, the order of pcvg_fmu.core.params.flat_params:
  *   field f of joint i          at  f * n + i                    (f < nfields)
  *   friction g(k+1) of joint i  at  nfields * n + 6 * i + k      (PPC-VGFESO only, k = 0..5)
- *   sample_period               last
+ *   sample_period               next
+ *   observer_start              last (PPC-VGFESO and ADRC only): 1 = x1_hat(0) = q(0), 0 = x1_hat(0) = 0
  */
 
 /* Signals (pcvg_fmu.core.controllers.*.SIGNALS), n values each; a kind leaves the ones it lacks at 0. */

@@ -33,6 +33,8 @@ class ADRC(Controller):
     def step(self, t, q, q_ref, dq_ref, ddq_ref):
         obs, s = self.observer, self.signals
         ts = self.params.sample_period
+        if not obs.started:
+            obs.start(q)
         x1, x2, x3 = obs.x1, obs.x2, obs.x3
         for i, kp, kv, b0, lim, w0, wT, tL in self._joints:
             u = (kp * (q_ref[i] - x1[i]) + kv * (dq_ref[i] - x2[i]) + ddq_ref[i] - x3[i]) / b0

@@ -49,6 +49,8 @@ class PPCVGFESO(Controller):
     def step(self, t, q, q_ref, dq_ref, ddq_ref):
         obs, td, s = self.observer, self.td, self.signals
         ts = self.params.sample_period
+        if not obs.started:
+            obs.start(q)
         x1, x2, x3 = obs.x1, obs.x2, obs.x3
         alpha = [0.0] * self.n_joints
         zr_terms = []

@@ -67,6 +67,8 @@ PARAMETERS = {
     "R": ("rad/s3", "tracking-differentiator acceleration bound R (eq. 25)"),
     "torque_limit": ("N.m", "actuator torque limit |tau| <= torque_limit"),
     "sample_period": ("s", "controller sample period Ts (inputs sampled and tau held every Ts)"),
+    "observer_start": ("1", "observer start: 1 = x1_hat(0) = q(0), the measured position (any angles); "
+                            "0 = x1_hat(0) = 0, the paper's start"),
     "friction_g1": ("N.m", "friction model g1: Stribeck amplitude (eq. 10)"),
     "friction_g2": ("s/rad", "friction model g2: fast Stribeck rate (eq. 10)"),
     "friction_g3": ("s/rad", "friction model g3: slow Stribeck rate (eq. 10)"),
@@ -273,7 +275,7 @@ def params_from_flat(key: str, n_joints: int, values: dict):
     for flat, value in values.items():
         name, i = _flat_key(flat)
         if i is None:
-            if name == "sample_period":
+            if name == "sample_period" or (name == "observer_start" and name in kw):
                 kw[name] = float(value)
                 continue
             raise ParameterError(f"unknown parameter {flat!r} for {key}")

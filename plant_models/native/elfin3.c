@@ -1,0 +1,515 @@
+/* elfin3.c: plant_models.elfin3 (kernels.py: link_rotations, rnea, crba, solve_spd, add_point_mass;
+ * arm.py: Elfin3Arm) in C99, operation for operation.
+ *
+ *     (M(q) + diag(Jr)) ddq + C(q, dq) dq + G(q) = sat(tau) - F(dq) + tau_ext
+ *
+ * M by the composite-rigid-body algorithm, C dq + G by recursive Newton-Euler in link coordinates, the
+ * acceleration by a Cholesky solve; a payload point mass at the tool that may step once; q reported as the
+ * encoders see it when quantise_encoder = 1; the tool point by a homogeneous-transform chain.
+ * The parameter rules are those of Elfin3Slave._params and Elfin3Params beyond the generic limits.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "plant.h"
+#include "plant_rk4.h"
+
+#define N ELFIN3_JOINTS
+
+static const double R0[N][9] = ELFIN3_R0;                  /* rpy_matrix(origin_rpy), rows first */
+static const double OFFSETS[N][3] = ELFIN3_ORIGIN_XYZ;     /* origin_xyz */
+static const int HAS_OFFSET[N] = ELFIN3_HAS_OFFSET;
+static const double LINKS[N][10] = ELFIN3_LINKS;           /* inertia_about_origin of each link, no payload */
+static const double GEAR[N] = ELFIN3_GEAR_RATIO;
+static const double RESOLUTION[N] = ELFIN3_ENCODER_RESOLUTION;
+
+/* kernels.add_point_mass(inertial, mass, point) */
+static void add_point_mass(const double *in, double mass, const double *pt, double *out)
+{
+    double px = pt[0], py = pt[1], pz = pt[2];
+    out[0] = in[0] + mass;
+    out[1] = in[1] + mass * px;
+    out[2] = in[2] + mass * py;
+    out[3] = in[3] + mass * pz;
+    out[4] = in[4] + mass * (py * py + pz * pz);
+    out[5] = in[5] + mass * (px * px + pz * pz);
+    out[6] = in[6] + mass * (px * px + py * py);
+    out[7] = in[7] - mass * px * py;
+    out[8] = in[8] - mass * px * pz;
+    out[9] = in[9] - mass * py * pz;
+}
+
+/* kernels.link_rotations(fixed_rows, q): R_i = R0_i Rz(q_i), rows first. */
+static void link_rotations(const double *q, double rot[N][9])
+{
+    int i;
+    for (i = 0; i < N; i++) {
+        const double *b = R0[i];
+        double c = cos(q[i]), s = sin(q[i]);
+        rot[i][0] = c * b[0] + s * b[1];
+        rot[i][1] = c * b[1] - s * b[0];
+        rot[i][2] = b[2];
+        rot[i][3] = c * b[3] + s * b[4];
+        rot[i][4] = c * b[4] - s * b[3];
+        rot[i][5] = b[5];
+        rot[i][6] = c * b[6] + s * b[7];
+        rot[i][7] = c * b[7] - s * b[6];
+        rot[i][8] = b[8];
+    }
+}
+
+/* kernels.rnea: (M + diag(Jr)) ddq + C dq + G, moments about the link origins, gravity as an upward
+ * acceleration of the base. */
+static void rnea(const double *const links[N], const double *rotor, double rot[N][9], const double *dq,
+                 const double *ddq, double gravity, double *tau)
+{
+    double wx = 0.0, wy = 0.0, wz = 0.0, dwx = 0.0, dwy = 0.0, dwz = 0.0;
+    double ax = 0.0, ay = 0.0, az = gravity;
+    double forces[N][6];
+    double fx, fy, fz, nx, ny, nz;
+    int i, last = N - 1;
+
+    for (i = 0; i < N; i++) {
+        const double *r = rot[i];
+        double a00 = r[0], a01 = r[1], a02 = r[2], a10 = r[3], a11 = r[4], a12 = r[5], a20 = r[6], a21 = r[7],
+               a22 = r[8];
+        double bx, by, bz, cx, cy, cz, ux, uy, uz, v, ex, ey, lx, ly, lz;
+        const double *L = links[i];
+        double m = L[0], hx = L[1], hy = L[2], hz = L[3], ixx = L[4], iyy = L[5], izz = L[6], ixy = L[7],
+               ixz = L[8], iyz = L[9];
+        if (HAS_OFFSET[i]) {
+            double px = OFFSETS[i][0], py = OFFSETS[i][1], pz = OFFSETS[i][2];
+            cx = wy * pz - wz * py;
+            cy = wz * px - wx * pz;
+            cz = wx * py - wy * px;
+            bx = ax + dwy * pz - dwz * py + wy * cz - wz * cy;
+            by = ay + dwz * px - dwx * pz + wz * cx - wx * cz;
+            bz = az + dwx * py - dwy * px + wx * cy - wy * cx;
+        } else {
+            bx = ax;
+            by = ay;
+            bz = az;
+        }
+        ax = a00 * bx + a10 * by + a20 * bz;
+        ay = a01 * bx + a11 * by + a21 * bz;
+        az = a02 * bx + a12 * by + a22 * bz;
+        ux = a00 * wx + a10 * wy + a20 * wz;
+        uy = a01 * wx + a11 * wy + a21 * wz;
+        uz = a02 * wx + a12 * wy + a22 * wz;
+        v = dq[i];
+        ex = a00 * dwx + a10 * dwy + a20 * dwz + uy * v;
+        ey = a01 * dwx + a11 * dwy + a21 * dwz - ux * v;
+        dwz = a02 * dwx + a12 * dwy + a22 * dwz + ddq[i];
+        dwx = ex;
+        dwy = ey;
+        wx = ux;
+        wy = uy;
+        wz = uz + v;
+        /* force m a_com = m a + dw x h + w x (w x h) */
+        cx = wy * hz - wz * hy;
+        cy = wz * hx - wx * hz;
+        cz = wx * hy - wy * hx;
+        forces[i][0] = m * ax + dwy * hz - dwz * hy + wy * cz - wz * cy;
+        forces[i][1] = m * ay + dwz * hx - dwx * hz + wz * cx - wx * cz;
+        forces[i][2] = m * az + dwx * hy - dwy * hx + wx * cy - wy * cx;
+        /* moment about the origin I dw + w x (I w) + h x a */
+        lx = ixx * wx + ixy * wy + ixz * wz;
+        ly = ixy * wx + iyy * wy + iyz * wz;
+        lz = ixz * wx + iyz * wy + izz * wz;
+        forces[i][3] = ixx * dwx + ixy * dwy + ixz * dwz + wy * lz - wz * ly + hy * az - hz * ay;
+        forces[i][4] = ixy * dwx + iyy * dwy + iyz * dwz + wz * lx - wx * lz + hz * ax - hx * az;
+        forces[i][5] = ixz * dwx + iyz * dwy + izz * dwz + wx * ly - wy * lx + hx * ay - hy * ax;
+    }
+    fx = forces[last][0];
+    fy = forces[last][1];
+    fz = forces[last][2];
+    nx = forces[last][3];
+    ny = forces[last][4];
+    nz = forces[last][5];
+    tau[last] = nz + rotor[last] * ddq[last];
+    for (i = last - 1; i >= 0; i--) {
+        const double *r = rot[i + 1];
+        double a00 = r[0], a01 = r[1], a02 = r[2], a10 = r[3], a11 = r[4], a12 = r[5], a20 = r[6], a21 = r[7],
+               a22 = r[8];
+        double px = OFFSETS[i + 1][0], py = OFFSETS[i + 1][1], pz = OFFSETS[i + 1][2];
+        double gx = a00 * fx + a01 * fy + a02 * fz;
+        double gy = a10 * fx + a11 * fy + a12 * fz;
+        double gz = a20 * fx + a21 * fy + a22 * fz;
+        double lx = forces[i][0], ly = forces[i][1], lz = forces[i][2];
+        double mx = forces[i][3], my = forces[i][4], mz = forces[i][5];
+        double kx = mx + a00 * nx + a01 * ny + a02 * nz + py * gz - pz * gy;
+        double ky = my + a10 * nx + a11 * ny + a12 * nz + pz * gx - px * gz;
+        double kz = mz + a20 * nx + a21 * ny + a22 * nz + px * gy - py * gx;
+        nx = kx;
+        ny = ky;
+        nz = kz;
+        fx = lx + gx;
+        fy = ly + gy;
+        fz = lz + gz;
+        tau[i] = nz + rotor[i] * ddq[i];
+    }
+}
+
+/* kernels.crba: M + diag(Jr), one sweep from the tool to the base carrying the composite body and the
+ * spatial forces of unit motions of the joints further out. */
+static void crba(const double *const links[N], const double *rotor, double rot[N][9], double mass[N][N])
+{
+    double pending[N][6];
+    const double *comp = links[N - 1];
+    double cm = comp[0], chx = comp[1], chy = comp[2], chz = comp[3], cxx = comp[4], cyy = comp[5],
+           czz = comp[6], cxy = comp[7], cxz = comp[8], cyz = comp[9];
+    int i, j;
+
+    memset(mass, 0, sizeof(double) * N * N);
+    mass[N - 1][N - 1] = czz + rotor[N - 1];
+    pending[N - 1][0] = -chy;
+    pending[N - 1][1] = chx;
+    pending[N - 1][2] = 0.0;
+    pending[N - 1][3] = cxz;
+    pending[N - 1][4] = cyz;
+    pending[N - 1][5] = czz;
+    for (i = N - 2; i >= 0; i--) {
+        const double *r = rot[i + 1];
+        double a00 = r[0], a01 = r[1], a02 = r[2], a10 = r[3], a11 = r[4], a12 = r[5], a20 = r[6], a21 = r[7],
+               a22 = r[8];
+        int offset = HAS_OFFSET[i + 1];
+        double px = OFFSETS[i + 1][0], py = OFFSETS[i + 1][1], pz = OFFSETS[i + 1][2];
+        double hx, hy, hz, t00, t01, t02, t10, t11, t12, t20, t21, t22, jxx, jyy, jzz, jxy, jxz, jyz;
+        const double *L = links[i];
+        if (i) {
+            for (j = i + 1; j < N; j++) {
+                double *f = pending[j];
+                double fx = f[0], fy = f[1], fz = f[2], nx = f[3], ny = f[4], nz = f[5];
+                double gx = a00 * fx + a01 * fy + a02 * fz;
+                double gy = a10 * fx + a11 * fy + a12 * fz;
+                double gz = a20 * fx + a21 * fy + a22 * fz;
+                double ex = a00 * nx + a01 * ny + a02 * nz;
+                double ey = a10 * nx + a11 * ny + a12 * nz;
+                double ez = a20 * nx + a21 * ny + a22 * nz;
+                if (offset) {
+                    ex += py * gz - pz * gy;
+                    ey += pz * gx - px * gz;
+                    ez += px * gy - py * gx;
+                }
+                f[0] = gx;
+                f[1] = gy;
+                f[2] = gz;
+                f[3] = ex;
+                f[4] = ey;
+                f[5] = ez;
+                mass[i][j] = mass[j][i] = ez;
+            }
+        } else {
+            for (j = 1; j < N; j++) {
+                const double *f = pending[j];
+                double fx = f[0], fy = f[1], fz = f[2], nx = f[3], ny = f[4], nz = f[5];
+                double ez = a20 * nx + a21 * ny + a22 * nz;
+                if (offset) ez += px * (a10 * fx + a11 * fy + a12 * fz) - py * (a00 * fx + a01 * fy + a02 * fz);
+                mass[0][j] = mass[j][0] = ez;
+            }
+        }
+        /* the child composite (about its origin p, child axes) into this frame */
+        hx = a00 * chx + a01 * chy + a02 * chz;
+        hy = a10 * chx + a11 * chy + a12 * chz;
+        hz = a20 * chx + a21 * chy + a22 * chz;
+        t00 = a00 * cxx + a01 * cxy + a02 * cxz;
+        t01 = a00 * cxy + a01 * cyy + a02 * cyz;
+        t02 = a00 * cxz + a01 * cyz + a02 * czz;
+        t10 = a10 * cxx + a11 * cxy + a12 * cxz;
+        t11 = a10 * cxy + a11 * cyy + a12 * cyz;
+        t12 = a10 * cxz + a11 * cyz + a12 * czz;
+        t20 = a20 * cxx + a21 * cxy + a22 * cxz;
+        t21 = a20 * cxy + a21 * cyy + a22 * cyz;
+        t22 = a20 * cxz + a21 * cyz + a22 * czz;
+        jxx = t00 * a00 + t01 * a01 + t02 * a02;
+        jyy = t10 * a10 + t11 * a11 + t12 * a12;
+        jzz = t20 * a20 + t21 * a21 + t22 * a22;
+        jxy = t00 * a10 + t01 * a11 + t02 * a12;
+        jxz = t00 * a20 + t01 * a21 + t02 * a22;
+        jyz = t10 * a20 + t11 * a21 + t12 * a22;
+        if (offset) {
+            /* I_A = I_B + (2 h.p - m|p|^2) E - h p^T - p h^T + m p p^T, h about A */
+            double s;
+            hx += cm * px;
+            hy += cm * py;
+            hz += cm * pz;
+            s = 2.0 * (hx * px + hy * py + hz * pz) - cm * (px * px + py * py + pz * pz);
+            jxx += s - 2.0 * hx * px + cm * px * px;
+            jyy += s - 2.0 * hy * py + cm * py * py;
+            jzz += s - 2.0 * hz * pz + cm * pz * pz;
+            jxy += cm * px * py - hx * py - px * hy;
+            jxz += cm * px * pz - hx * pz - px * hz;
+            jyz += cm * py * pz - hy * pz - py * hz;
+        }
+        cm = L[0] + cm;
+        chx = L[1] + hx;
+        chy = L[2] + hy;
+        chz = L[3] + hz;
+        cxx = L[4] + jxx;
+        cyy = L[5] + jyy;
+        czz = L[6] + jzz;
+        cxy = L[7] + jxy;
+        cxz = L[8] + jxz;
+        cyz = L[9] + jyz;
+        mass[i][i] = czz + rotor[i];
+        pending[i][0] = -chy;
+        pending[i][1] = chx;
+        pending[i][2] = 0.0;
+        pending[i][3] = cxz;
+        pending[i][4] = cyz;
+        pending[i][5] = czz;
+    }
+}
+
+/* kernels.solve_spd: Cholesky M = L L^T (lower triangle read) and two triangular solves, in the order of
+ * the Python's unrolled form.  Returns 0, or 1 when a pivot is not > 0 (x is then NaN). */
+static int solve_spd(double m[N][N], const double *b, double *x)
+{
+    double l[N][N], inv[N], y[N];
+    int i, j, k;
+
+    for (j = 0; j < N; j++) {
+        double d = m[j][j];
+        for (k = 0; k < j; k++) d = d - l[j][k] * l[j][k];
+        if (!(d > 0.0)) {
+            for (i = 0; i < N; i++) x[i] = NAN;
+            return 1;
+        }
+        inv[j] = 1.0 / sqrt(d);
+        for (i = j + 1; i < N; i++) {
+            double s = m[i][j];
+            for (k = 0; k < j; k++) s = s - l[i][k] * l[j][k];
+            l[i][j] = s * inv[j];
+        }
+    }
+    for (i = 0; i < N; i++) {
+        double s = b[i];
+        for (k = 0; k < i; k++) s = s - l[i][k] * y[k];
+        y[i] = s * inv[i];
+    }
+    for (i = N - 1; i >= 0; i--) {
+        double s = y[i];
+        for (k = i + 1; k < N; k++) s = s - l[k][i] * x[k];
+        x[i] = s * inv[i];
+    }
+    return 0;
+}
+
+/* The chain's links with the payload in force (Elfin3Arm._select_payload). */
+static void chain_links(const plant_model *m, const double *links[N])
+{
+    int i;
+    for (i = 0; i < N - 1; i++) links[i] = LINKS[i];
+    links[N - 1] = m->after ? m->last_after : m->last_before;
+}
+
+/* Elfin3Params.payload_mass_at(t) != payload_mass */
+static int payload_after_at(const plant_model *m, double t)
+{
+    return m->has_step && t >= m->step_time - ELFIN3_PAYLOAD_TIME_TOL;
+}
+
+/* The held torque of one step and the chain it acts on (Elfin3Arm._tau_total, Elfin3Arm._chain). */
+typedef struct {
+    const plant_model *m;
+    const double *links[N];
+    double tau_total[N];
+    int failed;             /* a pivot was not > 0 (the Python raises ValueError) */
+} elfin3_rhs_ctx;
+
+/* Elfin3Arm._derivative(t, x) */
+static void elfin3_rhs(const void *context, double t, const double *x, double *dx)
+{
+    elfin3_rhs_ctx *ctx = (elfin3_rhs_ctx *)context;
+    const plant_model *m = ctx->m;
+    static const double zero[N] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    const double *q = x, *dq = x + N;
+    double rhs[N], bias[N], rot[N][9], mass[N][N];
+    int i;
+
+    (void)t;
+    for (i = 0; i < N; i++) {
+        const double *f = m->friction[i];
+        double v = dq[i];
+        rhs[i] = ctx->tau_total[i] - (f[0] * (tanh(f[1] * v) - tanh(f[2] * v)) + f[3] * tanh(f[4] * v) + f[5] * v);
+    }
+    link_rotations(q, rot);
+    rnea(ctx->links, m->rotor, rot, dq, zero, m->gravity, bias);
+    for (i = 0; i < N; i++) rhs[i] = rhs[i] - bias[i];
+    crba(ctx->links, m->rotor, rot, mass);
+    if (solve_spd(mass, rhs, dx + N)) ctx->failed = 1;
+    for (i = 0; i < N; i++) dx[i] = dq[i];
+}
+
+int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size_t size)
+{
+    static const int q0[N] = PLANT_P_Q0, dq0[N] = PLANT_P_DQ0, effort[N] = PLANT_P_EFFORT_LIMIT,
+                     rotor[N] = PLANT_P_ROTOR_INERTIA;
+    static const int fr[6][N] = {PLANT_P_FRICTION_STICTION, PLANT_P_FRICTION_STRIBECK_FAST,
+                                 PLANT_P_FRICTION_STRIBECK_SLOW, PLANT_P_FRICTION_COULOMB,
+                                 PLANT_P_FRICTION_COULOMB_RATE, PLANT_P_FRICTION_VISCOUS};
+    static const double tool[3] = {0.0, 0.0, ELFIN3_TOOL_OFFSET_Z};
+    char a[40], b[40];
+    double flag = p[P_QUANTISE_ENCODER];
+    int i, k;
+
+    /* Elfin3Slave._params */
+    if (!(flag == 0.0 || flag == 1.0)) {
+        snprintf(msg, size, "quantise_encoder = %s: must be 0 or 1", plant_repr(flag, a, sizeof a));
+        return 1;
+    }
+    /* Elfin3Params.__post_init__, in its order, beyond plant_models.fmi.limits */
+    for (i = 0; i < N; i++) {
+        if (!isfinite(p[effort[i]])) {
+            snprintf(msg, size, "effort_limit[%d] = %s: must be finite", i + 1, plant_repr(p[effort[i]], a, sizeof a));
+            return 1;
+        }
+    }
+    for (i = 0; i < N; i++) {
+        double s = p[fr[0][i]], fast = p[fr[1][i]], slow = p[fr[2][i]];
+        if (s > 0.0 && fast < slow) {
+            snprintf(msg, size, "friction_stribeck_fast[%d] = %s: must be >= friction_stribeck_slow[%d] = %s "
+                     "when friction_stiction[%d] > 0 (the break-away hump must add to the Coulomb torque)",
+                     i + 1, plant_repr(fast, a, sizeof a), i + 1, plant_repr(slow, b, sizeof b), i + 1);
+            return 1;
+        }
+    }
+    if (p[P_PAYLOAD_STEP_TIME] >= 0 && !isfinite(p[P_PAYLOAD_STEP_TIME])) {
+        snprintf(msg, size, "payload_step_time = %s: must be finite (a negative value: no step)",
+                 plant_repr(p[P_PAYLOAD_STEP_TIME], a, sizeof a));
+        return 1;
+    }
+    memset(m, 0, sizeof *m);
+    m->has_step = p[P_PAYLOAD_STEP_TIME] >= 0;
+    m->step_time = m->has_step ? p[P_PAYLOAD_STEP_TIME] : 0.0;
+    m->quantise = flag == 1.0;
+    m->gravity = p[P_GRAVITY];
+    m->max_substep = p[P_MAX_SUBSTEP];
+    /* Elfin3Arm.__init__ */
+    add_point_mass(LINKS[N - 1], p[P_PAYLOAD_MASS], tool, m->last_before);
+    if (m->has_step) add_point_mass(LINKS[N - 1], p[P_PAYLOAD_MASS_AFTER], tool, m->last_after);
+    for (i = 0; i < N; i++) {
+        m->rotor[i] = GEAR[i] * GEAR[i] * p[rotor[i]];
+        for (k = 0; k < 6; k++) m->friction[i][k] = p[fr[k][i]];
+        m->limit[i] = p[effort[i]];
+        /* Elfin3Arm.reset(q0, dq0, t0) */
+        m->x[i] = p[q0[i]];
+        m->x[N + i] = p[dq0[i]];
+    }
+    m->t = t0;
+    m->after = payload_after_at(m, t0);
+    return 0;
+}
+
+/* Elfin3Arm.forward_kinematics(q) over Elfin3Arm.link_poses(q): kernels.matmul3 sums from 0 as Python's
+ * sum() does (Python 3.12 and later sum floats with compensation: there x, y, z agree to rounding). */
+static void matmul3(const double a[3][3], const double b[3][3], double out[3][3])
+{
+    int r, c;
+    for (r = 0; r < 3; r++)
+        for (c = 0; c < 3; c++) out[r][c] = 0.0 + a[r][0] * b[0][c] + a[r][1] * b[1][c] + a[r][2] * b[2][c];
+}
+
+static void tool_position(const double *q, double *p)
+{
+    double rot[3][3] = {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}};
+    double origin[3] = {0.0, 0.0, 0.0};
+    int i, r;
+
+    for (i = 0; i < N; i++) {
+        double fixed[3][3], rz[3][3], tmp[3][3], offset[3];
+        double c = cos(q[i]), s = sin(q[i]);
+        for (r = 0; r < 3; r++) {
+            fixed[r][0] = R0[i][3 * r];
+            fixed[r][1] = R0[i][3 * r + 1];
+            fixed[r][2] = R0[i][3 * r + 2];
+            offset[r] = rot[r][0] * OFFSETS[i][0] + rot[r][1] * OFFSETS[i][1] + rot[r][2] * OFFSETS[i][2];
+        }
+        for (r = 0; r < 3; r++) origin[r] = origin[r] + offset[r];
+        rz[0][0] = c;
+        rz[0][1] = -s;
+        rz[0][2] = 0.0;
+        rz[1][0] = s;
+        rz[1][1] = c;
+        rz[1][2] = 0.0;
+        rz[2][0] = 0.0;
+        rz[2][1] = 0.0;
+        rz[2][2] = 1.0;
+        matmul3((const double (*)[3])rot, (const double (*)[3])fixed, tmp);
+        matmul3((const double (*)[3])tmp, (const double (*)[3])rz, rot);
+    }
+    for (r = 0; r < 3; r++)
+        p[r] = origin[r] + (rot[r][0] * 0.0 + rot[r][1] * 0.0 + rot[r][2] * ELFIN3_TOOL_OFFSET_Z);
+}
+
+/* Elfin3Slave._publish: q as the encoders report it (Elfin3Arm.measured_q), dq, the tool point. */
+void plant_model_publish(const plant_model *m, double *y)
+{
+    static const int yq[N] = PLANT_Y_Q, ydq[N] = PLANT_Y_DQ;
+    double tool[3];
+    int i;
+
+    for (i = 0; i < N; i++) {
+        double q = m->x[i];
+        y[yq[i]] = m->quantise ? nearbyint(q / RESOLUTION[i]) * RESOLUTION[i] : q;
+        y[ydq[i]] = m->x[N + i];
+    }
+    tool_position(m->x, tool);
+    y[Y_X] = tool[0];
+    y[Y_Y] = tool[1];
+    y[Y_Z] = tool[2];
+}
+
+/* Elfin3Arm.step(tau, dt, tau_ext) */
+int plant_model_step(plant_model *m, const double *u, double dt, char *msg, size_t size)
+{
+    static const int tau[N] = PLANT_U_TAU, tau_ext[N] = PLANT_U_TAU_EXT;
+    elfin3_rhs_ctx ctx;
+    double x[ELFIN3_STATES], t0 = m->t, t_end = t0 + dt, t_split = m->step_time, total;
+    char a[40], b[40], c[40];
+    int i, diverged;
+
+    for (i = 0; i < N; i++) {
+        double v = u[tau[i]], lim = m->limit[i];
+        if (-lim > v) v = -lim;
+        if (lim < v) v = lim;
+        m->tau_applied[i] = v;
+        ctx.tau_total[i] = v + u[tau_ext[i]];
+    }
+    ctx.m = m;
+    ctx.failed = 0;
+    memcpy(x, m->x, sizeof x);
+    if (m->has_step && t0 + ELFIN3_PAYLOAD_TIME_TOL < t_split && t_split < t_end - ELFIN3_PAYLOAD_TIME_TOL) {
+        chain_links(m, ctx.links);
+        plant_rk4_integrate(elfin3_rhs, &ctx, t0, x, ELFIN3_STATES, t_split - t0, m->max_substep);
+        m->after = payload_after_at(m, t_split);
+        chain_links(m, ctx.links);
+        plant_rk4_integrate(elfin3_rhs, &ctx, t_split, x, ELFIN3_STATES, t_end - t_split, m->max_substep);
+    } else {
+        chain_links(m, ctx.links);
+        plant_rk4_integrate(elfin3_rhs, &ctx, t0, x, ELFIN3_STATES, dt, m->max_substep);
+    }
+    total = 0.0;
+    for (i = 0; i < ELFIN3_STATES; i++) total = total + x[i];
+    diverged = ctx.failed || !isfinite(total);
+    if (diverged) {
+        m->after = payload_after_at(m, t0);
+        snprintf(msg, size, "Elfin3Arm.step: the state became non-finite between t = %s and %s s; max_substep = %s "
+                 "s is too large for this motion (state left at t = %s)", plant_repr(t0, a, sizeof a),
+                 plant_repr(t_end, b, sizeof b), plant_repr(m->max_substep, c, sizeof c), a);
+        return 1;
+    }
+    memcpy(m->x, x, sizeof x);
+    m->t = t_end;
+    m->after = payload_after_at(m, t_end);
+    return 0;
+}
+
+void plant_model_feedthrough(const plant_model *m, int initialised, const double *u, double *y)
+{
+    (void)m;
+    (void)initialised;
+    (void)u;
+    (void)y;
+}

@@ -1,0 +1,584 @@
+"""What the native plant FMUs are made of besides their C sources, generated from the Python plants.
+
+Nothing is retyped: the variables (names, value references, causality, variability, units, descriptions,
+start values, bounds, dependencies) are read from an instance of the Python plant's pythonfmu slave class
+(``plant_models.fmi.specs.PLANTS[name].slave``), the parameter limits from :mod:`plant_models.fmi.limits`,
+the doStep contract from :mod:`plant_models.fmi.base`, and the Elfin3's kinematic and inertial figures
+from its parameter class and kernels, written as ``repr`` of the floats (exact).
+
+* :func:`plant_table`: the variables and the model's attributes, as plain data;
+* :func:`fmi_variables`: the FMU's variables: FMI 2, the Python FMU's scalars; FMI 3, the time and the
+  per-joint variables as arrays;
+* :func:`config_header`: ``plant_config.h``, the header the C framework and model are compiled with;
+* :func:`model_description` (FMI 2.0), :func:`model_description_fmi3` and :func:`build_description`
+  (FMI 3.0): ``modelDescription.xml`` and ``sources/buildDescription.xml``;
+* :func:`documentation_html`: ``documentation/index.html``.
+"""
+from __future__ import annotations
+
+import html
+import importlib
+import itertools
+import math
+import re
+import tempfile
+from dataclasses import dataclass
+from xml.dom.minidom import parseString
+from xml.etree import ElementTree as ET
+
+__all__ = ["Variable", "PlantTable", "FmiVariable", "NativeModel", "NATIVE_MODELS", "plant_table", "fmi_variables",
+           "config_header", "model_description", "model_description_fmi3", "build_description", "documentation_html",
+           "GENERATION_TOOL"]
+
+GENERATION_TOOL = "plant_models.native"
+BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+#: The log categories the FMUs know (those of the Python plant FMUs).
+LOG_CATEGORIES = (("logStatusWarning", "Log messages with fmi2Warning status."),
+                  ("logStatusDiscard", "Log messages with fmi2Discard status."),
+                  ("logStatusError", "Log messages with fmi2Error status."),
+                  ("logStatusFatal", "Log messages with fmi2Fatal status."),
+                  ("logAll", "Log all messages."))
+
+
+@dataclass(frozen=True)
+class NativeModel:
+    """The C model of a plant: its source and header in ``plant_models/native/``."""
+
+    source: str
+    header: str
+
+
+#: plant name (a key of plant_models.fmi.specs.PLANTS) -> its C model.
+NATIVE_MODELS = {"two_link": NativeModel("two_link.c", "two_link.h"),
+                 "elfin3": NativeModel("elfin3.c", "elfin3.h")}
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One scalar variable of the Python plant FMU, in its value-reference order."""
+
+    name: str
+    value_reference: int
+    causality: str              # "parameter", "input", "output"
+    variability: str            # "fixed", "continuous"
+    description: str
+    unit: str
+    start: float | None         # the start value the description states (None: calculated output)
+    value: float                # what the Python slave holds at instantiation (the outputs' initial values)
+    min: float | None
+    max: float | None
+    deps: tuple | None          # outputs: the inputs they depend on directly
+    init_deps: tuple | None     # outputs: what they depend on at initialisation
+
+    @property
+    def base(self) -> str:
+        """``q0[2]`` -> ``q0``."""
+        return self.name.partition("[")[0]
+
+    @property
+    def indices(self) -> tuple[int, ...]:
+        """``q0[2]`` -> ``(2,)``, ``disturbance_amplitude[1,2]`` -> ``(1, 2)``, ``m1`` -> ``()``."""
+        inside = self.name.partition("[")[2].rstrip("]")
+        return tuple(int(k) for k in inside.split(",")) if inside else ()
+
+
+@dataclass(frozen=True)
+class PlantTable:
+    """A plant FMU as plain data: the spec, the slave class's attributes and its variables."""
+
+    name: str
+    spec: object                # plant_models.fmi.specs.PlantFmuSpec
+    description: str
+    author: str
+    license: str
+    version: str
+    default_experiment: dict    # startTime, stopTime, stepSize (floats)
+    variables: tuple[Variable, ...]
+
+    def of(self, causality: str) -> list[Variable]:
+        return [v for v in self.variables if v.causality == causality]
+
+
+@dataclass(frozen=True)
+class FmiVariable:
+    """One variable of a native FMU: a Python scalar (FMI 2), or an array of them or the time (FMI 3)."""
+
+    name: str
+    value_reference: int
+    causality: str              # "parameter", "input", "output", "independent"
+    variability: str
+    description: str
+    unit: str | None
+    elements: tuple             # the Python Variables, row-major ((): the independent variable)
+    shape: tuple = ()           # () for a scalar, (n,) or (n, m) for an FMI 3 array
+
+    def _same(self, attr):
+        values = {getattr(e, attr) for e in self.elements}
+        if len(values) != 1:
+            raise ValueError(f"{self.name}: its elements differ in {attr}: {sorted(map(repr, values))}")
+        return values.pop()
+
+    @property
+    def min(self):
+        return self._same("min") if self.elements else None
+
+    @property
+    def max(self):
+        return self._same("max") if self.elements else None
+
+    def check(self) -> "FmiVariable":
+        """Raise ValueError unless the elements share their bounds (one min and max per FMI 3 array)."""
+        if self.elements:
+            self._same("min")
+            self._same("max")
+        return self
+
+    @property
+    def starts(self):
+        """The elements' start values, or None (calculated outputs, the independent variable)."""
+        starts = [e.start for e in self.elements]
+        return None if not starts or any(s is None for s in starts) else starts
+
+
+#: FMI 3: the independent variable (value reference 0).
+TIME_DESCRIPTION = "simulation time"
+
+
+def _placeholder_description(members, shape) -> str:
+    """The description of an array from its elements': ``joint 1`` -> ``joint i``, ``1st`` -> ``k-th``."""
+    from ..fmi.base import ordinal
+
+    first = members[0].description
+    template = first.replace("joint 1", "joint i") if shape else first
+    if len(shape) == 2:
+        template = template.replace("1st", "k-th")
+    for m in members:
+        expected = template.replace("joint i", f"joint {m.indices[0]}")
+        if len(shape) == 2:
+            expected = expected.replace("k-th", ordinal(m.indices[1]))
+        if expected != m.description:
+            raise ValueError(f"{m.name}: description {m.description!r} does not follow {template!r}")
+    return template + (" (element [i, k])" if len(shape) == 2 else "")
+
+
+def fmi_variables(table, fmi_version: int = 2) -> list[FmiVariable]:
+    """The variables of the native FMU: FMI 2, the Python FMU's scalars (same value references); FMI 3, the
+    time (value reference 0), then one scalar or array per name of the Python FMU, in order of appearance."""
+    if fmi_version == 2:
+        return [FmiVariable(v.name, v.value_reference, v.causality, v.variability, v.description, v.unit, (v,))
+                for v in table.variables]
+    if fmi_version != 3:
+        raise ValueError(f"fmi_version = {fmi_version!r}: 2 or 3")
+    groups: dict[str, list] = {}
+    for v in table.variables:
+        groups.setdefault(v.base, []).append(v)
+    out = [FmiVariable("time", 0, "independent", "continuous", TIME_DESCRIPTION, "s", ())]
+    for base, members in groups.items():
+        members = sorted(members, key=lambda v: v.indices)
+        dims = {len(m.indices) for m in members}
+        if len(dims) != 1:
+            raise ValueError(f"{base}: a mix of scalar and indexed names")
+        shape = tuple(max(m.indices[d] for m in members) for d in range(dims.pop()))
+        if [m.indices for m in members] != list(itertools.product(*(range(1, n + 1) for n in shape))):
+            raise ValueError(f"{base}: the indices of its elements do not fill a {shape} array")
+        for attr in ("causality", "variability", "unit"):
+            if len({getattr(m, attr) for m in members}) != 1:
+                raise ValueError(f"{base}: its elements differ in {attr}")
+        first = members[0]
+        description = _placeholder_description(members, shape) if shape else first.description
+        out.append(FmiVariable(base if shape else first.name, len(out), first.causality, first.variability,
+                               description, first.unit, tuple(members), shape).check())
+    return out
+
+
+def _enum_value(x) -> str:
+    return getattr(x, "name", str(x))
+
+
+def plant_table(name: str) -> PlantTable:
+    """The variables and attributes of the Python plant FMU ``name``, read from an instance of its slave class."""
+    from ..fmi.specs import PLANTS
+
+    try:
+        spec = PLANTS[name]
+    except KeyError:
+        raise ValueError(f"unknown plant {name!r}: choose from {sorted(PLANTS)}") from None
+    module, _, cls_name = spec.slave.partition(":")
+    cls = getattr(importlib.import_module(f"plant_models.{module}"), cls_name)
+    with tempfile.TemporaryDirectory(prefix="plant_native_") as resources:
+        slave = cls(instance_name="build", resources=resources)
+    variables = []
+    for vr, var in sorted(slave.vars.items()):
+        if type(var).__name__ != "Real":
+            raise ValueError(f"{cls_name}: {var.name} is a {type(var).__name__}: the native plants have Real "
+                             "variables only")
+        meta = slave.fmu_meta[var.name]
+        causality = _enum_value(var.causality)
+        start = getattr(var, "start", None)
+        variables.append(Variable(
+            name=var.name, value_reference=int(vr), causality=causality, variability=_enum_value(var.variability),
+            description=var.description, unit=meta["unit"], start=None if start is None else float(start),
+            value=float(var.getter()), min=meta["min"], max=meta["max"],
+            deps=None if meta["deps"] is None else tuple(meta["deps"]),
+            init_deps=None if meta["init_deps"] is None else tuple(meta["init_deps"])))
+    refs = [v.value_reference for v in variables]
+    if refs != list(range(len(refs))):
+        raise ValueError(f"{cls_name}: value references {refs} are not 0, 1, 2, ...")
+    ex = cls.default_experiment
+    return PlantTable(name=name, spec=spec, description=cls.description, author=cls.author, license=cls.license,
+                      version=cls.version,
+                      default_experiment=dict(startTime=float(ex.start_time), stopTime=float(ex.stop_time),
+                                              stepSize=float(ex.step_size)),
+                      variables=tuple(variables))
+
+
+# ------------------------------------------------------------------------------------------ plant_config.h
+def _c_name(name: str) -> str:
+    """``friction_stiction[1]`` -> ``FRICTION_STICTION_1``."""
+    return re.sub(r"[^0-9A-Za-z]+", "_", name).strip("_").upper()
+
+
+def _c_float(v: float) -> str:
+    v = float(v)
+    if math.isnan(v):
+        return "NAN"
+    if math.isinf(v):
+        return "INFINITY" if v > 0 else "(-INFINITY)"
+    return repr(v)
+
+
+def _c_string(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _c_list(items, per_line: int = 4, indent: str = "    ") -> str:
+    items = list(items)
+    lines = [", ".join(items[k:k + per_line]) for k in range(0, len(items), per_line)]
+    return "{ \\\n" + ", \\\n".join(indent + line for line in lines) + " \\\n}"
+
+
+def _accepts(key: str, value: float) -> bool:
+    from ..fmi.limits import check_parameters
+
+    try:
+        check_parameters({key: value})
+    except ValueError:
+        return False
+    return True
+
+
+def _limit_entry(key: str) -> str:
+    from ..fmi.limits import LIMITS
+
+    limit = LIMITS.get(key.partition("[")[0])
+    if limit is None:
+        return '{0, 0.0, 0.0, 0, 0, 0, ""}'
+    return (f"{{1, {_c_float(limit.lo)}, {_c_float(limit.hi)}, {int(limit.lo_open)}, "
+            f"{int(_accepts(key, math.inf))}, {int(_accepts(key, -math.inf))}, {_c_string(limit.rule)}}}")
+
+
+def _families(prefix: str, variables) -> list[str]:
+    """``#define PLANT_P_Q0 {P_Q0_1, ...}`` for every indexed family (1-D, or 2-D as rows)."""
+    groups: dict[str, list] = {}
+    for v in variables:
+        if v.indices:
+            groups.setdefault(v.base, []).append(v)
+    lines = []
+    for base, members in groups.items():
+        dims = len(members[0].indices)
+        ordered = sorted(members, key=lambda v: v.indices)
+        names = [f"{prefix}_{_c_name(v.name)}" for v in ordered]
+        if dims == 1:
+            body = "{" + ", ".join(names) + "}"
+        else:
+            rows = sorted({v.indices[0] for v in ordered})
+            body = "{" + ", ".join("{" + ", ".join(f"{prefix}_{_c_name(v.name)}" for v in ordered
+                                                     if v.indices[0] == r) + "}" for r in rows) + "}"
+        lines.append(f"#define PLANT_{prefix}_{_c_name(base)} {body}")
+    return lines
+
+
+def _two_link_constants() -> list[str]:
+    from ..two_link import EVENT_TIME_TOLERANCE
+
+    return ["/* plant_models.two_link */",
+            f"#define TWO_LINK_EVENT_TIME_TOLERANCE {_c_float(EVENT_TIME_TOLERANCE)}"]
+
+
+def _elfin3_constants() -> list[str]:
+    from ..elfin3.kernels import inertia_about_origin, rpy_matrix
+    from ..elfin3.params import PAYLOAD_TIME_TOL, Elfin3Params
+
+    p = Elfin3Params.from_json()
+    rows = [[x for row in rpy_matrix(rpy) for x in row] for rpy in p.origin_rpy]
+    links = [inertia_about_origin(m, c, i) for m, c, i in zip(p.link_mass, p.link_com, p.link_inertia)]
+
+    def table(values):
+        return _c_list(("{" + ", ".join(_c_float(x) for x in row) + "}" for row in values), per_line=1)
+
+    return ["/* plant_models.elfin3: Elfin3Params.from_json() (data/elfin3.json) through kernels.rpy_matrix and",
+            "   kernels.inertia_about_origin, as Elfin3Arm.__init__ computes them */",
+            f"#define ELFIN3_R0 {table(rows)}",
+            f"#define ELFIN3_ORIGIN_XYZ {table(p.origin_xyz)}",
+            "#define ELFIN3_HAS_OFFSET {" + ", ".join(str(int(any(x != 0.0 for x in xyz))) for xyz in p.origin_xyz)
+            + "}",
+            f"#define ELFIN3_LINKS {table(links)}",
+            "#define ELFIN3_GEAR_RATIO {" + ", ".join(_c_float(g) for g in p.gear_ratio) + "}",
+            "#define ELFIN3_ENCODER_RESOLUTION {" + ", ".join(_c_float(r) for r in p.encoder_resolution) + "}",
+            f"#define ELFIN3_TOOL_OFFSET_Z {_c_float(p.tool_offset_z)}",
+            f"#define ELFIN3_PAYLOAD_TIME_TOL {_c_float(PAYLOAD_TIME_TOL)}"]
+
+
+_MODEL_CONSTANTS = {"two_link": _two_link_constants, "elfin3": _elfin3_constants}
+_CLASS = {"parameter": ("PLANT_PARAMETER", "P"), "input": ("PLANT_INPUT", "U"), "output": ("PLANT_OUTPUT", "Y"),
+          "independent": ("PLANT_INDEPENDENT", "T")}
+
+
+def config_header(table: PlantTable, model_identifier: str, guid: str, fmi_version: int = 2) -> str:
+    """``plant_config.h`` for the FMU ``model_identifier``: the variables of :func:`fmi_variables`, the
+    parameters', inputs' and outputs' elements (the Python scalars), defaults, limits and model constants."""
+    from ..fmi.base import MAX_STEP, TIME_TOLERANCE
+
+    params, inputs, outputs = table.of("parameter"), table.of("input"), table.of("output")
+    if len(params) + len(inputs) + len(outputs) != len(table.variables):
+        raise ValueError(f"{table.name}: a variable is neither a parameter, an input nor an output")
+    index = {}
+    for group in (params, inputs, outputs):
+        for k, v in enumerate(group):
+            index[v.name] = k
+    variables = fmi_variables(table, fmi_version)
+    entries, elements, first = [], [], 0
+    for var in variables:
+        count = max(1, len(var.elements))
+        entries.append(f"{{{_c_string(var.name)}, {_CLASS[var.causality][0]}, {first}, {count}}}")
+        elements += [str(index[e.name]) for e in var.elements] or ["0"]
+        first += count
+    vr_table = ["-1"] * (max(v.value_reference for v in variables) + 1)
+    for k, var in enumerate(variables):
+        vr_table[var.value_reference] = str(k)
+    lines = [f"/* plant_config.h: generated by {GENERATION_TOOL}.generate from plant_models ({table.name}); "
+             "do not edit. */",
+             "#ifndef PLANT_CONFIG_H", "#define PLANT_CONFIG_H", "", "#include <math.h>", "",
+             f"#define PLANT_MODEL_IDENTIFIER {_c_string(model_identifier)}",
+             f"#define PLANT_GUID {_c_string(guid)}", f"#define PLANT_FMI_VERSION {fmi_version}",
+             f"#define PLANT_N_PARAMS {len(params)}", f"#define PLANT_N_INPUTS {len(inputs)}",
+             f"#define PLANT_N_OUTPUTS {len(outputs)}", f"#define PLANT_N_VARIABLES {len(variables)}",
+             f"#define PLANT_N_ELEMENTS {len(elements)}", f"#define PLANT_VR_COUNT {len(vr_table)}", "",
+             "/* plant_models.fmi.base: the doStep contract */",
+             f"#define PLANT_MAX_STEP {_c_float(MAX_STEP)}", f"#define PLANT_TIME_TOLERANCE {_c_float(TIME_TOLERANCE)}",
+             "", "/* the elements: the Python plant's scalars, by class */"]
+    for group, (_, prefix) in ((params, _CLASS["parameter"]), (inputs, _CLASS["input"]),
+                               (outputs, _CLASS["output"])):
+        items = [f"{prefix}_{_c_name(v.name)} = {k}" for k, v in enumerate(group)]
+        lines.append("enum {\n" + ",\n".join("    " + ", ".join(items[k:k + 4]) for k in range(0, len(items), 4))
+                     + "\n};")
+    lines.append("")
+    for group, (_, prefix) in ((params, _CLASS["parameter"]), (inputs, _CLASS["input"]),
+                               (outputs, _CLASS["output"])):
+        lines += _families(prefix, group)
+    lines += ["", f"/* the FMI {fmi_version} variables {{name, class, first element, element count}}, their elements "
+                  "(indices into p, u, y) and value reference -> variable */",
+              "#define PLANT_VARIABLES " + _c_list(entries, per_line=2),
+              "#define PLANT_ELEMENTS " + _c_list(elements, per_line=16),
+              "#define PLANT_VR_TABLE " + _c_list(vr_table, per_line=16)]
+    for group, what in ((params, "PARAM"), (inputs, "INPUT"), (outputs, "OUTPUT")):
+        lines.append(f"#define PLANT_{what}_NAMES " + _c_list((_c_string(v.name) for v in group), per_line=4))
+    lines += ["/* the values the Python slave holds at instantiation */",
+              "#define PLANT_PARAM_DEFAULTS " + _c_list((_c_float(v.value) for v in params)),
+              "#define PLANT_INPUT_START " + _c_list((_c_float(v.value) for v in inputs)),
+              "#define PLANT_OUTPUT_INITIAL " + _c_list((_c_float(v.value) for v in outputs)),
+              "/* outputs that depend directly on the inputs (computed when read) */",
+              "#define PLANT_OUTPUT_FEEDTHROUGH " + _c_list((str(int(bool(v.deps))) for v in outputs), per_line=16),
+              "/* plant_models.fmi.limits: {has limit, lo, hi, lo open, +inf accepted, -inf accepted, rule} */",
+              "#define PLANT_PARAM_LIMITS " + _c_list((_limit_entry(v.name) for v in params), per_line=1), ""]
+    lines += _MODEL_CONSTANTS[table.name]()
+    lines += ["", f'#include "{NATIVE_MODELS[table.name].header}"', "", "#endif", ""]
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------------ modelDescription.xml
+def _unit_definitions(parent: ET.Element, units: dict, used: set) -> None:
+    node = ET.SubElement(parent, "UnitDefinitions")
+    for name in sorted(used):
+        unit = ET.SubElement(node, "Unit", name=name)
+        ET.SubElement(unit, "BaseUnit", {k: str(v) for k, v in units[name].items() if k in BASE_UNITS and v})
+
+
+def _xml_float(v: float) -> str:
+    return repr(float(v))
+
+
+def model_description(table: PlantTable, model_identifier: str, guid: str, source_files) -> bytes:
+    """The FMI 2.0 co-simulation ``modelDescription.xml`` of the native FMU (the Python FMU's variables)."""
+    units = table.spec.units
+    used = {v.unit for v in table.variables}
+    missing = used - set(units)
+    if missing:
+        raise ValueError(f"{table.name}: units without a definition: {sorted(missing)}")
+    root = ET.Element("fmiModelDescription", dict(
+        fmiVersion="2.0", modelName=model_identifier, guid=guid, description=table.description,
+        author=table.author, license=table.license, version=table.version, generationTool=GENERATION_TOOL,
+        variableNamingConvention="structured", numberOfEventIndicators="0"))
+    cs = ET.SubElement(root, "CoSimulation", dict(
+        modelIdentifier=model_identifier, needsExecutionTool="false", canHandleVariableCommunicationStepSize="true",
+        canInterpolateInputs="false", maxOutputDerivativeOrder="0", canRunAsynchronuously="false",
+        canBeInstantiatedOnlyOncePerProcess="false", canNotUseMemoryManagementFunctions="true",
+        canGetAndSetFMUstate="true", canSerializeFMUstate="true", providesDirectionalDerivative="false"))
+    files = ET.SubElement(cs, "SourceFiles")
+    for name in source_files:
+        ET.SubElement(files, "File", name=name)
+    _unit_definitions(root, units, used)
+    categories = ET.SubElement(root, "LogCategories")
+    for name, text in LOG_CATEGORIES:
+        ET.SubElement(categories, "Category", name=name, description=text)
+    ET.SubElement(root, "DefaultExperiment", {k: _xml_float(v) for k, v in table.default_experiment.items()})
+    variables = ET.SubElement(root, "ModelVariables")
+    index = {}
+    for k, v in enumerate(table.variables, start=1):
+        index[v.name] = k
+        sv = ET.SubElement(variables, "ScalarVariable", dict(
+            name=v.name, valueReference=str(v.value_reference), description=v.description, causality=v.causality,
+            variability=v.variability))
+        real = {}
+        if v.start is not None:
+            real["start"] = _xml_float(v.start)
+        real["unit"] = v.unit
+        for bound in ("min", "max"):
+            if getattr(v, bound) is not None:
+                real[bound] = _xml_float(getattr(v, bound))
+        ET.SubElement(sv, "Real", real)
+    structure = ET.SubElement(root, "ModelStructure")
+    outputs = table.of("output")
+
+    def deps(names):
+        try:
+            return " ".join(str(index[n]) for n in names)
+        except KeyError as exc:
+            raise ValueError(f"{table.name}: dependency on an unknown variable {exc}") from None
+
+    if outputs:
+        out = ET.SubElement(structure, "Outputs")
+        for v in outputs:
+            attrs = {"index": str(index[v.name])}
+            if v.deps is not None:
+                attrs["dependencies"] = deps(v.deps)
+            ET.SubElement(out, "Unknown", attrs)
+        init = ET.SubElement(structure, "InitialUnknowns")
+        for v in outputs:
+            ET.SubElement(init, "Unknown", {"index": str(index[v.name]), "dependencies": deps(v.init_deps or ())})
+    return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
+
+
+def model_description_fmi3(table: PlantTable, model_identifier: str, token: str) -> bytes:
+    """The FMI 3.0 co-simulation ``modelDescription.xml``: the time, then the Python FMU's variables with the
+    per-joint ones as arrays (``q``, ``dq``, ``tau``, ``q0``, ...)."""
+    units = table.spec.units
+    variables = fmi_variables(table, 3)
+    used = {v.unit for v in variables if v.unit}
+    root = ET.Element("fmiModelDescription", dict(
+        fmiVersion="3.0", modelName=model_identifier, instantiationToken=token, description=table.description,
+        author=table.author, license=table.license, version=table.version, generationTool=GENERATION_TOOL,
+        variableNamingConvention="structured"))
+    ET.SubElement(root, "CoSimulation", dict(
+        modelIdentifier=model_identifier, needsExecutionTool="false", canBeInstantiatedOnlyOncePerProcess="false",
+        canGetAndSetFMUState="true", canSerializeFMUState="true", providesDirectionalDerivatives="false",
+        providesAdjointDerivatives="false", providesPerElementDependencies="false",
+        canHandleVariableCommunicationStepSize="true", maxOutputDerivativeOrder="0",
+        providesIntermediateUpdate="false", mightReturnEarlyFromDoStep="false",
+        canReturnEarlyAfterIntermediateUpdate="false", hasEventMode="false"))
+    _unit_definitions(root, units, used)
+    categories = ET.SubElement(root, "LogCategories")
+    for name, text in LOG_CATEGORIES:
+        ET.SubElement(categories, "Category", name=name, description=text.replace("fmi2", "fmi3"))
+    ET.SubElement(root, "DefaultExperiment", {k: _xml_float(v) for k, v in table.default_experiment.items()})
+    node = ET.SubElement(root, "ModelVariables")
+    holder = {}
+    for var in variables:
+        for e in var.elements:
+            holder[e.name] = var.value_reference
+        attrs = dict(name=var.name, valueReference=str(var.value_reference), description=var.description,
+                     causality=var.causality, variability=var.variability)
+        if var.starts is not None:
+            attrs["start"] = " ".join(_xml_float(x) for x in var.starts)
+        if var.unit:
+            attrs["unit"] = var.unit
+        for bound in ("min", "max"):
+            if getattr(var, bound) is not None:
+                attrs[bound] = _xml_float(getattr(var, bound))
+        element = ET.SubElement(node, "Float64", attrs)
+        for n in var.shape:
+            ET.SubElement(element, "Dimension", start=str(n))
+
+    def deps(elements, kind):
+        refs = []
+        for e in elements:
+            for name in getattr(e, kind) or ():
+                if name not in holder:
+                    raise ValueError(f"{table.name}: dependency on an unknown variable {name!r}")
+                if holder[name] not in refs:
+                    refs.append(holder[name])
+        return " ".join(map(str, refs))
+
+    structure = ET.SubElement(root, "ModelStructure")
+    outputs = [v for v in variables if v.causality == "output"]
+    for var in outputs:
+        attrs = {"valueReference": str(var.value_reference)}
+        if all(e.deps is not None for e in var.elements):
+            attrs["dependencies"] = deps(var.elements, "deps")
+        ET.SubElement(structure, "Output", attrs)
+    for var in outputs:
+        ET.SubElement(structure, "InitialUnknown", {"valueReference": str(var.value_reference),
+                                                    "dependencies": deps(var.elements, "init_deps")})
+    return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
+
+
+def build_description(model_identifier: str, source_files, compiler_options: str = "") -> bytes:
+    """``sources/buildDescription.xml`` (FMI 3): the C99 sources, their include folder and libm."""
+    root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
+    config = ET.SubElement(root, "BuildConfiguration", modelIdentifier=model_identifier)
+    attrs = {"language": "C99"}
+    if compiler_options:
+        attrs["compilerOptions"] = compiler_options
+    files = ET.SubElement(config, "SourceFileSet", attrs)
+    for name in source_files:
+        ET.SubElement(files, "SourceFile", name=name)
+    ET.SubElement(files, "IncludeDirectory", name=".")
+    ET.SubElement(config, "Library", name="m", external="true", description="the C maths library (libm)")
+    return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
+
+
+# ----------------------------------------------------------------------------------- documentation/index.html
+def documentation_html(table: PlantTable, model_identifier: str, fmi_version: int = 2) -> str:
+    """``documentation/index.html``: what the native FMU implements, its host needs and its variables."""
+    spec = table.spec
+    rows = []
+    for v in fmi_variables(table, fmi_version):
+        bounds = " .. ".join("" if b is None else repr(float(b)) for b in (v.min, v.max)) if (
+            v.min is not None or v.max is not None) else ""
+        start = "" if v.starts is None else " ".join(repr(x) for x in v.starts)
+        name = v.name + ("[" + ", ".join(map(str, v.shape)) + "]" if v.shape else "")
+        rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
+            name, v.value_reference, v.causality, v.variability, v.unit or "", start, bounds, v.description))
+            + "</tr>")
+    host = (f"This FMU is native: a C99 shared library (binaries/), built from the C sources in sources/ with "
+            f"libc and libm only. It needs no Python. It is the C twin of the pythonfmu FMU "
+            f"{spec.model_identifier} of plant_models (the same "
+            + ("variables and value references" if fmi_version == 2 else "variables, the per-joint ones as arrays,")
+            + " the same rules and results).")
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{html.escape(model_identifier)}</title>
+<style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}
+table{{border-collapse:collapse}}pre{{background:#f6f6f6;padding:1em}}</style></head>
+<body><h1>{html.escape(spec.title)} (native, FMI {fmi_version}.0)</h1><p>{html.escape(spec.summary)}</p>
+<h2>Host</h2><p>{html.escape(host)}</p>
+<h2>Equations</h2><pre>{html.escape(spec.equations)}</pre>
+<h2>Contract</h2><p>A bad parameter fails exitInitializationMode with an error naming it and its rule. doStep refuses
+(error) a step after terminate or before initialisation, a non-finite, non-positive or too large step, and a step
+that does not start at the FMU's time; a non-finite input, or a step that would make the state non-finite, is
+discarded and the outputs keep their values. The FMU state (get/set and serialise) holds everything: the arm,
+inputs, outputs, parameters and time.</p>
+<h2>Variables</h2><table><tr><th>name</th><th>value reference</th><th>causality</th><th>variability</th>
+<th>unit</th><th>start</th><th>min .. max</th><th>description</th></tr>
+{chr(10).join(rows)}
+</table></body></html>
+"""
