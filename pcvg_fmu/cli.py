@@ -340,6 +340,50 @@ def cmd_experiment(args) -> int:
     return 0
 
 
+def _numbers(option, text, what="numbers"):
+    """``"0.1,-0.5,1"`` -> [0.1, -0.5, 1.0]; InputError naming the option otherwise."""
+    import math
+
+    from .io import InputError
+
+    try:
+        values = [float(x) for x in text.replace(";", ",").split(",") if x.strip()]
+    except ValueError:
+        raise InputError(f"{option} {text!r}: expected {what} separated by commas") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise InputError(f"{option} {text!r}: expected finite {what} separated by commas")
+    return values
+
+
+def cmd_identify_inertia(args) -> int:
+    from .io import InputError, check_writable_folder, write_json
+    from .studies.inertia_experiment import identify_inertia
+
+    _check_fmu(args.plant)
+    check_writable_folder(Path(args.out).parent)
+    pose = _numbers("--pose", args.pose, "joint angles (rad)") if args.pose else None
+    pulse = _numbers("--pulse", args.pulse, "amplitudes (N m)") if args.pulse else None
+    _positive_finite("--duration", args.duration)
+    try:
+        est = identify_inertia(args.plant, pose, pulse if pulse is None or len(pulse) > 1 else pulse[0],
+                               duration=args.duration)
+    except ValueError as exc:
+        raise InputError(f"{args.plant}: {exc}") from None
+    n = len(est["M_diag"])
+    out = {"plant": str(args.plant), "pose": est["pose"], "pulse": est["pulse"], "duration": est["duration"],
+           "M_diag": est["M_diag"].tolist(), "b0": est["b0"].tolist(), "M": est["M"].tolist(),
+           "Minv": est["Minv"].tolist(), "sign_mismatch": est["sign_mismatch"].tolist(),
+           "method": "torque pulses of +-1, 2, 3 x pulse for duration s from rest at the pose, slope of dq(T) "
+                     "over the amplitude (pcvg_fmu.identification.inertia)",
+           "controller": {f"b0[{i + 1}]": float(est["b0"][i]) for i in range(n)}}
+    write_json(out, args.out)
+    print(" joint   M_ii (kg m2)   b0 = 1/M_ii   +/- mismatch")
+    for i in range(n):
+        print(f"{i + 1:6d}   {est['M_diag'][i]:12.5g}   {est['b0'][i]:11.5g}   {est['sign_mismatch'][i]:.2%}")
+    print(f"wrote {args.out} (its 'controller' section is a --start-values section for pcvg simulate)")
+    return 0
+
+
 def cmd_theorem1(args) -> int:
     from .analysis.theorem1 import theorem1_diagnostic
     from .core.params import paper_ppc_params
@@ -421,6 +465,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=["pairing", "none"], default="pairing",
                    help="gravity removal: pair forward/backward passes (default) or none")
     p.set_defaults(func=cmd_identify)
+
+    p = sub.add_parser("identify-inertia", help="the mass matrix (and b0 = 1/M_ii) of a plant FMU at a pose, "
+                                                "from short torque pulses")
+    p.add_argument("--plant", required=True, help="plant FMU (inputs tau[i]; outputs dq[i]; parameters q0[i])")
+    p.add_argument("--pose", help="joint angles q1,...,qn in rad (default: the plant's q0 start values)")
+    p.add_argument("--pulse", help="pulse amplitude in N m, one or one per joint (default: 20%% of the plant's "
+                                   "effort_limit or torque_limit, else 20)")
+    p.add_argument("--duration", type=float, default=2e-3, help="pulse length in s (default 0.002)")
+    p.add_argument("--out", required=True, help="JSON to write (M, its diagonal, b0)")
+    p.set_defaults(func=cmd_identify_inertia)
 
     p = sub.add_parser("experiment", help="synthetic experiments on a plant FMU")
     p.add_argument("kind", choices=["friction"], help="friction: constant-velocity runs for identify-friction")
