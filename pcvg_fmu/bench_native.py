@@ -2,7 +2,7 @@
 
 In one run, :func:`bench_native` measures
 
-* the native controllers' doStep alone, in the C host ``tests/native_host.c`` (no Python in the process),
+* the native controllers' doStep alone, in the C host ``pcvg_fmu/native/native_host.c`` (no Python in the process),
   2 and 6 joints -- aim: PPC-VGFESO <= 2 us per doStep with 6 joints;
 * setReal + doStep + getReal through fmpy on the native controller against the same three calls on an
   EMPTY native FMI 2 FMU (``pcvg_fmu/native/empty_fmi2.c``: the FMI call floor of a Python master);
@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
 import subprocess
 import sys
@@ -40,7 +39,7 @@ __all__ = ["HOST_SOURCE", "EMPTY_SOURCE", "Extracted", "extract_fmu", "compile_h
 
 ROOT = Path(__file__).resolve().parent.parent
 #: The C master (a test file: it is only in a source checkout).
-HOST_SOURCE = ROOT / "tests" / "native_host.c"
+HOST_SOURCE = Path(__file__).resolve().parent / "native" / "native_host.c"
 EMPTY_SOURCE = Path(__file__).resolve().parent / "native" / "empty_fmi2.c"
 
 #: The aims the figures are printed next to.
@@ -88,11 +87,11 @@ def extract_fmu(fmu, into) -> Extracted:
 
 
 def compile_host(out_dir) -> Path:
-    """Compile tests/native_host.c into ``out_dir``/native_host (CompilerMissing if there is no compiler)."""
+    """Compile pcvg_fmu/native/native_host.c into ``out_dir``/native_host (CompilerMissing if there is no compiler)."""
     from .fmi import ccompiler
 
     if not HOST_SOURCE.is_file():
-        raise FileNotFoundError(f"{HOST_SOURCE}: the C host is in the source checkout's tests/ folder")
+        raise FileNotFoundError(f"{HOST_SOURCE}: the C host source is missing from this installation")
     return ccompiler.compile_program([HOST_SOURCE], Path(out_dir) / "native_host",
                                      include_dirs=[ccompiler.fmi_headers()], libs=HOST_LIBS)
 
@@ -104,7 +103,7 @@ def _vrs(fmu: Extracted, base: str, n: int) -> str:
 def host_config(path, controller: Extracted, n: int, *, plant: Extracted | None = None, steps: int = 10000,
                 h: float = 1e-3, controller_params=None, plant_params=None, fixed=None, out=None,
                 reference=(0.05, math.pi), with_io: bool = True) -> Path:
-    """Write the host's configuration (see the top of tests/native_host.c); ``with_io=False``: no value
+    """Write the host's configuration (see the top of pcvg_fmu/native/native_host.c); ``with_io=False``: no value
     references (the cycles mode on an FMU without controller inputs, a plant)."""
     lines = [f"controller_so {controller.so}", f"controller_guid {controller.guid}",
              f"controller_resources {controller.resources}", f"n {n}", f"h {h!r}", f"steps {int(steps)}",
@@ -147,7 +146,7 @@ def read_rows(path, n: int):
     return np.fromfile(path, dtype=np.float64).reshape(-1, 1 + 2 * n)
 
 
-def has_libpython(binary) -> bool:
+def has_libpython(binary) -> bool | None:
     """True if ``ldd binary`` lists a libpython (None if ldd is not there)."""
     ldd = shutil.which("ldd")
     if ldd is None:
@@ -571,10 +570,13 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
 
         # 2. set + doStep + get through fmpy: native controller vs the empty FMU
         res["fmpy_set_dostep_get_us"] = {}
-        for n in (2, 6):
-            res["fmpy_set_dostep_get_us"][f"ppc_vgfeso{n}"] = fmpy_set_step_get_us(
-                extracted(fmu_path(fmu_dir, "ppc_vgfeso", n, native=True)), n)
-            res["fmpy_set_dostep_get_us"][f"empty{n}"] = fmpy_set_step_get_us(empty_c[n], n)
+        probe = res["fmpy_probe"] = "ppc_vgfeso" if "ppc_vgfeso" in kinds else kinds[0]
+        for n in (2, 6):                # interleaved rounds, best of each: the machine may be shared
+            native = extracted(fmu_path(fmu_dir, probe, n, native=True))
+            rounds = [(fmpy_set_step_get_us(native, n, repeat=2), fmpy_set_step_get_us(empty_c[n], n, repeat=2))
+                      for _ in range(3)]
+            res["fmpy_set_dostep_get_us"][f"{probe}{n}"] = min(r[0] for r in rounds)
+            res["fmpy_set_dostep_get_us"][f"empty{n}"] = min(r[1] for r in rounds)
 
         # 3. the 10 s two-link loop
         loops = {}
@@ -626,8 +628,10 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
             reference = case.controller_reference()
             steps = int(round(case.duration / case.sample_period))
             _, ref_s = _timed(lambda: [reference.evaluate(k * case.sample_period) for k in range(steps)])
+            grid = [k * case.sample_period for k in range(steps)]
+            post_s = _timed(lambda: case.desired_points(grid))[1] if case.cartesian else 0.0
             res["elfin_case3"] = {"sim_s": case.duration, "reference_evaluation_s": ref_s,
-                                  "ensure_fmus_s": ensure_s, "kinds": {}}
+                                  "ensure_fmus_s": ensure_s, "desired_points_s": post_s, "kinds": {}}
             for kind in kinds:
                 timer = StepTimer()
                 _, wall = _timed(lambda: cosimulate_elfin_case(case, kind, fmu_dir=fmu_dir, native=True,
@@ -640,9 +644,10 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
             res["elfin_case3"] = None
 
         # 5. our master's overhead vs the FMI call floor, and libcosim, on two empty FMUs
-        floor = fmpy_floor_per_step_us(empty_c[2], empty_p, 2)
+        rounds = [(fmpy_floor_per_step_us(empty_c[2], empty_p, 2, repeat=2),
+                   _master_empty_per_step_us(empty_c[2].fmu, empty_p.fmu, 2, repeat=2)) for _ in range(3)]
+        floor, master = min(r[0] for r in rounds), min(r[1] for r in rounds)      # interleaved, best of each
         raw = ctypes_floor_per_step_us(empty_c[2], empty_p, 2)
-        master = _master_empty_per_step_us(empty_c[2].fmu, empty_p.fmu, 2)
         try:
             lc = run_libcosim(empty_c[2].fmu, empty_p.fmu, 2, 10.0)
             libcosim_us = None if lc is None else lc["wall_s"] / 10000 * 1e6
@@ -677,8 +682,8 @@ def _print(report, res, kinds, get_kind) -> None:
     report("setReal + doStep + getReal through fmpy (us per step)")
     f = res["fmpy_set_dostep_get_us"]
     for n in (2, 6):
-        native, empty = f[f"ppc_vgfeso{n}"], f[f"empty{n}"]
-        report(f"  {n} joints: native PPC-VGFESO {native:.3g} us, empty FMU (FMI floor) {empty:.3g} us, "
+        native, empty = f[f"{res['fmpy_probe']}{n}"], f[f"empty{n}"]
+        report(f"  {n} joints: native {get_kind(res['fmpy_probe']).title} {native:.3g} us, empty FMU (FMI floor) {empty:.3g} us, "
                f"ratio {native / empty:.2f}, the controller's own share {native - empty:.3g} us")
     report("")
     report("10 s two-link closed loop (paper case), wall s (in parentheses: the stepping loop alone)")
@@ -704,8 +709,10 @@ def _print(report, res, kinds, get_kind) -> None:
         for kind, row in e["kinds"].items():
             report(f"  {kind:12s} {row['wall_per_sim_s']:.3g} (stepping alone {row['stepping_per_sim_s']:.3g}; "
                    f"{row['wall_s']:.3g} s) {_aim(row['wall_per_sim_s'] <= AIMS['elfin_case3_wall_per_sim_s'])}")
-        report(f"  of which the Python Cartesian reference alone: {e['reference_evaluation_s'] / e['sim_s']:.3g} s "
-               f"per simulated s; the FMU freshness check (ensure_fmus): {e['ensure_fmus_s']:.3g} s per run")
+        report(f"  of which: the reference's evaluate() alone {e['reference_evaluation_s'] / e['sim_s']:.3g} s per "
+               f"simulated s (in the stepping); after the run, the desired tool points (case.desired_points, one "
+               f"Python call per sample) {e['desired_points_s']:.3g} s; the FMU freshness check (ensure_fmus) "
+               f"{e['ensure_fmus_s']:.3g} s")
     else:
         report("Elfin3 Case 3 with native FMUs: not measured (see the notes)")
     report("")

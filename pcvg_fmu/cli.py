@@ -396,6 +396,11 @@ def cmd_theorem1(args) -> int:
 
 
 def cmd_bench(args) -> int:
+    if args.native:
+        from .bench_native import bench_native
+
+        bench_native(fmu_dir=args.fmu_dir)
+        return 0
     from .bench import main as bench
 
     bench(fmu=args.fmu, fmu_dir=args.fmu_dir, cycles=args.cycles)
@@ -498,6 +503,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cycles", type=int, nargs="?", const=1000, default=None, metavar="N",
                    help="only N instantiate/close cycles of a controller + plant FMU pair: RSS, folders, time "
                         "(default N 1000)")
+    p.add_argument("--native", action="store_true",
+                   help="only the native FMUs: doStep in a C host, the FMI call floor, the closed loops in our "
+                        "master, libcosim, a C host and with the Python FMUs, the Elfin3 Case 3 loop")
     p.set_defaults(func=cmd_bench)
     return parser
 

@@ -1,4 +1,4 @@
-"""The native FMUs in other hosts: a C master with no Python (tests/native_host.c), libcosim, Ecos and fmpy's FMI 3.
+"""The native FMUs in other hosts: a C master with no Python (pcvg_fmu/native/native_host.c), libcosim, Ecos and fmpy's FMI 3.
 
 * The C host runs the paper's two-link loop (native controller + native plant, Gauss-Seidel, the paper's
   reference computed in C) and must give the q and tau of our master with the pythonfmu FMUs (asserted to
@@ -44,7 +44,7 @@ pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler: 
 
 KINDS = ("ppc_vgfeso", "adrc", "pid")
 TOL = 1e-9
-#: Our master's time k * h for the libcosim / Ecos comparison (their rows come after each step).
+#: Macro steps of the 10 s loop at 1 ms.
 STEPS = 10000
 
 
@@ -265,10 +265,10 @@ def ecos(tmp_path_factory):
         pytest.skip(f"libtbb.so.12 is not in {lib} (pip install tbb): Ecos's libecosc.so needs it")
     binaries = Path(spec.origin).parent / "binaries"
     work = tmp_path_factory.mktemp("ecos")
-    for name in ("proxyfmu", "ecos"):
-        if (binaries / name).exists():
-            shutil.copy2(binaries / name, work / name)
-            (work / name).chmod((work / name).stat().st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
+    # the wheel's binaries/proxyfmu has no executable bit; an executable copy in Ecos's working directory is the
+    # one it starts (the ecos command-line program, also not executable in the wheel, is not used here)
+    shutil.copy2(binaries / "proxyfmu", work / "proxyfmu")
+    (work / "proxyfmu").chmod((work / "proxyfmu").stat().st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
     environ = dict(os.environ, LD_LIBRARY_PATH=os.pathsep.join(
         p for p in (str(lib), os.environ.get("LD_LIBRARY_PATH", "")) if p))
     return {"cwd": work, "env": environ}

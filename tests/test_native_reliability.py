@@ -1,6 +1,6 @@
 """Reliability of the native (C) FMUs: long runs, many instances, hostile values.
 
-* Soak: 10^6 steps of each native FMI 2 controller (2 and 6 joints) in the C host (tests/native_host.c,
+* Soak: 10^6 steps of each native FMI 2 controller (2 and 6 joints) in the C host (pcvg_fmu/native/native_host.c,
   no Python in the process; through fmpy a million steps would take minutes): every status OK, every
   torque finite, and the host's VmRSS flat within 1 MiB between the end of a warm-up and the end.
 * Cycles: 10,000 instantiate / initialise / 10 doSteps / terminate / free cycles of each native controller

@@ -77,6 +77,8 @@ import shutil
 import sys
 import tempfile
 import weakref
+
+from fmpy.fmi1 import FMICallException
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -548,8 +550,6 @@ class Cosimulation:
     # ------------------------------------------------------------ FMI calls
     def _call(self, inst: FmuInstance, function: str, *args, **kwargs):
         """Every FMI call of the master goes through here: any status above warning becomes a CosimError."""
-        from fmpy.fmi1 import FMICallException
-
         if inst.failed:
             raise CosimError(inst.name, function, 3, inst.messages + ["the FMU failed before; not called again"],
                              self.time)

@@ -60,6 +60,10 @@ int pcvg_set(pcvg_state *s, int index, double value, char *msg)
 {
     char name[64];
     int causality = pcvg_index_causality(index);
+    if (causality == PCVG_INPUT && s->v.phase != PCVG_TERMINATED) {
+        s->v.value[index] = value;          /* the hot path: an input while running, no message to build */
+        return PCVG_OK;
+    }
     pcvg_index_name(index, name, sizeof name);
     if (s->v.phase == PCVG_TERMINATED) {
         snprintf(msg, PCVG_MSG, "%s: no value can be set after terminate", name);

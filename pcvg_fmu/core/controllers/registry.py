@@ -289,5 +289,10 @@ def params_from_flat(key: str, n_joints: int, values: dict):
             raise ParameterError(f"unknown parameter {flat!r} for {key}")
     kw.update({k: tuple(v) for k, v in per_joint.items()})
     if gamma is not None:
+        for k, fname in enumerate(_FRICTION_NAMES):       # named here: FrictionModel's own ValueError names no joint
+            rng = PARAMETER_RANGES[fname]
+            for i in range(n_joints):
+                if not rng.ok(float(gamma[i, k])):
+                    raise ParameterError(f"{fname}[{i + 1}] = {float(gamma[i, k])}: {rng.rule}")
         kw["friction"] = FrictionModel(gamma)
     return cls(**kw)

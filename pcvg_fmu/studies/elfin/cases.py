@@ -199,7 +199,8 @@ class ElfinCase:
 
     def desired_points(self, t) -> np.ndarray:
         """Desired tool points at the times ``t`` (shape (T,)): array (T, 3) in m."""
-        return np.array([self.desired_point(x) for x in np.asarray(t, dtype=float)]).reshape(-1, 3)
+        t = np.maximum(np.asarray(t, dtype=float).reshape(-1) - self.lead_in, 0.0)
+        return np.asarray(self.square()._cartesian_arrays(t)[0], dtype=float).reshape(-1, 3)
 
     @property
     def score_window(self) -> tuple:

@@ -1,0 +1,152 @@
+"""What ``pcvg tune`` learns about the user's plant FMU before it searches: its layout, torque limits, b0
+and friction.
+
+The plant is a black box: any FMI 2.0 co-simulation FMU with inputs ``tau[i]`` and outputs ``q[i]``,
+``dq[i]``, i = 1..n.  From it:
+
+* torque limits: its ``torque_limit[i]`` or ``effort_limit[i]`` parameters (start values, or the
+  user's plant values), else none (the controller FMU's start values then stay);
+* b0 = 1/M_ii at the start pose (:func:`pcvg_fmu.studies.inertia_experiment.identify_inertia`: torque
+  pulses from rest);
+* the friction model (PPC-VGFESO only): the paper's Section 5.2 procedure joint by joint,
+  :func:`pcvg_fmu.studies.friction_experiment.run_friction_experiment` then
+  :func:`pcvg_fmu.identification.identify_friction`, the joints in parallel on the executor.  The
+  experiment's loop gains are scaled by the identified inertias (:func:`friction_experiment_for`), so
+  that the same experiment is stable on a 0.05 kg m^2 wrist and on a 3 kg m^2 shoulder.
+"""
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..io import InputError
+
+__all__ = ["PlantInfo", "inspect_plant", "identify_b0", "identify_friction_model", "friction_experiment_for",
+           "FRICTION_SPEEDS"]
+
+#: Speeds of the friction experiment (rad/s), each run both ways (as the friction tests of this project).
+FRICTION_SPEEDS = (0.003, 0.008, 0.02, 0.06, 0.15, 0.4, 1.0)
+#: Seconds at each speed, and the smallest position span of a run (rad).
+FRICTION_HOLD = 1.0
+FRICTION_MIN_SPAN = 0.01
+#: Loop gains of the friction experiment per kg m^2 of the joint's inertia: the velocity loop of the tested
+#: joint (kv: 300 rad/s of bandwidth, kiv/kv = 10 /s) and the position hold of the others (PID with
+#: kp/M = 3000 /s^2, ki/M = 3000 /s^3, kd/M = 200 /s).  For the two-link's joint 2 (0.85 kg m^2) they are
+#: within 20 % of :class:`FrictionExperiment`'s defaults.
+EXPERIMENT_GAINS_PER_INERTIA = {"kv": 300.0, "kiv": 3000.0, "kp": 3000.0, "ki": 3000.0, "kd": 200.0}
+
+
+@dataclass(frozen=True)
+class PlantInfo:
+    """Layout and limits of a plant FMU: ``n`` joints, parameter start values, torque limits (inf: none)."""
+
+    path: str
+    n_joints: int
+    parameters: dict
+    torque_limit: tuple
+    limit_parameter: str | None
+
+    def start_pose(self, plant_values: dict) -> list | None:
+        names = [f"q0[{i}]" for i in range(1, self.n_joints + 1)]
+        if not all(n in self.parameters for n in names):
+            return None
+        return [float(plant_values.get(n, self.parameters[n])) for n in names]
+
+
+def inspect_plant(path, plant_values: dict | None = None) -> PlantInfo:
+    """The plant FMU's layout; :class:`~pcvg_fmu.io.InputError` if it is not a plant of this contract."""
+    from fmpy import read_model_description
+
+    from ..io import check_fmu_file
+
+    check_fmu_file(path)
+    try:
+        md = read_model_description(str(path))
+    except Exception as exc:                     # fmpy's schema or consistency checks
+        raise InputError(f"{path}: invalid modelDescription.xml: {exc}") from None
+    if md.fmiVersion != "2.0" or md.coSimulation is None:
+        raise InputError(f"{path}: the plant must be an FMI 2.0 co-simulation FMU (this is FMI {md.fmiVersion}"
+                         f"{'' if md.coSimulation else ', no co-simulation'})")
+    causality = {v.name: v.causality for v in md.modelVariables}
+    n = sum(1 for name, c in causality.items() if c == "output" and name.startswith("q["))
+    need = [f"{b}[{i}]" for i in range(1, n + 1) for b in ("tau", "q", "dq")]
+    want = {"tau": "input", "q": "output", "dq": "output"}
+    if n == 0 or any(causality.get(v) != want[v.partition("[")[0]] for v in need):
+        missing = [v for v in need if causality.get(v) != want[v.partition("[")[0]]] if n else ["tau[1]", "q[1]"]
+        raise InputError(f"{path}: a plant FMU needs inputs tau[i] and outputs q[i], dq[i] (i = 1..n); "
+                         f"missing or of another causality: {', '.join(missing[:4])}")
+    params = {v.name: float(v.start) for v in md.modelVariables
+              if v.causality == "parameter" and v.type == "Real" and v.start is not None}
+    values = dict(plant_values or {})
+    unknown = sorted(k for k in values if k not in params)
+    if unknown:
+        raise InputError(f"{path}: the plant has no parameter {', '.join(map(repr, unknown[:3]))}")
+    limit, which = [], None
+    for name in ("torque_limit", "effort_limit"):
+        if all(f"{name}[{i}]" in params for i in range(1, n + 1)):
+            which = name
+            limit = [float(values.get(f"{name}[{i}]", params[f"{name}[{i}]"])) for i in range(1, n + 1)]
+            break
+    return PlantInfo(str(path), n, params, tuple(limit) if limit else (math.inf,) * n, which)
+
+
+def identify_b0(plant: PlantInfo, plant_values: dict) -> dict:
+    """b0 = 1/M_ii at the plant's start pose, from torque pulses (returns the estimate's figures)."""
+    from ..studies.inertia_experiment import identify_inertia
+
+    try:
+        est = identify_inertia(plant.path, None, plant_values=plant_values)
+    except ValueError as exc:
+        raise InputError(f"{plant.path}: inertia identification failed: {exc}") from None
+    b0 = np.asarray(est["b0"], dtype=float)
+    if not np.all(np.isfinite(b0)) or np.any(b0 <= 0):
+        raise InputError(f"{plant.path}: inertia identification gave b0 = {b0.tolist()} (not finite and > 0): "
+                         "give b0 with --set controller.b0[i]=VALUE")
+    return {"b0": b0.tolist(), "M_diag": np.asarray(est["M_diag"]).tolist(), "pose": list(est["pose"]),
+            "method": "identify_inertia: torque pulses from rest at the start pose"}
+
+
+def friction_experiment_for(joint: int, m_diag, base=None):
+    """A :class:`FrictionExperiment` for ``joint`` (1-based) with loop gains scaled by the inertias ``m_diag``."""
+    from ..studies.friction_experiment import FrictionExperiment
+
+    base = base or FrictionExperiment(velocities=FRICTION_SPEEDS, hold=FRICTION_HOLD, min_span=FRICTION_MIN_SPAN)
+    m = [float(x) for x in m_diag]
+    mj = m[joint - 1]
+    others = [x for i, x in enumerate(m) if i != joint - 1] or [mj]
+    mh = min(others)
+    g = EXPERIMENT_GAINS_PER_INERTIA
+    return replace(base, kv=g["kv"] * mj, kiv=g["kiv"] * mj, kp=g["kp"] * mh, ki=g["ki"] * mh, kd=g["kd"] * mh)
+
+
+def _friction_job(args) -> dict:
+    """One joint's experiment and fit (runs in a worker): ``(plant, joint, plant_values, experiment, seed)``."""
+    from ..identification import identify_friction
+    from ..studies.friction_experiment import run_friction_experiment
+
+    plant, joint, values, exp, seed = args
+    with tempfile.TemporaryDirectory(prefix="pcvg_tune_friction_") as tmp:
+        csv, out = os.path.join(tmp, f"joint{joint}.csv"), os.path.join(tmp, f"joint{joint}.json")
+        try:
+            run_friction_experiment(plant, joint, exp, csv, plant_values=values)
+            fit = identify_friction(csv, out, png=None, seed=seed)
+        except Exception as exc:                 # a failed joint falls back to no friction model
+            return {"joint": joint, "gamma": [0.0] * 6, "ok": False, "error": " ".join(str(exc).split())}
+    return {"joint": joint, "gamma": [float(g) for g in fit.model.gamma[0]], "ok": True, "rms": float(fit.rms),
+            "r2": float(fit.r2), "n_segments": int(fit.n_segments)}
+
+
+def identify_friction_model(plant: PlantInfo, plant_values: dict, m_diag, executor, seed: int = 0) -> dict:
+    """The friction model (10) of every joint, identified on the plant FMU (the joints in parallel).
+
+    A joint whose experiment or fit fails gets no friction model (zeros), and the report says why.
+    """
+    jobs = [(plant.path, j, dict(plant_values), friction_experiment_for(j, m_diag), seed)
+            for j in range(1, plant.n_joints + 1)]
+    fits = executor.map(_friction_job, jobs)
+    return {"source": "identified: pcvg experiment friction + identify-friction on each joint",
+            "speeds_rad_s": list(FRICTION_SPEEDS), "joints": fits, "gamma": [f["gamma"] for f in fits]}
