@@ -171,6 +171,21 @@ def _top_level_imports(tree) -> set[str]:
     return names
 
 
+def _installed(module: str) -> bool:
+    """True if ``module`` can be imported from this Python's paths (not merely present in ``sys.modules``:
+    a pythonfmu FMU run in this process leaves its bundled package imported after its folder is gone)."""
+    import importlib.machinery
+    import sys
+
+    if module in sys.builtin_module_names:
+        return True
+    try:
+        return importlib.machinery.PathFinder.find_spec(module) is not None or \
+            importlib.machinery.FrozenImporter.find_spec(module) is not None
+    except (ImportError, ValueError):
+        return False
+
+
 def check_fmu_file(path) -> dict:
     """Check that ``path`` is an FMI 2.0 co-simulation FMU this machine can run; return what it found.
 
@@ -261,11 +276,9 @@ def check_fmu_file(path) -> dict:
                 tree = ast.parse(zf.read(source), filename=source)
             except (SyntaxError, ValueError) as exc:
                 raise bad(f"{source}: not valid Python ({exc})") from None
-            import importlib.util
-
             for top in sorted(_top_level_imports(tree)):
                 bundled = f"resources/{top}.py" in names or any(n.startswith(f"resources/{top}/") for n in names)
-                if not bundled and importlib.util.find_spec(top) is None:
+                if not bundled and not _installed(top):
                     raise bad(f"{source} imports {top!r}, which is neither bundled in resources/ nor installed: "
                               "its Python resources are incomplete")
     return {"model_identifier": mid, "guid": guid, "fmi_version": version, "generation_tool": tool,

@@ -309,6 +309,8 @@ class FmuInstance:
     failed: bool = False
     initialised: bool = False
     freed: bool = False
+    #: The per-step calls without fmpy's per-call wrapping (:class:`_RawCalls`), set when the loop is planned.
+    raw: object = None
 
     def value_reference(self, var: str) -> int:
         try:
@@ -317,6 +319,44 @@ class FmuInstance:
             close = [v for v in self.vr if v.split("[")[0] == var.split("[")[0]][:6]
             hint = f" (did you mean {', '.join(close)}?)" if close else ""
             raise ValueError(f"FMU '{self.name}' has no variable {var!r}{hint}") from None
+
+
+class _RawCalls:
+    """The per-step FMI 2 calls of one FMU with ctypes arrays built once.
+
+    fmpy's ``setReal``/``getReal``/``doStep`` build their ctypes arrays and check the status in Python on
+    every call; the master's step calls the same library functions (whose argument types fmpy has set)
+    directly, with arrays made when the loop is planned, and checks the status itself.  Semantics are the
+    same: the values passed and read are the same doubles.
+    """
+
+    def __init__(self, slave, read_vrs, read_bools):
+        from ctypes import c_double, c_int, c_uint
+
+        dll = slave.dll
+        self.comp = slave.component
+        self._set_real, self._get_real = dll.fmi2SetReal, dll.fmi2GetReal
+        self._get_boolean, self.do_step = dll.fmi2GetBoolean, dll.fmi2DoStep
+        self._c_uint, self._c_double = c_uint, c_double
+        self._reals = ((c_uint * len(read_vrs))(*read_vrs), len(read_vrs), (c_double * len(read_vrs))())
+        self._bools = ((c_uint * len(read_bools))(*read_bools), len(read_bools), (c_int * len(read_bools))())
+        self._sets = {}
+
+    def set_real(self, key, vrs, values) -> int:
+        entry = self._sets.get(key)
+        if entry is None or entry[1] != len(vrs):
+            entry = self._sets[key] = ((self._c_uint * len(vrs))(*vrs), len(vrs), (self._c_double * len(vrs))())
+        arr, n, buf = entry
+        buf[:] = values
+        return self._set_real(self.comp, arr, n, buf)
+
+    def get_real(self):
+        arr, n, buf = self._reals
+        return self._get_real(self.comp, arr, n, buf), buf[:]
+
+    def get_boolean(self):
+        arr, n, buf = self._bools
+        return self._get_boolean(self.comp, arr, n, buf), [float(b) for b in buf]
 
 
 @dataclass
@@ -610,6 +650,9 @@ class Cosimulation:
         self._read_vrs = {name: [v for v in vrs if v not in self.fmus[name].booleans] for name, vrs in needed.items()}
         self._read_bools = {name: [v for v in vrs if v in self.fmus[name].booleans] for name, vrs in needed.items()}
         self._pos = {name: {vr: k for k, vr in enumerate(vrs)} for name, vrs in needed.items()}
+        for name, inst in self.fmus.items():
+            if not isinstance(inst, PythonBlock) and hasattr(inst.slave, "dll"):
+                inst.raw = _RawCalls(inst.slave, self._read_vrs[name], self._read_bools[name])
         self._values = {}
         for inst in self.fmus.values():
             self._values[inst.name] = []
@@ -627,6 +670,20 @@ class Cosimulation:
             self._values[inst.name] = [inst.values[vr] for vr in self._read_vrs[inst.name]]
             return
         vrs, bools = self._read_vrs[inst.name], self._read_bools[inst.name]
+        raw = inst.raw
+        if raw is not None and not (inst.failed or inst.freed):
+            values = []
+            if vrs:
+                status, values = raw.get_real()
+                if status > 1:
+                    self._raw_failure(inst, "getReal", status)
+            if bools:
+                status, flags = raw.get_boolean()
+                if status > 1:
+                    self._raw_failure(inst, "getBoolean", status)
+                values = values + flags
+            self._values[inst.name] = values
+            return
         if bools:
             values = self._call(inst, "getReal", vrs) if vrs else []
             self._values[inst.name] = list(values) + [float(b) for b in self._call(inst, "getBoolean", bools)]
@@ -652,22 +709,41 @@ class Cosimulation:
                 self._read(inst)
                 self._snap[inst.name] = self._values[inst.name]
                 continue
+            raw = inst.raw if not (inst.failed or inst.freed) else None
             if in_vrs:
-                self._call(inst, "setReal", in_vrs, values)
+                if raw is not None:
+                    status = raw.set_real(k, in_vrs, values)
+                    if status > 1:
+                        self._raw_failure(inst, "setReal", status)
+                else:
+                    self._call(inst, "setReal", in_vrs, values)
             if not inst.sampled:
                 self._read(inst)
                 row_values = self._values[inst.name]
-                self._call(inst, "doStep", t, h)
+                self._do_step(inst, raw, t, h)
                 self._read(inst)
                 self._snap[inst.name] = row_values
             else:
-                self._call(inst, "doStep", t, h)
+                self._do_step(inst, raw, t, h)
                 self._read(inst)
                 self._snap[inst.name] = self._values[inst.name]
         row = [t] + (ref_values or []) + [self._snap[f][i] for f, i in self._rec_index]
         self._k += 1
         self.time = self.start_time + self._k * h
         return row
+
+    def _do_step(self, inst, raw, t, h) -> None:
+        if raw is None:
+            self._call(inst, "doStep", t, h)
+            return
+        status = raw.do_step(raw.comp, t, h, 1)
+        if status > 1:
+            self._raw_failure(inst, "doStep", status)
+
+    def _raw_failure(self, inst, function, status) -> None:
+        """What :meth:`_call` does with a status above warning, for the calls made through :class:`_RawCalls`."""
+        inst.failed = status >= FMI_ERROR
+        raise CosimError(inst.name, function, status, inst.messages, self.time)
 
     def get(self, name: str, variables) -> list[float]:
         """Current values of ``name``'s Real ``variables`` (through the status checker)."""
