@@ -48,24 +48,10 @@ def pytest_configure(config):
         os.environ[EXTRACT_DIR_ENV] = folder
 
 
-# KNOWN DEFECT, NOT FIXED (issue 8, "crashes at exit"): after every test of the full suite has passed and
-# been reported, glibc sometimes finds the C heap corrupted while libgfortran's exit handler frees its
-# units ("corrupted double-linked list", SIGABRT, exit 134): 2 of the last 4 full runs on this machine.
-# Neither half of the suite does it alone (595 fast tests, or the 16 slow ones, each exit 0, also under
-# glibc's checking allocator), so it needs the many pythonfmu instances of the whole suite in one process.
-# The known over-releases of pythonfmu 0.7 are answered (pcvg_fmu/fmi/compat.py); the remaining one is
-# not found.  Until it is, the test process leaves with pytest's own status once pytest has written its
-# report, so that a crash after the report does not turn a passing suite red.  PCVG_TEST_NORMAL_EXIT=1
-# runs the normal interpreter exit (to reproduce the crash).
-def pytest_sessionfinish(session, exitstatus):
-    session.config._pcvg_exit_status = int(exitstatus)
-
-
 @pytest.hookimpl(trylast=True)
 def pytest_unconfigure(config):
     import os
     import shutil
-    import sys
 
     from pcvg_fmu.fmi.master import EXTRACT_DIR_ENV
 
@@ -74,8 +60,3 @@ def pytest_unconfigure(config):
         shutil.rmtree(folder, ignore_errors=True)
         if os.environ.get(EXTRACT_DIR_ENV) == folder:
             del os.environ[EXTRACT_DIR_ENV]
-    status = getattr(config, "_pcvg_exit_status", None)
-    if status is not None and os.environ.get("PCVG_TEST_NORMAL_EXIT") != "1":
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(status)
