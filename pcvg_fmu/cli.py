@@ -131,11 +131,34 @@ def cmd_reproduce(args) -> int:
 def cmd_build(args) -> int:
     from .fmi.build import build_all
 
+    from .core.controllers.registry import KIND_ORDER
+    from .io import InputError
+
     if args.friction:
         _friction_model(args.friction)
-    for path in build_all(args.out, tuple(args.joints), progress=lambda k, n, name: _log(f"[{k}/{n}] {name}.fmu"),
-                          friction=args.friction, friction_joint=args.friction_joint,
-                          native=False if args.python_only else None, note=_log):
+    values, kinds = None, KIND_ORDER
+    if args.start_values:
+        from .fmi.loops import load_start_values
+
+        from .io import load_json_file
+
+        values = dict(load_start_values(args.start_values).get("controller") or {})
+        if not values:
+            raise InputError(f"{args.start_values}: no 'controller' section to bake into the controller FMUs")
+        report = load_json_file(args.start_values).get("report")
+        kind = report.get("controller") if isinstance(report, dict) else None
+        if kind is not None:
+            kinds = (kind,)
+    try:
+        built = build_all(args.out, tuple(args.joints), kinds=kinds,
+                          progress=lambda k, n, name: _log(f"[{k}/{n}] {name}.fmu"), friction=args.friction,
+                          friction_joint=args.friction_joint, native=False if args.python_only else None,
+                          note=_log, start_values=values)
+    except ValueError as exc:
+        if values is None:
+            raise
+        raise InputError(f"{args.start_values}: {exc}") from None
+    for path in built:
         print(path)
     return 0
 
@@ -441,6 +464,8 @@ def build_parser() -> argparse.ArgumentParser:
                                       "FMUs as start values")
     p.add_argument("--friction-joint", type=int, help="joint of a one-joint friction file")
     p.add_argument("--python-only", action="store_true", help="only the pythonfmu FMUs, not their native (C) twins")
+    p.add_argument("--start-values", help="JSON with a 'controller' section (pcvg tune's tuned.json) baked into the "
+                                          "controller FMUs that have those parameters")
     p.set_defaults(func=cmd_build)
 
     p = sub.add_parser("simulate", help="co-simulate any controller FMU with any plant FMU")

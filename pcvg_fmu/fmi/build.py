@@ -267,19 +267,32 @@ def default_start_values(kind: str, n_joints: int, friction=None, friction_joint
     return values
 
 
+def start_values_for(kind: str, n_joints: int, values: dict) -> dict:
+    """The entries of ``values`` (``{"k2[1]": 30, ...}``) that controller ``kind`` with ``n_joints`` has; {} if
+    it lacks any of them (the file is for another controller or joint count)."""
+    from ..core.controllers.registry import default_params
+    from ..core.params import flat_params
+
+    names = flat_params(default_params(kind, n_joints))
+    return dict(values) if values and set(values) <= set(names) else {}
+
+
 def fmu_specs(joints=(2, 6), kinds=KIND_ORDER, plants=("two_link", "elfin3"), reference=True, friction=None,
-              friction_joint=None, python=True, native=(2, 3)) -> list:
+              friction_joint=None, python=True, native=(2, 3), start_values=None) -> list:
     """The specs of the FMUs to build: ``kinds`` x ``joints`` controllers, then ``plants`` and the reference.
 
     ``python``: the pythonfmu FMUs; ``native``: the FMI versions of the native (C) twins to add, ``()`` for
-    none.
+    none.  ``start_values``: controller start values (``pcvg tune``'s ``controller`` section) baked into the
+    controller FMUs that have every one of those parameters.
     """
     from .native_build import NativeControllerSpec
 
     specs = []
     for n in joints:
         for k in kinds:
-            values = tuple(sorted(default_start_values(k, n, friction, friction_joint).items()))
+            merged = default_start_values(k, n, friction, friction_joint)
+            merged.update(start_values_for(k, n, start_values or {}))
+            values = tuple(sorted(merged.items()))
             if python:
                 specs.append(ControllerSpec(k, n, values))
             specs += [NativeControllerSpec(k, n, fmi, values) for fmi in native]
@@ -318,7 +331,7 @@ def ensure_fmus(fmu_dir=DEFAULT_OUT, kinds=KIND_ORDER, joints=(2,), plants=("two
 
 
 def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=KIND_ORDER, plants=True, progress=None,
-              friction=None, friction_joint=None, native=None, note=None) -> list[Path]:
+              friction=None, friction_joint=None, native=None, note=None, start_values=None) -> list[Path]:
     """Build the controller FMUs for ``joints`` x ``kinds`` and (``plants``) the plant and reference FMUs into ``out``.
 
     ``friction``: a friction parameters JSON (``pcvg identify-friction``) whose
@@ -332,8 +345,11 @@ def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=KIND_ORDER, plants=True, pro
         native = native_available()
         if not native and note:
             note(NO_COMPILER_NOTE)
+    if start_values and not any(start_values_for(k, n, start_values) for k in kinds for n in joints):
+        raise ValueError(f"the start values ({', '.join(sorted(start_values)[:4])}, ...) fit no controller of "
+                         f"{', '.join(kinds)} for {', '.join(map(str, joints))} joints")
     specs = fmu_specs(joints, kinds, tuple(PLANTS) if plants else (), bool(plants), friction, friction_joint,
-                      native=(2, 3) if native else ())
+                      native=(2, 3) if native else (), start_values=start_values)
     built = []
     for k, spec in enumerate(specs, start=1):
         if progress:

@@ -133,8 +133,12 @@ def cosimulate_case(case, kind: str, fmu_dir=None, progress=None, label: str | N
     return cosimulate_closed_loop(config, progress)
 
 
+#: The section of a start-values file that holds no values (``pcvg tune`` writes its report there).
+REPORT_SECTION = "report"
+
+
 def load_start_values(path) -> dict:
-    """``{"controller": {"k2[1]": 30, ...}, "plant": {...}}`` from a JSON file.
+    """``{"controller": {"k2[1]": 30, ...}, "plant": {...}}`` from a JSON file (a ``report`` section is skipped).
 
     A missing, empty or malformed file, or one whose values are not numbers,
     raises :class:`pcvg_fmu.io.InputError` naming the file.
@@ -145,6 +149,8 @@ def load_start_values(path) -> dict:
 
     data = load_json_file(path, "start-values file")
     shape = '{"controller": {name: value}, "plant": {...}}'
+    if isinstance(data, dict):
+        data = {k: v for k, v in data.items() if k != REPORT_SECTION}    # pcvg tune's report: not values
     if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
         raise InputError(f"{path}: expected {shape}")
     for fmu, values in data.items():
