@@ -266,12 +266,29 @@ def _native_twin(path) -> str:
     return str(twin)
 
 
-def cmd_simulate(args) -> int:
-    from .fmi.loops import load_start_values, simulate
-    from .io import InputError, check_writable_folder
+def _start_value_targets(args, n_joints=None) -> dict:
+    """``{"controller": {...}, "plant": {...}, "reference": {...}}`` from --start-values, --params and --set."""
+    from .fmi.loops import load_start_values
+    from .io import InputError
 
-    if args.native:
-        args.controller, args.plant = _native_twin(args.controller), _native_twin(args.plant)
+    values = load_start_values(args.start_values) if args.start_values else {}
+    unknown = sorted(set(values) - {"controller", "plant", "reference"})
+    if unknown:
+        raise InputError(f"{args.start_values}: unknown section {', '.join(map(repr, unknown))}: "
+                         "expected 'controller', 'plant' or 'reference'")
+    targets = {fmu: dict(values.get(fmu, {})) for fmu in ("controller", "plant", "reference")}
+    if getattr(args, "params", None):
+        targets["controller"].update(_friction_start_values(args.params, n_joints, args.friction_joint))
+    for key, v in _parse_assignments(args.set, "--set").items():
+        fmu, _, var = key.partition(".")
+        if fmu not in targets or not var:
+            raise ValueError(f"--set {key}: expected controller.NAME=VALUE, plant.NAME=VALUE or reference.NAME=VALUE")
+        targets[fmu][var] = v
+    return targets
+
+
+def _check_steps(args) -> None:
+    from .io import InputError
 
     _positive_finite("--stop-time", args.stop_time)
     _positive_finite("--step", args.step)
@@ -280,6 +297,74 @@ def cmd_simulate(args) -> int:
     if args.stop_time / args.step > _MAX_STEPS:
         raise InputError(f"--stop-time {args.stop_time:g} / --step {args.step:g}: more than {_MAX_STEPS:.0e} steps "
                          "(every row is kept in memory)")
+
+
+def _print_errors(data, n, out) -> None:
+    for j in range(1, n + 1):
+        e = data[f"q[{j}]"] - data[f"q_ref[{j}]"]
+        print(f"joint {j}: max |e| = {abs(e).max():.4g} rad, final e = {e[-1]:.3g} rad")
+    print(f"wrote {out}")
+
+
+def _simulate_engine(args) -> int:
+    """`pcvg simulate --engine E` on an SSP (--ssp) or on FMUs with libcosim or Ecos: pcvg_fmu.fmi.engines.run."""
+    from .fmi import engines
+    from .io import InputError, check_input_file, check_writable_folder
+
+    order = args.order or ("gauss-seidel" if args.engine == "pcvg" else "jacobi")
+    if args.ssp:
+        if args.controller or args.plant or args.native or args.reference:
+            raise InputError("--ssp carries the loop's FMUs and its reference: give --ssp alone, or --controller "
+                             "and --plant (and --reference)")
+        if args.params:
+            raise InputError("--params with --ssp: the friction file is mapped onto the joints of --controller; "
+                             "give the friction values with --start-values or --set")
+        source = str(check_input_file(args.ssp, "SSP archive"))
+        n = None
+    else:
+        if args.native:
+            args.controller, args.plant = _native_twin(args.controller), _native_twin(args.plant)
+        if args.reference and not args.reference.endswith(".fmu"):
+            raise InputError(f"--reference {args.reference}: --engine {args.engine} runs FMUs only: give a reference "
+                             "FMU, or none (the controller's q_ref[i], dq_ref[i], ddq_ref[i] keep their start values); "
+                             "'paper', CSV and expression references are Python references of --engine pcvg")
+        md = _check_fmu(args.controller)["model_description"]
+        _check_fmu(args.plant)
+        if args.reference:
+            _check_fmu(args.reference)
+        n = sum(1 for v in md.modelVariables if v.causality == "output" and v.name.startswith("tau["))
+        source = {"controller": args.controller, "plant": args.plant, "reference": args.reference}
+    for option, value in (("--stop-time", args.stop_time), ("--step", args.step)):
+        if value is not None:
+            _positive_finite(option, value)
+    if args.stop_time is not None and args.step is not None:
+        _check_steps(args)
+    targets = _start_value_targets(args, n)
+    check_writable_folder(Path(args.out).parent)
+    run = engines.run(args.engine, source, args.stop_time, args.step, order,
+                      {k: v for k, v in targets.items() if v}, args.out, progress=_progress(args))
+    _print_errors(run.data, sum(1 for c in run.columns() if c.startswith("q_ref[")), args.out)
+    stepping = f", stepping {run.stepping_s:.3g} s" if run.stepping_s is not None else ""
+    print(f"engine {run.engine}, {run.order} order, {len(run.data)} steps of {run.step_size:g} s: "
+          f"{run.wall_s:.3g} s{stepping}")
+    for note in run.notes:
+        print(f"note: {note}")
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from .fmi.loops import simulate
+    from .io import InputError, check_writable_folder
+
+    if not args.ssp and not (args.controller and args.plant):
+        raise InputError("give --controller and --plant, or --ssp")
+    if args.ssp or args.engine != "pcvg":
+        return _simulate_engine(args)
+    args.stop_time = 10.0 if args.stop_time is None else args.stop_time
+    args.step = 1e-3 if args.step is None else args.step
+    if args.native:
+        args.controller, args.plant = _native_twin(args.controller), _native_twin(args.plant)
+    _check_steps(args)
     md = _check_fmu(args.controller)["model_description"]
     _check_fmu(args.plant)
     ref_fmu = args.reference if args.reference and args.reference.endswith(".fmu") else None
@@ -288,32 +373,44 @@ def cmd_simulate(args) -> int:
     n = sum(1 for v in md.modelVariables if v.causality == "output" and v.name.startswith("tau["))
     if n == 0:
         raise ValueError(f"{args.controller}: no outputs tau[i]: not a controller FMU of this contract")
-    values = load_start_values(args.start_values) if args.start_values else {}
-    unknown = sorted(set(values) - {"controller", "plant", "reference"})
-    if unknown:
-        raise InputError(f"{args.start_values}: unknown section {', '.join(map(repr, unknown))}: "
-                         "expected 'controller', 'plant' or 'reference'")
-    cvals = dict(values.get("controller", {}))
-    pvals = dict(values.get("plant", {}))
-    if args.params:
-        cvals.update(_friction_start_values(args.params, n, args.friction_joint))
-    rvals = dict(values.get("reference", {}))
-    targets = {"controller": cvals, "plant": pvals, "reference": rvals}
-    for key, v in _parse_assignments(args.set, "--set").items():
-        fmu, _, var = key.partition(".")
-        if fmu not in targets or not var:
-            raise ValueError(f"--set {key}: expected controller.NAME=VALUE, plant.NAME=VALUE or reference.NAME=VALUE")
-        targets[fmu][var] = v
+    targets = _start_value_targets(args, n)
+    cvals, pvals, rvals = targets["controller"], targets["plant"], targets["reference"]
     reference = None if ref_fmu else _reference(args, n)
     check_writable_folder(Path(args.out).parent)
     result = simulate(args.controller, args.plant, reference, args.stop_time,
-                      args.step, controller_values=cvals, plant_values=pvals, order=args.order, out=args.out,
-                      progress=_progress(args), reference_fmu=ref_fmu, reference_values=rvals, n_joints=n)
+                      args.step, controller_values=cvals, plant_values=pvals, order=args.order or "gauss-seidel",
+                      out=args.out, progress=_progress(args), reference_fmu=ref_fmu, reference_values=rvals,
+                      n_joints=n)
     e = result.column("q") - result.column("q_ref")
     for j in range(n):
         print(f"joint {j + 1}: max |e| = {abs(e[:, j]).max():.4g} rad, final e = {e[-1, j]:.3g} rad")
     print(f"wrote {args.out}")
     return 0
+
+
+def cmd_export_ssp(args) -> int:
+    from .fmi.ssp import export_ssp, validate_ssp
+    from .io import check_writable_folder
+
+    if args.native:
+        args.controller, args.plant = _native_twin(args.controller), _native_twin(args.plant)
+    _check_steps(args)
+    for path in (args.controller, args.plant, args.reference):
+        if path:
+            _check_fmu(path)
+    targets = _start_value_targets(args)
+    check_writable_folder(Path(args.out).parent)
+    out = export_ssp(args.controller, args.plant, args.out, args.reference, {k: v for k, v in targets.items() if v},
+                     args.step, args.stop_time)
+    problems = validate_ssp(out)
+    for problem in problems:
+        print(f"pcvg: invalid SSP: {problem}", file=sys.stderr)
+    print(f"wrote {out}: controller {Path(args.controller).name}, plant {Path(args.plant).name}"
+          + (f", reference {Path(args.reference).name}" if args.reference else
+             " (no reference FMU: q_ref[i], dq_ref[i], ddq_ref[i] keep their start values)")
+          + f"; {sum(len(v) for v in targets.values())} start values; "
+          + ("valid against the SSP 1.0 XSDs" if not problems else f"{len(problems)} problems"))
+    return 1 if problems else 0
 
 
 def cmd_identify(args) -> int:
@@ -468,15 +565,25 @@ def build_parser() -> argparse.ArgumentParser:
                                           "controller FMUs that have those parameters")
     p.set_defaults(func=cmd_build)
 
-    p = sub.add_parser("simulate", help="co-simulate any controller FMU with any plant FMU")
-    p.add_argument("--controller", required=True, help="controller FMU (inputs q, q_ref, dq_ref, ddq_ref; outputs tau)")
-    p.add_argument("--plant", required=True, help="plant FMU (input tau; outputs q)")
+    p = sub.add_parser("simulate", help="co-simulate any controller FMU with any plant FMU, in our master, libcosim "
+                                        "or Ecos")
+    p.add_argument("--controller", help="controller FMU (inputs q, q_ref, dq_ref, ddq_ref; outputs tau)")
+    p.add_argument("--plant", help="plant FMU (input tau; outputs q)")
+    p.add_argument("--ssp", help="the loop as an SSP archive (pcvg export-ssp) instead of --controller, --plant and "
+                                 "--reference; --start-values and --set apply over its start values")
+    p.add_argument("--engine", choices=["pcvg", "libcosim", "ecos"], default="pcvg",
+                   help="pcvg: our master (default); libcosim (libcosimpy) or Ecos (ecospy), each in its own process, "
+                        "Jacobi order only (pip install -e \".[engines]\")")
     p.add_argument("--reference", help="'paper' (default), a CSV with time,q_ref[1],..., expressions of t "
                                        "separated by ';' (one for all joints or one per joint), or a reference FMU "
-                                       "(outputs q_ref[i], dq_ref[i], ddq_ref[i]; --set reference.NAME=VALUE)")
-    p.add_argument("--stop-time", type=float, default=10.0)
-    p.add_argument("--step", type=float, default=1e-3, help="communication step (s)")
-    p.add_argument("--order", choices=["gauss-seidel", "jacobi"], default="gauss-seidel")
+                                       "(outputs q_ref[i], dq_ref[i], ddq_ref[i]; --set reference.NAME=VALUE); with "
+                                       "--engine libcosim or ecos a reference FMU or none (q_ref etc. keep their "
+                                       "start values)")
+    p.add_argument("--stop-time", type=float, default=None, help="default 10 s (the SSP's stop time with --ssp)")
+    p.add_argument("--step", type=float, default=None,
+                   help="communication step (s; default 0.001, the SSP's step with --ssp)")
+    p.add_argument("--order", choices=["gauss-seidel", "jacobi"], default=None,
+                   help="default gauss-seidel with --engine pcvg, jacobi (their only order) with libcosim and ecos")
     p.add_argument("--start-values", help='JSON {"controller": {name: value}, "plant": {name: value}}')
     p.add_argument("--set", action="append", metavar="FMU.NAME=VALUE", help="one start value, e.g. controller.k2[1]=30")
     p.add_argument("--params", help="friction parameters JSON (from pcvg identify-friction) for the controller")
@@ -485,6 +592,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--native", action="store_true", help="use the native twins (NAME_fmi2.fmu beside each given FMU)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("export-ssp", help="the controller + plant (+ reference FMU) loop as an SSP 1.0 archive: "
+                                          "SystemStructure.ssd, the FMUs, the start values as .ssv")
+    p.add_argument("--controller", required=True, help="controller FMU (inputs q, q_ref, dq_ref, ddq_ref; outputs tau)")
+    p.add_argument("--plant", required=True, help="plant FMU (input tau; outputs q)")
+    p.add_argument("--reference", help="reference FMU (outputs q_ref[i], dq_ref[i], ddq_ref[i]); without it the "
+                                       "controller's reference inputs keep their start values (a constant set point)")
+    p.add_argument("--start-values", help='JSON {"controller": {name: value}, "plant": {...}, "reference": {...}}')
+    p.add_argument("--set", action="append", metavar="FMU.NAME=VALUE", help="one start value, e.g. plant.q0[1]=0.5")
+    p.add_argument("--stop-time", type=float, default=10.0, help="DefaultExperiment stop time (default 10 s)")
+    p.add_argument("--step", type=float, default=1e-3, help="communication step (s; default 0.001)")
+    p.add_argument("--native", action="store_true", help="pack the native twins (NAME_fmi2.fmu beside the given "
+                                                         "controller and plant FMUs)")
+    p.add_argument("--out", required=True, help="the archive to write, e.g. loop.ssp")
+    p.set_defaults(func=cmd_export_ssp)
 
     p = sub.add_parser("identify-friction", help="fit the friction model (10) to constant-velocity runs")
     p.add_argument("data", help="CSV with t, q, tau (or q[N], tau[N]); or a map with velocity, friction")
@@ -543,6 +665,7 @@ def main(argv=None) -> int:
     """Exit codes: 0 success; 1 the simulation failed (an FMU error); 2 usage or input error (bad
     option value, missing or corrupt input file, output folder not writable); 130 interrupted."""
     args = build_parser().parse_args(argv)
+    from .fmi.engines import EngineError, EngineUnavailable
     from .fmi.master import CosimError
     from .io import InputError
 
@@ -550,6 +673,12 @@ def main(argv=None) -> int:
         return args.func(args)
     except CosimError as exc:
         print(f"pcvg: FMU error: {exc}", file=sys.stderr)
+        return 1
+    except EngineUnavailable as exc:
+        print(f"pcvg: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except EngineError as exc:
+        print(f"pcvg: engine error: {exc}", file=sys.stderr)
         return 1
     except InputError as exc:
         print(f"pcvg: error: {_one_line(exc)}", file=sys.stderr)
