@@ -54,7 +54,7 @@ def test_case_table():
         assert case is elfin_case(n) and case.number == n
         assert case.payload_mass == PAYLOAD[n]
         assert case.cartesian == (n >= 3)
-        assert case.joint_offset == HOME_POSE
+        assert case.joint_offset == (0.0,) * 6         # absolute angles, observers start at q(0)
         assert case.sample_period == 1e-3
     for bad in (0, 6):
         with pytest.raises(ValueError):
@@ -79,8 +79,8 @@ def test_joint_cases_start_as_documented(number, omega):
     for j in range(N_JOINTS):
         rise = 2.0 * AMPLITUDE if j in MOVING else 0.0
         assert q_half[j] == pytest.approx(HOME_POSE[j] + rise, abs=EXACT)
-    # the controllers' coordinates start at zero
-    assert np.allclose(case.controller_reference().evaluate(0.0)[0], 0.0, atol=EXACT)
+    # the controllers see absolute angles (joint_offset 0): their reference is the plant's
+    assert np.allclose(case.controller_reference().evaluate(0.0)[0], q, atol=EXACT, rtol=0)
 
 
 @pytest.mark.parametrize("number", [3, 4, 5])

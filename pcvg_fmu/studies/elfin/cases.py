@@ -28,14 +28,15 @@ q5 = 90 deg), where gravity loads joints 2 and 3 (10.1 and -7.1 N m at rest,
   square and rests ``CARTESIAN_SETTLE`` = 0.5 s.  Me / Ae are taken over the
   square and the rest (``ElfinCase.score_window``).
 
-Joint coordinates: the controllers see ``q - HOME_POSE`` (encoders zeroed at
-home), so their references start at zero, as the paper's
-``q_d = 0.0873 (1 - cos w t)`` does, and their observers, which start at
-zero, start next to the arm.  Fed absolute angles, the observers would start
-up to 1.31 rad from the arm and every drive would saturate at start-up.
-Results are returned in absolute angles.  An FMU set-up must do the same:
-subtract ``ElfinCase.joint_offset`` from the plant's ``q`` before the
-controller and feed it ``ElfinCase.controller_reference()``.
+Joint coordinates: the controllers see the plant's absolute angles, as any
+master feeds them, and their observers start from the measured position
+(``observer_start = 1`` in the gains): x1_hat(0) = q(0), so they start on the
+arm, not up to 1.31 rad away (which, from x1_hat(0) = 0, would saturate every
+drive at start-up).  ``ElfinCase.joint_offset`` (zero by default) still shifts
+the controllers' frame (they see ``q - joint_offset`` and
+``ElfinCase.controller_reference()``): with the home pose and
+``observer_start = 0`` it is the former set-up, with the same results to
+rounding.  Results are returned in absolute angles.
 
 The plant is :class:`plant_models.elfin3.Elfin3Arm` with its default
 ("not_from_vendor") drive figures, RK4 substeps of at most 0.5 ms, and
@@ -148,7 +149,7 @@ class ElfinCase:
         Hold at the start pose before the square (s, Cases 3-5).
     joint_offset : tuple of 6 float
         Zero of the controllers' joint coordinates (rad, absolute): they see
-        ``q - joint_offset``.
+        ``q - joint_offset``; zero by default (absolute angles).
     sample_period : float
         Control period (s).
     max_substep : float
@@ -165,7 +166,7 @@ class ElfinCase:
     cartesian: bool
     omega: float | None = None
     lead_in: float = 0.0
-    joint_offset: tuple = HOME_POSE
+    joint_offset: tuple = (0.0,) * N_JOINTS
     sample_period: float = PAPER_SAMPLE_PERIOD
     max_substep: float = PLANT_MAX_SUBSTEP
     quantise_encoder: bool = PLANT_QUANTISE_ENCODER

@@ -189,7 +189,7 @@ def ppc_params_from_gains(k1, k2, omegaT, R, sample_period: float = PAPER_SAMPLE
     """PPC-VGFESO for the Elfin3: the gains given, the fixed parts (funnel, b0, friction, ramp, limits) filled in."""
     return PPCParams(n_joints=N_JOINTS, **ELFIN_FUNNEL, k1=k1, k2=k2, omegaT=omegaT, b0=ELFIN_B0, R=R,
                      omega0=OBSERVER_OMEGA0, tL=OBSERVER_RAMP_TIME, friction=nominal_friction_model(),
-                     torque_limit=plant_torque_limits(), sample_period=sample_period)
+                     torque_limit=plant_torque_limits(), sample_period=sample_period, observer_start=1.0)
 
 
 def adrc_params_from_gains(wc, zeta, omegaT, sample_period: float = PAPER_SAMPLE_PERIOD) -> ADRCParams:
@@ -198,7 +198,7 @@ def adrc_params_from_gains(wc, zeta, omegaT, sample_period: float = PAPER_SAMPLE
     zeta = np.broadcast_to(np.asarray(zeta, dtype=float), (N_JOINTS,))
     return ADRCParams(n_joints=N_JOINTS, kp=tuple((wc * wc).tolist()), kv=tuple((2.0 * zeta * wc).tolist()),
                       b0=ELFIN_B0, omegaT=omegaT, omega0=OBSERVER_OMEGA0, tL=OBSERVER_RAMP_TIME,
-                      torque_limit=plant_torque_limits(), sample_period=sample_period)
+                      torque_limit=plant_torque_limits(), sample_period=sample_period, observer_start=1.0)
 
 
 def pid_params_from_gains(w, kd_factor=1.0, ki_factor=1.0, sample_period: float = PAPER_SAMPLE_PERIOD) -> PIDParams:
