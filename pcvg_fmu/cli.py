@@ -83,7 +83,14 @@ def _report(metrics, written) -> None:
         vg = ", ".join(f"{v:.1f}" for v in obs["vgfeso_peak_abs_x3_hat_0_0.5"])
         le = ", ".join(f"{v:.1f}" for v in obs["leso_peak_abs_x3_hat_0_0.5"])
         print(f"start-up peak |x3_hat| (0-0.5 s): VGFESO [{vg}]  vs constant-gain LESO [{le}]")
+    _wrote(written)
+
+
+def _wrote(written) -> None:
     print(f"wrote {len(written)} files to {written[0].parent}")
+    report = next((p for p in written if p.name == "report.html"), None)
+    if report is not None:
+        print(f"report: {report}")
 
 
 def cmd_demo(args) -> int:
@@ -117,7 +124,7 @@ def cmd_reproduce(args) -> int:
             _ensure_study_fmus(args.fmu_dir, (6,), ("elfin3",), engine == "native")
         metrics, written, table = reproduce_elfin(args.study, args.out, engine, args.fmu_dir, _progress(args))
         print(table)
-        print(f"wrote {len(written)} files to {written[0].parent}")
+        _wrote(written)
         return 0
     args.engine = args.engine or "python"
     if args.engine in ("fmu", "native"):

@@ -177,10 +177,16 @@ def _installed(module: str) -> bool:
     import importlib.machinery
     import sys
 
+    import os
+
     if module in sys.builtin_module_names:
         return True
+    # pythonfmu puts each instantiated FMU's resources/ folder on sys.path: those are other FMUs, not installs
+    paths = [p for p in sys.path if not (os.path.basename(os.path.normpath(p or ".")) == "resources" and
+                                         os.path.isfile(os.path.join(os.path.dirname(os.path.normpath(p)),
+                                                                     "modelDescription.xml")))]
     try:
-        return importlib.machinery.PathFinder.find_spec(module) is not None or \
+        return importlib.machinery.PathFinder.find_spec(module, paths) is not None or \
             importlib.machinery.FrozenImporter.find_spec(module) is not None
     except (ImportError, ValueError):
         return False
@@ -309,7 +315,7 @@ def check_writable_folder(folder, what: str = "output folder") -> Path:
 #: Files a result set of this package may hold (an older folder without a manifest may be replaced if it
 #: holds only these).
 _RESULT_FILES = re.compile(r"^(timeseries_[\w.-]*\.csv|metrics\.json|fig\d+[\w.-]*\.png|table\.txt|table4\.md|"
-                           r"manifest\.json|\..*\.partial.*)$")
+                           r"report\.html|anim_[\w.-]*\.gif|manifest\.json|\..*\.partial.*)$")
 
 
 def _sha256(path: Path) -> str:

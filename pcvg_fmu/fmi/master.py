@@ -650,6 +650,7 @@ class Cosimulation:
         self._read_vrs = {name: [v for v in vrs if v not in self.fmus[name].booleans] for name, vrs in needed.items()}
         self._read_bools = {name: [v for v in vrs if v in self.fmus[name].booleans] for name, vrs in needed.items()}
         self._pos = {name: {vr: k for k, vr in enumerate(vrs)} for name, vrs in needed.items()}
+        self._stepper = None
         for name, inst in self.fmus.items():
             if not isinstance(inst, PythonBlock) and hasattr(inst.slave, "dll"):
                 inst.raw = _RawCalls(inst.slave, self._read_vrs[name], self._read_bools[name])
@@ -784,6 +785,9 @@ class Cosimulation:
         names = self.columns()
         table = np.empty((n, len(names)))
         progress = progress or null_progress
+        stepper = self._c_stepper()
+        if stepper is not None:
+            return self._run_in_c(stepper, n, names, table, progress, label)
         k = 0
         try:
             with progress(n, label) as bar:
@@ -795,6 +799,41 @@ class Cosimulation:
         except CosimError as exc:
             exc.partial = _as_structured(table[:k], names)    # the rows before the failure
             raise
+        return _as_structured(table, names)
+
+    #: Steps per block handed to the C stepper (between two progress updates).
+    C_BLOCK = 1000
+
+    def _c_stepper(self):
+        """The C stepper of this loop (:mod:`.stepper`) if every participant is an FMI 2 FMU it can call."""
+        cached = getattr(self, "_stepper", None)
+        if cached is not None:
+            return cached
+        from . import stepper
+
+        if not self.fmus or not stepper.available():
+            return None
+        if any(isinstance(i, PythonBlock) or i.raw is None or i.failed or i.freed for i in self.fmus.values()):
+            return None
+        self._stepper = stepper.Stepper(self)
+        return self._stepper
+
+    def _run_in_c(self, stepper, n, names, table, progress, label):
+        k = 0
+        with progress(n, label) as bar:
+            while k < n:
+                block = min(self.C_BLOCK, n - k)
+                done, failure = stepper.run_block(self._k, block, table[k:k + block])
+                k += done
+                self._k += done
+                self.time = self.start_time + self._k * self.step_size
+                if failure is not None:
+                    inst, function, status = failure
+                    inst.failed = status >= FMI_ERROR
+                    exc = CosimError(inst.name, function, status, inst.messages, self.time)
+                    exc.partial = _as_structured(table[:k], names)
+                    raise exc
+                bar.update(k)
         return _as_structured(table, names)
 
     # ----------------------------------------------------------- FMU state

@@ -9,7 +9,7 @@ from .scenarios import CONTROLLER_ORDER, PaperTwoLinkCase
 from ..io import atomic_open, write_json
 from ..simulation import run_closed_loop, with_lumped_uncertainty, with_replayed_observer, write_csv
 
-__all__ = ["run_paper_2link", "score", "write_outputs", "reproduce_paper_2link"]
+__all__ = ["run_paper_2link", "score", "write_outputs", "write_study_report", "reproduce_paper_2link"]
 
 
 def run_paper_2link(case: PaperTwoLinkCase | None = None, controllers=CONTROLLER_ORDER, progress=None,
@@ -119,7 +119,7 @@ def write_outputs(results: dict, metrics: dict, case: PaperTwoLinkCase, out_dir)
 
 def reproduce_paper_2link(out_dir="results/paper-2link", progress=None, case: PaperTwoLinkCase | None = None,
                           engine: str = "python", fmu_dir=None, scenario: str | None = None):
-    """Run, score and write the Section 4 study; returns (metrics, written paths).
+    """Run, score and write the Section 4 study (``report.html`` included); returns (metrics, written paths).
 
     The folder ``out_dir`` is written as a whole (:func:`pcvg_fmu.io.result_folder`):
     into a hidden sibling first, with a ``manifest.json`` of every file, then
@@ -133,5 +133,19 @@ def reproduce_paper_2link(out_dir="results/paper-2link", progress=None, case: Pa
         results = run_paper_2link(case, progress=progress, engine=engine, fmu_dir=fmu_dir)
         metrics = score(results, case, scenario)
         metrics["engine"] = engine
-        written = folder.final(write_outputs(results, metrics, case, folder.path))
+        paths = write_outputs(results, metrics, case, folder.path)
+        paths.append(write_study_report(folder, metrics, case, paths))
+        written = folder.final(paths)
     return metrics, written
+
+
+def write_study_report(folder, metrics: dict, case: PaperTwoLinkCase, paths) -> Path:
+    """``report.html`` of the study into the result folder being written (so its manifest lists it)."""
+    from ..analysis.theorem1 import theorem1_diagnostic
+    from ..report import write_report
+
+    params = case.controller_params()
+    title = f"{metrics.get('scenario') or case.name}: the paper's Section 4 two-link study ({metrics.get('engine')})"
+    return write_report(folder.path, title, metrics, [p for p in paths if Path(p).suffix == ".png"],
+                        params=params, theorem1=theorem1_diagnostic(params["ppc_vgfeso"]), margins=None,
+                        command=folder.command)

@@ -23,6 +23,11 @@ from ...simulation import ClosedLoopResult, with_columns, write_csv
 __all__ = ["STUDIES", "cosimulate_elfin_case", "run_elfin_cases", "reproduce_elfin", "table4_markdown"]
 
 STUDIES = {"elfin-joint": (1, 2), "elfin-cartesian": (3, 4, 5)}
+#: Headings of the studies' report.html.
+STUDY_TITLES = {"elfin-joint": "Elfin3 joint tests (Cases 1-2)",
+                "elfin-cartesian": "Elfin3 Cartesian square (Cases 3-5)"}
+#: The run whose animation the Cartesian study's report shows: (case, controller).
+ANIMATED_RUN = (3, "ppc_vgfeso")
 #: Columns that hold joint positions: shifted back from the controller's frame to absolute angles.
 _POSITION_COLUMNS = ("q", "q_ref", "x1_hat")
 #: Joints shown in the joint-case figures (the paper's Figures 7-10: joints 2 and 3).
@@ -105,7 +110,8 @@ def table4_markdown(cartesian: dict) -> str:
 
 
 def reproduce_elfin(study: str, out_dir=None, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progress=None):
-    """Run, score and write one Section 5 study; returns (metrics, written paths)."""
+    """Run, score and write one Section 5 study (``report.html`` included; for the Cartesian study also the GIF
+    of :data:`ANIMATED_RUN` it shows); returns (metrics, written paths, table)."""
     from ...io import result_folder
 
     if study not in STUDIES:
@@ -114,8 +120,33 @@ def reproduce_elfin(study: str, out_dir=None, engine: str = "fmu", fmu_dir=DEFAU
     with result_folder(out_dir or f"results/{study}") as folder:   # checked writable before the runs
         results = run_elfin_cases(numbers, engine, fmu_dir, progress)
         metrics, written, table = _write_elfin(study, numbers, results, engine, folder.path)
+        written += _write_elfin_report(study, results, metrics, written, folder)
         written = folder.final(written)
     return metrics, written, table
+
+
+def _write_elfin_report(study, results, metrics, written, folder) -> list[Path]:
+    """``report.html`` of one study into the result folder being written and, for the Cartesian study, the GIF
+    of :data:`ANIMATED_RUN` that it shows (both listed in the manifest); returns their paths."""
+    from ...analysis.theorem1 import theorem1_diagnostic
+    from ...plots import LABELS
+    from ...report import write_report
+
+    params = elfin_controller_params()
+    number, kind = ANIMATED_RUN
+    paths, animation = [], None
+    if study == "elfin-cartesian" and kind in results.get(number, {}):
+        from ...animation import elfin_animation
+
+        gif = elfin_animation(results[number][kind], elfin_case(number), folder.path / f"anim_case{number}_{kind}.gif")
+        animation = (gif, f"Case {number}, {LABELS.get(kind, kind)}: the arm drawing the square, beside every joint's "
+                          "error in the prescribed funnel and the end-point error")
+        paths.append(gif)
+    title = f"{STUDY_TITLES[study]} ({metrics.get('engine')})"
+    paths.append(write_report(folder.path, title, metrics, [p for p in written if p.suffix == ".png"],
+                              params=params, theorem1=theorem1_diagnostic(params["ppc_vgfeso"]), margins=None,
+                              animation=animation, command=folder.command))
+    return paths
 
 
 def _write_elfin(study, numbers, results, engine, out: Path):
