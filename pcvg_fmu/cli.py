@@ -468,18 +468,9 @@ def cmd_experiment(args) -> int:
 
 
 def _numbers(option, text, what="numbers"):
-    """``"0.1,-0.5,1"`` -> [0.1, -0.5, 1.0]; InputError naming the option otherwise."""
-    import math
+    from .io import parse_numbers
 
-    from .io import InputError
-
-    try:
-        values = [float(x) for x in text.replace(";", ",").split(",") if x.strip()]
-    except ValueError:
-        raise InputError(f"{option} {text!r}: expected {what} separated by commas") from None
-    if not values or not all(math.isfinite(v) for v in values):
-        raise InputError(f"{option} {text!r}: expected finite {what} separated by commas")
-    return values
+    return parse_numbers(option, text, what)
 
 
 def cmd_identify_inertia(args) -> int:
@@ -634,6 +625,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=2e-3, help="pulse length in s (default 0.002)")
     p.add_argument("--out", required=True, help="JSON to write (M, its diagonal, b0)")
     p.set_defaults(func=cmd_identify_inertia)
+
+    from .tuning.cli import add_parser as add_tune_parser
+
+    add_tune_parser(sub)            # pcvg tune: its own parser and run() (exit codes 0 / 1 / 2 / 130)
 
     p = sub.add_parser("experiment", help="synthetic experiments on a plant FMU")
     p.add_argument("kind", choices=["friction"], help="friction: constant-velocity runs for identify-friction")

@@ -171,6 +171,19 @@ def _top_level_imports(tree) -> set[str]:
     return names
 
 
+def parse_numbers(option: str, text: str, what: str = "numbers") -> list[float]:
+    """``"0.1,-0.5;1"`` -> [0.1, -0.5, 1.0]; :class:`InputError` naming the option otherwise."""
+    import math
+
+    try:
+        values = [float(x) for x in text.replace(";", ",").split(",") if x.strip()]
+    except ValueError:
+        raise InputError(f"{option} {text!r}: expected {what} separated by commas") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise InputError(f"{option} {text!r}: expected finite {what} separated by commas")
+    return values
+
+
 def _installed(module: str) -> bool:
     """True if ``module`` can be imported from this Python's paths (not merely present in ``sys.modules``:
     a pythonfmu FMU run in this process leaves its bundled package imported after its folder is gone)."""

@@ -124,7 +124,7 @@ class Stepper:
         self.n_rec = len(sim._rec_index)
         self.fail = (c_int(), c_int(), c_int())
 
-    def run_block(self, k0: int, steps: int, out: "np.ndarray"):
+    def run_block(self, k0: int, steps: int, out):
         """Steps k0 .. k0 + steps - 1 into ``out`` (steps x columns); returns (steps done, failure or None).
 
         The failure is ``(instance, FMI function name, status)``; the pool and snapshot are written back to

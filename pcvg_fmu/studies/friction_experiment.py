@@ -28,7 +28,9 @@ class FrictionExperiment:
     seconds at constant speed (the span is ``v * hold``, at least
     ``min_span``), ``ramp`` seconds to reach the speed, ``dwell`` seconds at
     rest between runs.  Velocity-loop gains ``kv`` (N m s/rad) and ``kiv``
-    (N m/rad); position-loop gains of the other joints ``kp``, ``ki``, ``kd``.
+    (N m/rad); position-loop gains of the other joints ``kp``, ``ki``, ``kd``:
+    one number for every joint, or one per joint (a wrist and a shoulder
+    need gains a thousand times apart).
     """
 
     velocities: tuple
@@ -38,9 +40,9 @@ class FrictionExperiment:
     min_span: float = 0.0
     kv: float = 300.0
     kiv: float = 3000.0
-    kp: float = 3000.0
-    ki: float = 3000.0
-    kd: float = 200.0
+    kp: float | tuple = 3000.0
+    ki: float | tuple = 3000.0
+    kd: float | tuple = 200.0
     step_size: float = 1e-3
 
     def __post_init__(self):
@@ -48,6 +50,10 @@ class FrictionExperiment:
         if len(v) < 1 or not all(math.isfinite(x) and x > 0 for x in v):
             raise ValueError(f"velocities = {self.velocities}: give one or more finite speeds > 0 (rad/s)")
         object.__setattr__(self, "velocities", v)
+        for name in ("kp", "ki", "kd"):
+            g = getattr(self, name)
+            if not isinstance(g, (int, float)):
+                object.__setattr__(self, name, tuple(float(x) for x in g))
         for name in ("hold", "ramp", "step_size"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} = {getattr(self, name)}: must be > 0")
@@ -87,6 +93,10 @@ class _JointLoops:
         self.exp, self.segs, self.j, self.n, self.h = exp, segs, j, n, h
         self.hold = [0.0] * n
         self.integ = [0.0] * n
+        per_joint = (lambda g: list(g) if isinstance(g, tuple) else [g] * n)
+        self.kp, self.ki, self.kd = per_joint(exp.kp), per_joint(exp.ki), per_joint(exp.kd)
+        if not len(self.kp) == len(self.ki) == len(self.kd) == n:
+            raise ValueError(f"hold gains kp, ki, kd: one number, or one per joint ({n})")
 
     def __call__(self, t, y):
         exp, n, h, integ = self.exp, self.n, self.h, self.integ
@@ -100,7 +110,7 @@ class _JointLoops:
             else:
                 err = self.hold[i] - q[i]
                 integ[i] += err * h
-                tau[i] = exp.kp * err + exp.ki * integ[i] - exp.kd * dq[i]
+                tau[i] = self.kp[i] * err + self.ki[i] * integ[i] - self.kd[i] * dq[i]
         return tau
 
 

@@ -29,6 +29,7 @@ Example
 from __future__ import annotations
 
 import atexit
+import concurrent.futures.thread  # noqa: F401  (imported before exit: the master's folder remover needs it then)
 import os
 import threading
 from contextlib import contextmanager
@@ -185,6 +186,7 @@ class LoopRun:
     duration: float
     stopped_at: float | None = None
     error: str | None = None
+    reset_mode: str | None = None
 
 
 class _ReusableCosimulation(Cosimulation):
@@ -349,6 +351,7 @@ class LoadedLoop:
         result = _join(pieces, n, duration, stopped, error)
         if probe:
             self._probe(reference, params, result)
+        result.reset_mode = self.reset_mode
         return result
 
     def _probe(self, reference, params, first: LoopRun) -> None:
@@ -449,4 +452,7 @@ def close_loops() -> None:
         _ALL.clear()
         _IDLE.clear()
     for lp in loops:
-        lp.close()
+        try:
+            lp.close()
+        except Exception:                     # at exit: free what can be freed, never raise
+            pass

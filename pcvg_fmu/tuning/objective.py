@@ -16,17 +16,23 @@ Admissible (every scenario)
     * funnel held (PPC-VGFESO only; :attr:`Criteria.require_funnel`): -rho1 mu(t) < e(t) < rho2 mu(t) at
       every sample of every joint, from t = 0;
     * no torque saturation: |tau_i| < torque_limit_i at every sample (the limits are the plant's);
-    * no chatter: the total variation of each joint's torque per second of run, sum |tau(k+1) - tau(k)| / T,
-      is at most :data:`CHATTER_BOUND` x torque_limit_i (the run's max |tau_i| where there is no limit).
-      2 per second is a torque swinging over the whole range and back once a second; the paper's
-      Section 4 set on its case uses 0.28 and 0.24 (joints 1, 2), and a +-0.1 % of the limit
-      sample-to-sample chatter alone uses 2.
+    * no chatter: after the settling time, the total variation of each joint's torque per second,
+      sum |tau(k+1) - tau(k)| / (T - t_s) over [t_s, T], is at most :data:`CHATTER_BOUND` x torque_limit_i
+      (the run's max |tau_i| where there is no limit).  The start-up transient before t_s is judged by
+      the funnel and saturation checks instead: removing the paper case's 0.5 rad initial error alone
+      takes 1.1-3.4 torque limits of variation on joint 2 in the first second.  Measured on the paper's
+      two-link case (4 s runs, no friction model, b0 = 1/M_ii x 1, 0.7 or 1.4): sound loops use
+      0.11-0.49 limit/s (the Section 4 gains: 0.15 and 0.13 on joints 1 and 2; omegaT = 400 with b0 x 1.4:
+      0.49); chattering or oscillating ones 28-740 (omegaT = 1000: 740; k1 = 0.1: 73; omegaT = 400 with
+      b0 x 0.7: 126; k2 = 1000 with b0 x 0.7: 39 and 28).
+      One limit per second is a torque swinging over its whole range once a second, far more than a
+      smooth tracking torque uses and far less than any chatter.
 
 Score (what the optimiser sees)
     An admissible candidate scores its objective.  An inadmissible one scores
     ``PENALTY x (scenarios not passed) + v / (1 + v)`` where v >= 0 is the failing run's violation: the
     funnel's excess max(|e|/bound) - 1 plus the share of samples outside it, the share of saturated
-    samples, the chatter excess (TV / bound - 1), the share of the run not completed.  Any admissible
+    samples, the chatter excess (TV / bound - 1, summed over the joints), the share of the run not completed.  Any admissible
     candidate beats any inadmissible one, and among inadmissible ones those that pass more scenarios,
     then those that miss by less, rank better.  In the search a run stops early once it is inadmissible
     (it left the funnel, saturated, or used up its chatter budget), and the scenarios after a failing
@@ -46,8 +52,8 @@ from .space import SearchSpace
 __all__ = ["CHATTER_BOUND", "B0_FACTORS", "SETTLE_FRACTION", "MOVING_SPAN", "PENALTY", "Funnel", "Criteria",
            "Scenario", "Problem", "RunResult", "Evaluation", "scale_b0", "run_metrics"]
 
-#: Bound on each joint's torque total variation per second, in torque limits per second.
-CHATTER_BOUND = 2.0
+#: Bound on each joint's torque total variation per second after the settling time, in torque limits per second.
+CHATTER_BOUND = 1.0
 #: The b0 errors every candidate must survive (the controller's b0 times these).
 B0_FACTORS = (0.7, 1.4)
 #: mu(t_s) - mu_inf = SETTLE_FRACTION (mu0 - mu_inf) defines the funnel's settling time t_s.
@@ -151,6 +157,7 @@ class RunResult:
     joints: list
     stopped_at: float | None = None
     error: str | None = None
+    reset_mode: str | None = None
 
     def to_dict(self) -> dict:
         return {"label": self.label, "admissible": self.ok, "objective_rad": _num(self.objective),
@@ -199,14 +206,15 @@ def run_metrics(run, funnel: Funnel, torque_limit, moving, t_settle: float, chat
     if len(t) == 0 or not finite:
         checks = {"completed": False, "finite": finite, "funnel_held": False, "no_saturation": False,
                   "no_chatter": False}
-        return RunResult(label, False, math.inf, math.inf, checks, [], run.stopped_at, run.error)
+        return RunResult(label, False, math.inf, math.inf, checks, [], run.stopped_at, run.error,
+                         getattr(run, "reset_mode", None))
     lower, upper = funnel.bounds(t)
     ratio = np.where(e >= 0.0, e / upper, e / lower)
     outside = ratio >= 1.0
     saturated = np.abs(tau) >= np.where(np.isfinite(limit), limit * (1.0 - SATURATION_TOLERANCE), np.inf)
-    tv = np.sum(np.abs(np.diff(tau, axis=0)), axis=0) / run.duration
-    chatter = tv / (chatter_bound * _scales(tau, limit))
     after = t >= t_settle - 1e-9
+    tv = np.sum(np.abs(np.diff(tau[after], axis=0)), axis=0) / max(run.duration - t_settle, 1e-12)
+    chatter = tv / (chatter_bound * _scales(tau, limit))
     joints = []
     for j in range(n):
         ej = e[after, j]
@@ -220,7 +228,7 @@ def run_metrics(run, funnel: Funnel, torque_limit, moving, t_settle: float, chat
             "max_abs_torque": float(np.max(np.abs(tau[:, j]))),
             "torque_limit": _num(float(limit[j])),
             "fraction_saturated": float(np.mean(saturated[:, j])),
-            "torque_variation_per_s": float(tv[j]),
+            "torque_variation_per_s_after_settling": float(tv[j]),
             "chatter_ratio": float(chatter[j])})
     rms = [joints[j]["rms_error_after_settling"] for j in moving]
     objective = max((r for r in rms if r is not None), default=math.inf) if all(r is not None for r in rms) \
@@ -236,16 +244,16 @@ def run_metrics(run, funnel: Funnel, torque_limit, moving, t_settle: float, chat
         violation = math.inf
     ok = complete and checks["no_saturation"] and checks["no_chatter"] and (funnel_ok or not require_funnel)
     return RunResult(label, bool(ok), violation if not ok else 0.0, objective, checks, joints, run.stopped_at,
-                     run.error)
+                     run.error, getattr(run, "reset_mode", None))
 
 
 class _Monitor:
     """Stops a search run once it cannot be admissible: out of the funnel, saturated, chatter budget used up."""
 
-    def __init__(self, funnel, limit, duration, chatter_bound, require_funnel):
-        self.funnel, self.require_funnel = funnel, require_funnel
+    def __init__(self, funnel, limit, duration, t_settle, chatter_bound, require_funnel):
+        self.funnel, self.require_funnel, self.t_settle = funnel, require_funnel, t_settle
         self.limit = np.asarray(limit, dtype=float)
-        self.budget = chatter_bound * self.limit * duration            # inf where there is no limit
+        self.budget = chatter_bound * self.limit * (duration - t_settle)      # inf where there is no limit
         self.tv = np.zeros_like(self.limit)
         self.last = None
 
@@ -259,9 +267,11 @@ class _Monitor:
             e = q - q_ref
             if np.any((e <= lower) | (e >= upper)):
                 return True
-        seq = tau if self.last is None else np.vstack([self.last, tau])
-        self.tv += np.sum(np.abs(np.diff(seq, axis=0)), axis=0)
-        self.last = tau[-1:]
+        after = tau[t >= self.t_settle - 1e-9]
+        if len(after):
+            seq = after if self.last is None else np.vstack([self.last, after])
+            self.tv += np.sum(np.abs(np.diff(seq, axis=0)), axis=0)
+            self.last = after[-1:]
         return bool(np.any(self.tv > self.budget))
 
 
@@ -344,7 +354,7 @@ class Problem:
             plant = dict(self.plant_values)
             plant.update(dict(sc.plant_values))
             monitor = None if full or not self.early_stop else _Monitor(
-                self.funnel, self.torque_limit, self.duration, c.chatter_bound, c.require_funnel)
+                self.funnel, self.torque_limit, self.duration, self.settling_time, c.chatter_bound, c.require_funnel)
             run = run_loop(self.loop, reference, scale_b0(self.kind, flat, sc.b0_factor), plant, self.duration,
                            monitor)
             res = run_metrics(run, self.funnel, self.torque_limit, self.moving, self.settling_time,

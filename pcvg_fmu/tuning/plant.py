@@ -8,11 +8,12 @@ The plant is a black box: any FMI 2.0 co-simulation FMU with inputs ``tau[i]`` a
   user's plant values), else none (the controller FMU's start values then stay);
 * b0 = 1/M_ii at the start pose (:func:`pcvg_fmu.studies.inertia_experiment.identify_inertia`: torque
   pulses from rest);
-* the friction model (PPC-VGFESO only): the paper's Section 5.2 procedure joint by joint,
-  :func:`pcvg_fmu.studies.friction_experiment.run_friction_experiment` then
-  :func:`pcvg_fmu.identification.identify_friction`, the joints in parallel on the executor.  The
-  experiment's loop gains are scaled by the identified inertias (:func:`friction_experiment_for`), so
-  that the same experiment is stable on a 0.05 kg m^2 wrist and on a 3 kg m^2 shoulder.
+* the friction model (PPC-VGFESO only): the paper's Section 5.2 procedure joint by joint, the
+  constant-velocity runs of :mod:`pcvg_fmu.studies.friction_experiment` (:func:`run_experiment`: its
+  profile and loops, with a hold gain per joint) then :func:`pcvg_fmu.identification.identify_friction`,
+  the joints in parallel on the executor.  The experiment's loop gains are scaled by the identified
+  inertias (:func:`friction_experiment_for`), so that the same experiment is stable on a 0.0007 kg m^2
+  wrist and holds a 3 kg m^2 shoulder.
 """
 from __future__ import annotations
 
@@ -26,13 +27,16 @@ import numpy as np
 from ..io import InputError
 
 __all__ = ["PlantInfo", "inspect_plant", "identify_b0", "identify_friction_model", "friction_experiment_for",
-           "FRICTION_SPEEDS"]
+           "run_experiment", "FRICTION_SPEEDS", "MIN_FRICTION_R2"]
 
 #: Speeds of the friction experiment (rad/s), each run both ways (as the friction tests of this project).
 FRICTION_SPEEDS = (0.003, 0.008, 0.02, 0.06, 0.15, 0.4, 1.0)
 #: Seconds at each speed, and the smallest position span of a run (rad).
 FRICTION_HOLD = 1.0
 FRICTION_MIN_SPAN = 0.01
+#: A joint's fit must explain at least this share of its friction map's variance (R^2) to be fed forward;
+#: a worse fit (a disturbed or loaded experiment) gives that joint no friction model.
+MIN_FRICTION_R2 = 0.9
 #: Loop gains of the friction experiment per kg m^2 of the joint's inertia: the velocity loop of the tested
 #: joint (kv: 300 rad/s of bandwidth, kiv/kv = 10 /s) and the position hold of the others (PID with
 #: kp/M = 3000 /s^2, ki/M = 3000 /s^3, kd/M = 200 /s).  For the two-link's joint 2 (0.85 kg m^2) they are
@@ -111,28 +115,37 @@ def identify_b0(plant: PlantInfo, plant_values: dict) -> dict:
 
 
 def friction_experiment_for(joint: int, m_diag, base=None):
-    """A :class:`FrictionExperiment` for ``joint`` (1-based) with loop gains scaled by the inertias ``m_diag``."""
+    """The experiment for ``joint`` (1-based), loop gains scaled by the inertias ``m_diag``: a
+    :class:`FrictionExperiment` (its ``kv``, ``kiv`` for the tested joint) and the hold gains of every joint,
+    ``{"kp": [...], "ki": [...], "kd": [...]}`` (each joint's own inertia: one scalar hold gain cannot keep a
+    0.7 kg m^2 shoulder up and a 0.0007 kg m^2 wrist stable at the same time)."""
     from ..studies.friction_experiment import FrictionExperiment
 
     base = base or FrictionExperiment(velocities=FRICTION_SPEEDS, hold=FRICTION_HOLD, min_span=FRICTION_MIN_SPAN)
     m = [float(x) for x in m_diag]
-    mj = m[joint - 1]
-    others = [x for i, x in enumerate(m) if i != joint - 1] or [mj]
-    mh = min(others)
     g = EXPERIMENT_GAINS_PER_INERTIA
-    return replace(base, kv=g["kv"] * mj, kiv=g["kiv"] * mj, kp=g["kp"] * mh, ki=g["ki"] * mh, kd=g["kd"] * mh)
+    exp = replace(base, kv=g["kv"] * m[joint - 1], kiv=g["kiv"] * m[joint - 1])
+    return exp, {k: [g[k] * mi for mi in m] for k in ("kp", "ki", "kd")}
+
+
+def run_experiment(plant_fmu, joint: int, exp, hold_gains: dict, out_csv, plant_values=None) -> None:
+    """:func:`pcvg_fmu.studies.friction_experiment.run_friction_experiment` with per-joint hold gains
+    (same profile, same loops, same CSV ``t, q, tau``)."""
+    from ..studies.friction_experiment import run_friction_experiment
+
+    exp = replace(exp, **{k: tuple(float(x) for x in hold_gains[k]) for k in ("kp", "ki", "kd")})
+    run_friction_experiment(plant_fmu, joint, exp, out_csv, plant_values=plant_values)
 
 
 def _friction_job(args) -> dict:
-    """One joint's experiment and fit (runs in a worker): ``(plant, joint, plant_values, experiment, seed)``."""
+    """One joint's experiment and fit (runs in a worker): ``(plant, joint, plant_values, (exp, gains), seed)``."""
     from ..identification import identify_friction
-    from ..studies.friction_experiment import run_friction_experiment
 
-    plant, joint, values, exp, seed = args
+    plant, joint, values, (exp, gains), seed = args
     with tempfile.TemporaryDirectory(prefix="pcvg_tune_friction_") as tmp:
         csv, out = os.path.join(tmp, f"joint{joint}.csv"), os.path.join(tmp, f"joint{joint}.json")
         try:
-            run_friction_experiment(plant, joint, exp, csv, plant_values=values)
+            run_experiment(plant, joint, exp, gains, csv, plant_values=values)
             fit = identify_friction(csv, out, png=None, seed=seed)
         except Exception as exc:                 # a failed joint falls back to no friction model
             return {"joint": joint, "gamma": [0.0] * 6, "ok": False, "error": " ".join(str(exc).split())}
@@ -143,10 +156,18 @@ def _friction_job(args) -> dict:
 def identify_friction_model(plant: PlantInfo, plant_values: dict, m_diag, executor, seed: int = 0) -> dict:
     """The friction model (10) of every joint, identified on the plant FMU (the joints in parallel).
 
-    A joint whose experiment or fit fails gets no friction model (zeros), and the report says why.
+    A joint whose experiment or fit fails, or whose fit explains less than :data:`MIN_FRICTION_R2` of its
+    map, gets no friction model (zeros), and the report says why.
     """
     jobs = [(plant.path, j, dict(plant_values), friction_experiment_for(j, m_diag), seed)
             for j in range(1, plant.n_joints + 1)]
     fits = executor.map(_friction_job, jobs)
+    gamma = []
+    for f in fits:
+        used = f["ok"] and f["r2"] >= MIN_FRICTION_R2
+        if f["ok"] and not used:
+            f["note"] = f"R^2 = {f['r2']:.3f} < {MIN_FRICTION_R2}: not fed forward (no friction model on this joint)"
+        f["used"] = used
+        gamma.append(f["gamma"] if used else [0.0] * 6)
     return {"source": "identified: pcvg experiment friction + identify-friction on each joint",
-            "speeds_rad_s": list(FRICTION_SPEEDS), "joints": fits, "gamma": [f["gamma"] for f in fits]}
+            "speeds_rad_s": list(FRICTION_SPEEDS), "min_r2": MIN_FRICTION_R2, "joints": fits, "gamma": gamma}
