@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -696,5 +697,27 @@ def main(argv=None) -> int:
         return 130
 
 
+def entry() -> None:
+    """The ``pcvg`` command: :func:`main`, then leave.
+
+    KNOWN DEFECT, NOT FIXED (issue 8): a process that ran pythonfmu FMUs sometimes aborts in the C library's
+    exit handlers after its work is done ("corrupted double-linked list" while libgfortran frees its
+    units, SIGABRT): pythonfmu 0.7's binary leaves the C heap corrupted in a way not yet found.  Every
+    result is written (atomically) and every message printed before that point, so such a process leaves
+    through ``os._exit`` once its output is flushed and its extracted FMUs are removed, instead of through
+    the interpreter's exit.  Processes that loaded no pythonfmu FMU (the native FMUs, --engine python) exit
+    normally.  ``PCVG_NORMAL_EXIT=1`` always exits normally (to reproduce the defect).
+    """
+    rc = main()
+    from .fmi import master
+
+    if master.PYTHONFMU_IN_PROCESS[0] and os.environ.get("PCVG_NORMAL_EXIT") != "1":
+        sys.stdout.flush()
+        sys.stderr.flush()
+        master.release_at_exit()
+        os._exit(rc)
+    sys.exit(rc)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry()

@@ -173,6 +173,14 @@ _REMOVER = _Remover()
 
 
 _PID = os.getpid()
+#: True once a pythonfmu FMU was loaded into this process (see :func:`pcvg_fmu.cli.entry`).
+PYTHONFMU_IN_PROCESS = [False]
+
+
+def release_at_exit() -> None:
+    """What this module's exit handler does (wait for the removals, remove the kept folders), now: for a
+    process that leaves without the interpreter's exit handlers."""
+    _remove_extracted()
 
 
 @atexit.register
@@ -462,6 +470,8 @@ class Cosimulation:
         except BaseException:
             _release_folder(tmp)
             raise
+        if os.path.isfile(os.path.join(unzip, "resources", "slavemodule.txt")):
+            PYTHONFMU_IN_PROCESS[0] = True
         self._tmpdirs.append(tmp)
         vr = {v.name: v.valueReference for v in md.modelVariables if v.type in ("Real", "Boolean")}
         booleans = {v.valueReference for v in md.modelVariables if v.type == "Boolean"}
