@@ -13,7 +13,6 @@
 #include "fmi2Functions.h"
 #include "pcvg_model.h"
 
-#define SERIAL_MAGIC 0x50435647u   /* "PCVG" */
 
 typedef struct {
     fmi2CallbackFunctions cb;
@@ -24,8 +23,6 @@ typedef struct {
     void *scratch;
     char msg[PCVG_MSG];
 } glue;
-
-typedef struct { unsigned magic; unsigned version; size_t bytes; } serial_header;
 
 static void *alloc(const fmi2CallbackFunctions *cb, size_t n)
 {
@@ -352,48 +349,42 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
 {
     INSTANCE(inst, "fmi2SerializedFMUstateSize");
-    *size = sizeof(serial_header) + pcvg_state_bytes();
+    *size = pcvg_serialized_bytes();
     return done(inst, PCVG_OK);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
 {
-    serial_header h;
     INSTANCE(inst, "fmi2SerializeFMUstate");
-    if (!state || size < sizeof h + pcvg_state_bytes()) {
+    if (!state || pcvg_serialize(state, (unsigned char *)bytes, size) != 0) {
         say(inst, PCVG_ERROR, "fmi2SerializeFMUstate: %s", state ? "buffer too small" : "the FMUstate is NULL");
         return done(inst, PCVG_ERROR);
     }
-    h.magic = SERIAL_MAGIC;
-    h.version = PCVG_STATE_VERSION;
-    h.bytes = pcvg_state_bytes();
-    memcpy(bytes, &h, sizeof h);
-    memcpy(bytes + sizeof h, state, pcvg_state_bytes());
     return done(inst, PCVG_OK);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate *state)
 {
-    serial_header h;
+    void *mine = NULL;
+    int status;
     INSTANCE(inst, "fmi2DeSerializeFMUstate");
-    if (size != sizeof h + pcvg_state_bytes()) {
-        say(inst, PCVG_ERROR, "fmi2DeSerializeFMUstate: %zu bytes is not a state of this FMU (%zu bytes)", size,
-            sizeof h + pcvg_state_bytes());
-        return done(inst, PCVG_ERROR);
-    }
-    memcpy(&h, serializedState, sizeof h);
-    if (h.magic != SERIAL_MAGIC || h.version != PCVG_STATE_VERSION || h.bytes != pcvg_state_bytes()) {
-        say(inst, PCVG_ERROR, "fmi2DeSerializeFMUstate: the bytes are not a state of this FMU");
-        return done(inst, PCVG_ERROR);
-    }
     if (*state == NULL)
-        *state = alloc(&inst->cb, pcvg_state_bytes());
+        *state = mine = alloc(&inst->cb, pcvg_state_bytes());
     if (*state == NULL) {
         say(inst, PCVG_ERROR, "fmi2DeSerializeFMUstate: out of memory");
         return done(inst, PCVG_ERROR);
     }
-    memcpy(*state, serializedState + sizeof h, pcvg_state_bytes());
+    status = pcvg_deserialize((const unsigned char *)serializedState, size, *state);
+    if (status != 0) {
+        if (mine != NULL) {
+            release(&inst->cb, mine);
+            *state = NULL;
+        }
+        say(inst, PCVG_ERROR, "fmi2DeSerializeFMUstate: %s", status == 1 ?
+            "the size is not that of a state of this FMU" : "the bytes are not a state of this FMU");
+        return done(inst, PCVG_ERROR);
+    }
     return done(inst, PCVG_OK);
 }
 

@@ -13,7 +13,6 @@
 #include "fmi3Functions.h"
 #include "pcvg_model.h"
 
-#define SERIAL_MAGIC 0x33475650u   /* "PVG3" */
 
 typedef struct {
     fmi3InstanceEnvironment env;
@@ -24,8 +23,6 @@ typedef struct {
     void *scratch;
     char msg[PCVG_MSG];
 } glue;
-
-typedef struct { unsigned magic; unsigned version; size_t bytes; } serial_header;
 
 static const char *category(int status)
 {
@@ -418,48 +415,42 @@ fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state)
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size)
 {
     INSTANCE(c);
-    *size = sizeof(serial_header) + pcvg_state_bytes();
+    *size = pcvg_serialized_bytes();
     return fmi3OK;
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte serializedState[], size_t size)
 {
-    serial_header h;
     INSTANCE(c);
-    if (!state || size < sizeof h + pcvg_state_bytes()) {
+    if (!state || pcvg_serialize(state, (unsigned char *)serializedState, size) != 0) {
         say(c, PCVG_ERROR, "fmi3SerializeFMUState: %s", state ? "buffer too small" : "the FMUState is NULL");
         return fmi3Error;
     }
-    h.magic = SERIAL_MAGIC;
-    h.version = PCVG_STATE_VERSION;
-    h.bytes = pcvg_state_bytes();
-    memcpy(serializedState, &h, sizeof h);
-    memcpy(serializedState + sizeof h, state, pcvg_state_bytes());
     return fmi3OK;
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *state)
 {
-    serial_header h;
+    void *mine = NULL;
+    int status;
     INSTANCE(c);
-    if (size != sizeof h + pcvg_state_bytes()) {
-        say(c, PCVG_ERROR, "fmi3DeserializeFMUState: %zu bytes is not a state of this FMU (%zu bytes)", size,
-            sizeof h + pcvg_state_bytes());
-        return fmi3Error;
-    }
-    memcpy(&h, serializedState, sizeof h);
-    if (h.magic != SERIAL_MAGIC || h.version != PCVG_STATE_VERSION || h.bytes != pcvg_state_bytes()) {
-        say(c, PCVG_ERROR, "fmi3DeserializeFMUState: the bytes are not a state of this FMU");
-        return fmi3Error;
-    }
     if (*state == NULL)
-        *state = malloc(pcvg_state_bytes());
+        *state = mine = malloc(pcvg_state_bytes());
     if (*state == NULL) {
         say(c, PCVG_ERROR, "fmi3DeserializeFMUState: out of memory");
         return fmi3Error;
     }
-    memcpy(*state, serializedState + sizeof h, pcvg_state_bytes());
+    status = pcvg_deserialize((const unsigned char *)serializedState, size, *state);
+    if (status != 0) {
+        if (mine != NULL) {
+            free(mine);
+            *state = NULL;
+        }
+        say(c, PCVG_ERROR, "fmi3DeserializeFMUState: %s", status == 1 ?
+            "the size is not that of a state of this FMU" : "the bytes are not a state of this FMU");
+        return fmi3Error;
+    }
     return fmi3OK;
 }
 

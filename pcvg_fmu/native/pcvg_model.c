@@ -161,7 +161,7 @@ int pcvg_do_step(pcvg_state *s, void *scratch, double t, double h, char *msg)
         return PCVG_ERROR;
     }
     if (!v->has_core) {
-        snprintf(msg, PCVG_MSG, "doStep before a successful initialisation%s%s%s", v->failed_init ? " (" : "",
+        snprintf(msg, PCVG_MSG, "doStep before a successful initialisation%s%.400s%s", v->failed_init ? " (" : "",
                  v->failed_init ? v->init_error : "", v->failed_init ? ")" : "");
         return PCVG_ERROR;
     }
@@ -214,4 +214,36 @@ int pcvg_do_step(pcvg_state *s, void *scratch, double t, double h, char *msg)
     }
     v->time = t + h;
     return PCVG_OK;
+}
+
+/* ------------------------------------------------------------------ serialized states */
+#define SERIAL_MAGIC 0x50435647u   /* "PCVG" */
+
+typedef struct { unsigned magic; unsigned version; size_t bytes; } serial_header;
+
+size_t pcvg_serialized_bytes(void) { return sizeof(serial_header) + pcvg_state_bytes(); }
+
+int pcvg_serialize(const void *state, unsigned char *bytes, size_t size)
+{
+    serial_header h;
+    if (size < pcvg_serialized_bytes())
+        return 1;
+    h.magic = SERIAL_MAGIC;
+    h.version = PCVG_STATE_VERSION;
+    h.bytes = pcvg_state_bytes();
+    memcpy(bytes, &h, sizeof h);
+    memcpy(bytes + sizeof h, state, pcvg_state_bytes());
+    return 0;
+}
+
+int pcvg_deserialize(const unsigned char *bytes, size_t size, void *state)
+{
+    serial_header h;
+    if (size != pcvg_serialized_bytes())
+        return 1;
+    memcpy(&h, bytes, sizeof h);
+    if (h.magic != SERIAL_MAGIC || h.version != PCVG_STATE_VERSION || h.bytes != pcvg_state_bytes())
+        return 2;
+    memcpy(state, bytes + sizeof h, pcvg_state_bytes());
+    return 0;
 }

@@ -71,4 +71,11 @@ void pcvg_index_name(int index, char *buf, size_t len);
 double pcvg_get(const pcvg_state *s, int index);
 int pcvg_set(pcvg_state *s, int index, double value, char *msg);
 
+/* A serialized FMU state: a header (magic, layout version, size) and the state block.  Size in bytes of
+ * one; write one (0, or nonzero if size is too small); read one into a state block (0, 1 wrong size, 2 not
+ * a state of this FMU's layout). */
+size_t pcvg_serialized_bytes(void);
+int pcvg_serialize(const void *state, unsigned char *bytes, size_t size);
+int pcvg_deserialize(const unsigned char *bytes, size_t size, void *state);
+
 #endif
