@@ -468,20 +468,14 @@ def cmd_experiment(args) -> int:
     return 0
 
 
-def _numbers(option, text, what="numbers"):
-    from .io import parse_numbers
-
-    return parse_numbers(option, text, what)
-
-
 def cmd_identify_inertia(args) -> int:
-    from .io import InputError, check_writable_folder, write_json
+    from .io import InputError, check_writable_folder, parse_numbers, write_json
     from .studies.inertia_experiment import identify_inertia
 
     _check_fmu(args.plant)
     check_writable_folder(Path(args.out).parent)
-    pose = _numbers("--pose", args.pose, "joint angles (rad)") if args.pose else None
-    pulse = _numbers("--pulse", args.pulse, "amplitudes (N m)") if args.pulse else None
+    pose = parse_numbers("--pose", args.pose, "joint angles (rad)") if args.pose else None
+    pulse = parse_numbers("--pulse", args.pulse, "amplitudes (N m)") if args.pulse else None
     _positive_finite("--duration", args.duration)
     try:
         est = identify_inertia(args.plant, pose, pulse if pulse is None or len(pulse) > 1 else pulse[0],

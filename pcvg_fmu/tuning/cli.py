@@ -68,12 +68,6 @@ def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def _numbers(option: str, text: str) -> list[float]:
-    from ..io import parse_numbers
-
-    return parse_numbers(option, text)
-
-
 def _start_values(args) -> tuple[dict, dict, dict]:
     from ..fmi.loops import load_start_values
     from ..io import InputError
@@ -141,7 +135,7 @@ def run(args) -> int:
     from concurrent.futures import BrokenExecutor
 
     from ..fmi.master import CosimError
-    from ..io import InputError, check_writable_folder
+    from ..io import InputError, check_writable_folder, parse_numbers
     from ..progress import ProgressBar, null_progress
     from .tuner import parse_funnel, tune
 
@@ -159,7 +153,7 @@ def run(args) -> int:
                 raise InputError(f"--{option} {v!r}: must be a finite number > 0")
         funnel = None
         if args.funnel is not None:
-            funnel = _numbers("--funnel", args.funnel)
+            funnel = parse_numbers("--funnel", args.funnel)
             parse_funnel(funnel, 1)                      # the rules, before anything runs
         check_writable_folder(Path(args.out).parent)
         controller_values, plant_values, experiment_values = _start_values(args)
