@@ -509,6 +509,11 @@ def cmd_theorem1(args) -> int:
 
 
 def cmd_bench(args) -> int:
+    if args.sweep is not None:
+        from .sweep.bench import main as bench_sweep
+
+        bench_sweep(["--runs", str(args.sweep), "--fmu-dir", args.fmu_dir])
+        return 0
     if args.native:
         from .bench_native import bench_native
 
@@ -625,6 +630,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_tune_parser(sub)            # pcvg tune: its own parser and run() (exit codes 0 / 1 / 2 / 130)
 
+    from .sweep.cli import add_parser as add_sweep_parser
+
+    add_sweep_parser(sub)           # pcvg sweep: likewise
+
     p = sub.add_parser("experiment", help="synthetic experiments on a plant FMU")
     p.add_argument("kind", choices=["friction"], help="friction: constant-velocity runs for identify-friction")
     p.add_argument("--plant", required=True, help="plant FMU (inputs tau[i]; outputs q[i], dq[i])")
@@ -650,6 +659,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--native", action="store_true",
                    help="only the native FMUs: doStep in a C host, the FMI call floor, the closed loops in our "
                         "master, libcosim, a C host and with the Python FMUs, the Elfin3 Case 3 loop")
+    p.add_argument("--sweep", type=int, nargs="?", const=300, default=None, metavar="RUNS",
+                   help="only pcvg sweep on 1 and 2 workers: wall time, runs/s, speed-up (default 300 runs of 10 s)")
     p.set_defaults(func=cmd_bench)
     return parser
 

@@ -10,6 +10,8 @@ __all__ = ["ProgressBar", "null_progress"]
 class ProgressBar:
     """``with ProgressBar(total, "label") as bar: bar.update(k)``.
 
+    On a terminal it shows the share done, the time spent and the estimated time left (ETA, from the rate
+    so far).
     Redraws at most every ``interval`` seconds.  On a non-terminal stream it
     prints one line at start and one at the end, so logs stay readable.
     """
@@ -42,7 +44,9 @@ class ProgressBar:
         frac = min(max(done / self.total, 0.0), 1.0)
         filled = int(round(frac * self.width))
         bar = "#" * filled + "-" * (self.width - filled)
-        self.stream.write(f"\r{self.label} [{bar}] {100 * frac:5.1f}% {now - self._start:6.1f}s")
+        elapsed = now - self._start
+        eta = f" ETA {_clock(elapsed * (1.0 - frac) / frac)}" if 0.0 < frac < 1.0 else " " * 12
+        self.stream.write(f"\r{self.label} [{bar}] {100 * frac:5.1f}% {elapsed:6.1f}s{eta}")
         self.stream.flush()
 
     def __exit__(self, exc_type, exc, tb):
@@ -55,6 +59,14 @@ class ProgressBar:
             self.stream.write(f"{self.label} {status} in {now - self._start:.1f}s\n")
         self.stream.flush()
         return False
+
+
+def _clock(seconds: float) -> str:
+    """``m:ss`` (or ``h:mm:ss``) of a remaining time."""
+    s = int(round(seconds))
+    h, rest = divmod(s, 3600)
+    m, s = divmod(rest, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
 
 
 class _NullProgress:
