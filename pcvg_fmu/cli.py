@@ -349,6 +349,8 @@ def _simulate_engine(args) -> int:
         _check_steps(args)
     targets = _start_value_targets(args, n)
     check_writable_folder(Path(args.out).parent)
+    if order == "jacobi" and isinstance(source, dict):
+        _warn_parallel_master(source["controller"], targets["controller"], args.step or 1e-3)
     run = engines.run(args.engine, source, args.stop_time, args.step, order,
                       {k: v for k, v in targets.items() if v}, args.out, progress=_progress(args))
     _print_errors(run.data, sum(1 for c in run.columns() if c.startswith("q_ref[")), args.out)
@@ -358,6 +360,25 @@ def _simulate_engine(args) -> int:
     for note in run.notes:
         print(f"note: {note}")
     return 0
+
+
+def _warn_parallel_master(controller_fmu, controller_values: dict, step: float) -> None:
+    """Print the margin warning for a parallel (Jacobi) master when the loop's delay margin is below one step
+    (our controller FMUs only; any failure to compute it stays silent: it is advice, not the run)."""
+    from .fmi.margins import controller_values as start_values, kind_of_fmu, margins_of
+    from .analysis.margins import parallel_master_warning
+
+    found = kind_of_fmu(controller_fmu) if controller_fmu else None
+    if found is None:
+        return
+    kind, n = found
+    try:
+        params, rows = margins_of(kind, n, start_values(kind, n, controller_fmu, controller_values))
+    except (ValueError, ArithmeticError, OSError):
+        return
+    warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)))
+    if warn:
+        print(f"pcvg: {warn} (pcvg margin --controller {controller_fmu})", file=sys.stderr)
 
 
 def cmd_simulate(args) -> int:
@@ -385,6 +406,8 @@ def cmd_simulate(args) -> int:
     cvals, pvals, rvals = targets["controller"], targets["plant"], targets["reference"]
     reference = None if ref_fmu else _reference(args, n)
     check_writable_folder(Path(args.out).parent)
+    if args.order == "jacobi":
+        _warn_parallel_master(args.controller, cvals, args.step)
     result = simulate(args.controller, args.plant, reference, args.stop_time,
                       args.step, controller_values=cvals, plant_values=pvals, order=args.order or "gauss-seidel",
                       out=args.out, progress=_progress(args), reference_fmu=ref_fmu, reference_values=rvals,
@@ -505,6 +528,64 @@ def cmd_theorem1(args) -> int:
     print(f"||P|| = {d['P_norm']:.4f}  ({d['note']})")
     for j, (c, b, w, ok) in enumerate(zip(d["c"], d["bound"], d["omegaT"], d["satisfied"])):
         print(f"joint {j + 1}: c = {c:.1f}, 4 c ||P|| = {b:.1f}, omegaT = {w:.1f}: {'met' if ok else 'not met'}")
+    return 0
+
+
+def cmd_margin(args) -> int:
+    from .analysis.margins import check_against_simulation, format_margins, paper_gain_sets, parallel_master_warning
+    from .core.controllers.registry import get_kind
+    from .fmi.loops import load_start_values
+    from .fmi.margins import controller_values, kind_of_fmu, margins_of
+    from .io import InputError, parse_numbers, write_json
+
+    fmu = None
+    if args.controller.endswith(".fmu"):
+        fmu = args.controller
+        _check_fmu(fmu)
+        found = kind_of_fmu(fmu)
+        if found is None:
+            raise InputError(f"--controller {fmu}: not one of our controller FMUs (Pcvg<Kind><n>[_fmi2].fmu); give a "
+                             "kind and --start-values instead")
+        kind, n = found
+    else:
+        kind, n = get_kind(args.controller).key, args.joints
+        if n < 1:
+            raise InputError(f"--joints {n}: must be >= 1")
+    values = {}
+    if args.start_values:
+        values.update(load_start_values(args.start_values).get("controller", {}))
+    for item in args.set or ():
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        key = key[len("controller."):] if key.startswith("controller.") else key
+        if not sep or not key:
+            raise InputError(f"--set {item!r}: expected NAME=VALUE (a controller parameter)")
+        values[key] = parse_numbers("--set", value)[0]
+    plant_b0 = parse_numbers("--plant-b0", args.plant_b0) if args.plant_b0 else None
+    if fmu is None:
+        from .fmi.build import default_start_values
+
+        values = {**default_start_values(kind, n), **values}
+    flat = controller_values(kind, n, fmu, values)
+    params, rows = margins_of(kind, n, flat, plant_b0, args.velocity)
+    step = args.step or params.sample_period
+    print(format_margins(rows, params.sample_period, f"{get_kind(kind).title}, {n} joints, loop_delay = "
+                                                     f"{int(getattr(params, 'loop_delay', 0))}: stability margins"))
+    warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)))
+    print(warn or f"a parallel (Jacobi) master's one-step delay ({step * 1e3:g} ms) is within the delay margin")
+    out = {"controller": kind, "joints": n, "margins": [r.to_dict() for r in rows], "parallel_master": warn}
+    if args.check:
+        print("\ndelay at which the paper's two-link case first leaves its funnel after the settling time "
+              "(pure-Python loop, 4 s, payload step at 3 s), against the predicted delay margin:")
+        print(f"{'gain set':<26}{'predicted':>11}{'small-signal':>14}{'simulated':>11}{'ratio':>7}")
+        table = check_against_simulation(paper_gain_sets())
+        for r in table:
+            print(f"{r['gain_set']:<26}{r['predicted_ms']:>8.3f} ms{r['small_signal_ms']:>11.3f} ms"
+                  f"{r['simulated_ms']:>8.3f} ms{r['ratio']:>7.2f}")
+        out["check"] = table
+    if args.json:
+        write_json(out, args.json)
+        print(f"wrote {args.json}")
     return 0
 
 
@@ -650,6 +731,26 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("theorem1", help="Theorem 1's bandwidth bound 4 c ||P|| for the paper's gains")
     p.set_defaults(func=cmd_theorem1)
 
+    p = sub.add_parser("margin", help="delay and gain margins of a controller's discrete loop, per joint, linearised "
+                                      "at the funnel's end (and a warning when a parallel master's one-step delay "
+                                      "exceeds them)")
+    p.add_argument("--controller", default="ppc_vgfeso",
+                   help="a kind (ppc_vgfeso, adrc, pid: the start values our build gives it) or one of our controller "
+                        "FMUs (its start values)")
+    p.add_argument("--joints", type=int, default=2, help="joints of a kind (default 2)")
+    p.add_argument("--start-values", help="JSON with a 'controller' section (pcvg tune's tuned.json)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a controller value, e.g. loop_delay=1")
+    p.add_argument("--plant-b0", metavar="b1,b2,...", help="the joints' 1/M_ii (default: the controller's b0; for PID "
+                                                           "our PPC-VGFESO FMU's)")
+    p.add_argument("--velocity", type=float, default=None, help="joint velocity of the operating point (rad/s, "
+                                                                "default 0.5)")
+    p.add_argument("--step", type=float, help="the master's communication step for the warning (default: the "
+                                              "controller's sample period)")
+    p.add_argument("--check", action="store_true", help="also compare the predicted delay margin with simulation on "
+                                                        "five gain sets of the paper's case (about 1.5 min)")
+    p.add_argument("--json", help="write the margins (and the check) as JSON")
+    p.set_defaults(func=cmd_margin)
+
     p = sub.add_parser("bench", help="benchmarks: controller step cost and closed-loop wall times")
     p.add_argument("--fmu", action="store_true", help="also the closed loop through FMUs")
     p.add_argument("--fmu-dir", **fmu_dir)
@@ -703,25 +804,12 @@ def main(argv=None) -> int:
 
 
 def entry() -> None:
-    """The ``pcvg`` command: :func:`main`, then leave.
+    """The ``pcvg`` command: :func:`main`, then the interpreter's normal exit.
 
-    KNOWN DEFECT, NOT FIXED (issue 8): a process that ran pythonfmu FMUs sometimes aborts in the C library's
-    exit handlers after its work is done ("corrupted double-linked list" while libgfortran frees its
-    units, SIGABRT): pythonfmu 0.7's binary leaves the C heap corrupted in a way not yet found.  Every
-    result is written (atomically) and every message printed before that point, so such a process leaves
-    through ``os._exit`` once its output is flushed and its extracted FMUs are removed, instead of through
-    the interpreter's exit.  Processes that loaded no pythonfmu FMU (the native FMUs, --engine python) exit
-    normally.  ``PCVG_NORMAL_EXIT=1`` always exits normally (to reproduce the defect).
+    (A process that ran pythonfmu FMUs used to abort at exit now and then: pythonfmu 0.7's binary released
+    its interpreter guard twice.  :mod:`pcvg_fmu.fmi.pythonfmu_exit` releases it once, before exit.)
     """
-    rc = main()
-    from .fmi import master
-
-    if master.PYTHONFMU_IN_PROCESS[0] and os.environ.get("PCVG_NORMAL_EXIT") != "1":
-        sys.stdout.flush()
-        sys.stderr.flush()
-        master.release_at_exit()
-        os._exit(rc)
-    sys.exit(rc)
+    sys.exit(main())
 
 
 if __name__ == "__main__":  # pragma: no cover

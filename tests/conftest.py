@@ -48,33 +48,15 @@ def pytest_configure(config):
         os.environ[EXTRACT_DIR_ENV] = folder
 
 
-# KNOWN DEFECT, NOT FIXED (issue 8): a process that ran pythonfmu FMUs can abort in the C library's exit
-# handlers after its work is done ("corrupted double-linked list", SIGABRT).  Reproducer:
-# `PCVG_NORMAL_EXIT=1 pcvg demo` aborts in 4-7 of 8 runs on this machine; `pcvg demo --native` 0 of 6, and the
-# three pythonfmu loops alone 0 of 6.  The `pcvg` command leaves through os._exit for that reason
-# (pcvg_fmu.cli.entry).  The test process has pythonfmu FMUs loaded too: it leaves with pytest's own status
-# once pytest has written its report, so that an abort after the report does not turn a passing suite red.
-# PCVG_NORMAL_EXIT=1 runs the normal interpreter exit here as well.
-def pytest_sessionfinish(session, exitstatus):
-    session.config._pcvg_exit_status = int(exitstatus)
-
-
 @pytest.hookimpl(trylast=True)
 def pytest_unconfigure(config):
     import os
     import shutil
-    import sys
 
-    from pcvg_fmu.fmi.master import EXTRACT_DIR_ENV, release_at_exit
+    from pcvg_fmu.fmi.master import EXTRACT_DIR_ENV
 
     folder = getattr(config, "_pcvg_extract_dir", None)
     if folder is not None:
         shutil.rmtree(folder, ignore_errors=True)
         if os.environ.get(EXTRACT_DIR_ENV) == folder:
             del os.environ[EXTRACT_DIR_ENV]
-    status = getattr(config, "_pcvg_exit_status", None)
-    if status is not None and os.environ.get("PCVG_NORMAL_EXIT") != "1":
-        sys.stdout.flush()
-        sys.stderr.flush()
-        release_at_exit()
-        os._exit(status)

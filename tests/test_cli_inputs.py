@@ -72,7 +72,8 @@ def _corrupt(kind, src, dst):
     if kind == "no-resources":
         return _rewrite(src, dst, drop=("resources/",)), "Python resources"
     if kind == "no-slave-module":
-        mid = src.stem
+        with zipfile.ZipFile(src) as zf:
+            mid = zf.read("resources/slavemodule.txt").decode().strip()
         return _rewrite(src, dst, drop=(f"resources/{mid}.py",)), f"resources/{mid}.py is missing"
     if kind == "no-bundled-package":
         with zipfile.ZipFile(src) as zf:

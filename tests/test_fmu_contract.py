@@ -123,13 +123,15 @@ def test_every_fmu_instantiates_100_times_in_one_plain_fmpy_process(fmu_dir):
     """No help from our master: fmpy.simulate_fmu in a loop, in a fresh process."""
     names = ["PcvgPpcVgfeso2", "PcvgAdrc2", "PcvgPid2", "PcvgPpcVgfeso6", "TwoLinkArm", "Elfin3Arm",
              "PcvgElfinReference"]
-    code = ("import os, sys, fmpy\n"
+    code = ("import os, sys, zipfile, fmpy\n"
             "counts = []\n"
             "for path in sys.argv[1:]:\n"
             "    for k in range(100):\n"
             "        fmpy.simulate_fmu(path, stop_time=0.002, output_interval=1e-3)\n"
             "        if k in (0, 99):\n"
-            "            ns = sys.modules[os.path.basename(path)[:-4]].__dict__\n"
+            "            with zipfile.ZipFile(path) as zf:\n"
+            "                module = zf.read('resources/slavemodule.txt').decode().strip()\n"
+            "            ns = sys.modules[module].__dict__\n"
             "            counts.append(sys.getrefcount(ns))\n"
             "print('done', counts[0::2] == counts[1::2])\n")
     run = subprocess.run([sys.executable, "-c", code, *(str(fmu_dir / f"{n}.fmu") for n in names)],

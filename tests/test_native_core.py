@@ -130,13 +130,28 @@ def _pid_custom(n):
 
 CASES = [(key, n, "default") for key in KIND_ORDER for n in (2, 6)] + [
     ("ppc_vgfeso", 2, "custom"), ("ppc_vgfeso", 6, "custom"), ("ppc_vgfeso", 2, "no_friction"),
-    ("adrc", 2, "custom"), ("pid", 6, "custom"), ("ppc_vgfeso", 6, "measured"), ("adrc", 2, "measured")]
+    ("adrc", 2, "custom"), ("pid", 6, "custom"), ("ppc_vgfeso", 6, "measured"), ("adrc", 2, "measured"),
+    # issue 11: the cross-term weight, and the laws that compensate a loop delay of d samples
+    ("ppc_vgfeso", 2, "zr_weight"), ("ppc_vgfeso", 2, "delay1"), ("ppc_vgfeso", 6, "delay3"),
+    ("ppc_vgfeso", 2, "delay1_custom"), ("adrc", 2, "delay1"), ("adrc", 6, "delay2"), ("pid", 2, "delay1"),
+    ("pid", 6, "delay8")]
 
 
 def _params(key, n, variant):
+    if variant.startswith("delay"):
+        d, _, rest = variant[len("delay"):].partition("_")
+        p = _params(key, n, rest or "default")
+        extra = {"loop_delay": float(d)}
+        if key == "ppc_vgfeso" and rest:
+            extra["zr_weight"] = 0.4
+        if hasattr(p, "observer_start"):
+            extra["observer_start"] = 1.0
+        return type(p)(**{**p.__dict__, **extra})
     if variant == "custom":
         return {"ppc_vgfeso": _ppc_custom, "adrc": _adrc_custom, "pid": _pid_custom}[key](n)
     p = default_params(key, n)
+    if variant == "zr_weight":
+        p = type(p)(**{**p.__dict__, "zr_weight": 0.3})
     if variant == "no_friction":
         p = type(p)(**{**p.__dict__, "friction": None})
     if variant == "measured":           # the observer starts at the measured q (issue 10: absolute angles)
@@ -148,8 +163,8 @@ def _flat(key, params):
     """The C's flat vector; without a friction model, rows of zeros (which give Ff = Ff' = 0 as None does)."""
     flat = flat_params(params)
     if key == "ppc_vgfeso" and params.friction is None:
-        values = list(flat.values())
-        return values[:-2] + [0.0] * (6 * params.n_joints) + values[-2:]
+        values, at = list(flat.values()), list(flat).index("sample_period")
+        return values[:at] + [0.0] * (6 * params.n_joints) + values[at:]
     return list(flat.values())
 
 
@@ -173,7 +188,8 @@ def test_names_and_counts(lib):
             expect = [f"{name}[{i + 1}]" for name in fields for i in range(n)]
             if key == "ppc_vgfeso":
                 expect += [f"friction_g{k + 1}[{i + 1}]" for i in range(n) for k in range(6)]
-            assert flat == expect + ["sample_period"] + (["observer_start"] if key != "pid" else [])
+            assert flat == expect + ["sample_period"] + (["observer_start"] if key != "pid" else []) + ["loop_delay"] \
+                + (["zr_weight"] if key == "ppc_vgfeso" else [])
         sigs = [lib.pcvg_signal_name(s).decode() for s in range(NSIGNALS)]
         assert set(make_controller(key, default_params(key, 2)).SIGNALS) <= set(sigs)
     assert lib.pcvg_signal_name(NSIGNALS) is None

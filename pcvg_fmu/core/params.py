@@ -19,7 +19,7 @@ from .friction import FrictionModel
 __all__ = ["ParameterError", "PPCParams", "ADRCParams", "PIDParams", "ObserverParams",
            "paper_ppc_params", "paper_adrc_params", "paper_pid_params", "paper_friction_model",
            "PAPER_TRUE_FRICTION", "PAPER_SAMPLE_PERIOD", "flat_params", "Range", "PARAMETER_RANGES",
-           "OBSERVER_STARTS"]
+           "OBSERVER_STARTS", "MAX_LOOP_DELAY"]
 
 PerJoint = Union[float, Sequence[float]]
 
@@ -74,6 +74,10 @@ def _nonzero(name, values):
 #: How an observer starts (the ``observer_start`` parameter): x1_hat(0) = 0 (the paper's) or = q(0).
 OBSERVER_STARTS = {"zero": 0.0, "measured": 1.0}
 
+#: The largest ``loop_delay`` (communication steps by which the torque reaches the drive late) a law
+#: compensates; the native FMUs hold that many torques per joint.
+MAX_LOOP_DELAY = 8
+
 #: Per-joint fields for which +inf is meaningful ("no limit").
 _MAY_BE_INFINITE = ("torque_limit",)
 
@@ -111,6 +115,8 @@ PARAMETER_RANGES = {
     "ki": Range(0.0, 1e10, lo_open=False), "kd": Range(0.0, 1e7, lo_open=False),
     "derivative_filter": Range(0.0, 10.0, lo_open=False),
     "observer_start": Range(0.0, 1.0, lo_open=False),
+    "loop_delay": Range(0.0, float(MAX_LOOP_DELAY), lo_open=False),
+    "zr_weight": Range(0.0, 10.0),
     # friction model (10): amplitudes in N m, rates in s/rad, viscous in N m s/rad
     "friction_g1": Range(0.0, 1e4, lo_open=False), "friction_g2": Range(0.0, 1e5, lo_open=False),
     "friction_g3": Range(0.0, 1e5, lo_open=False), "friction_g4": Range(0.0, 1e4, lo_open=False),
@@ -148,6 +154,19 @@ class _JointParams:
                 raise ParameterError(f"observer_start = {self.observer_start!r}: must be 0 ('zero': x1_hat(0) = 0, "
                                      "the paper's start) or 1 ('measured': x1_hat(0) = q(0))")
             object.__setattr__(self, "observer_start", float(start))
+        if hasattr(self, "loop_delay"):
+            d = self.loop_delay
+            if isinstance(d, bool) or not isinstance(d, (int, float)) or not (math.isfinite(d) and d == int(d)) \
+                    or not PARAMETER_RANGES["loop_delay"].ok(d):
+                raise ParameterError(f"loop_delay = {d!r}: must be a whole number of communication steps, "
+                                     f"0 to {MAX_LOOP_DELAY}")
+            object.__setattr__(self, "loop_delay", float(d))
+        if hasattr(self, "zr_weight"):
+            g = self.zr_weight
+            if isinstance(g, bool) or not isinstance(g, (int, float)) or not math.isfinite(g) \
+                    or not PARAMETER_RANGES["zr_weight"].ok(g):
+                raise ParameterError(f"zr_weight = {g!r}: {PARAMETER_RANGES['zr_weight'].rule} (1: the paper's (26))")
+            object.__setattr__(self, "zr_weight", float(g))
         for name in self._per_joint_fields:
             if name in PARAMETER_RANGES:
                 _in_range(name, getattr(self, name))
@@ -233,6 +252,8 @@ class PPCParams(_JointParams):
     torque_limit: PerJoint = math.inf
     sample_period: float = PAPER_SAMPLE_PERIOD
     observer_start: float = 0.0
+    loop_delay: float = 0.0
+    zr_weight: float = 1.0
 
     _per_joint_fields = ("mu0", "mu_inf", "l", "rho1", "rho2", "k1", "k2", "omegaT", "b0", "R",
                          "omega0", "tL", "torque_limit")
@@ -277,6 +298,7 @@ class ADRCParams(_JointParams):
     torque_limit: PerJoint = math.inf
     sample_period: float = PAPER_SAMPLE_PERIOD
     observer_start: float = 0.0
+    loop_delay: float = 0.0
 
     _per_joint_fields = ("kp", "kv", "b0", "omegaT", "omega0", "tL", "torque_limit")
 
@@ -306,6 +328,7 @@ class PIDParams(_JointParams):
     derivative_filter: PerJoint = 0.0
     torque_limit: PerJoint = math.inf
     sample_period: float = PAPER_SAMPLE_PERIOD
+    loop_delay: float = 0.0
 
     _per_joint_fields = ("kp", "ki", "kd", "derivative_filter", "torque_limit")
 
@@ -362,7 +385,8 @@ def flat_params(params) -> dict:
             for k, v in enumerate(row):
                 out[f"friction_g{k + 1}[{i + 1}]"] = v
     out["sample_period"] = params.sample_period
-    if hasattr(params, "observer_start"):
-        out["observer_start"] = params.observer_start
+    for name in ("observer_start", "loop_delay", "zr_weight"):
+        if hasattr(params, name):
+            out[name] = getattr(params, name)
     return out
 

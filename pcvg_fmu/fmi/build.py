@@ -24,6 +24,7 @@ from pathlib import Path
 from ..core.controllers.registry import KIND_ORDER, get_kind
 from . import packaging
 from .compat import ENTRY_NAMESPACE_FIX
+from .margins import margins_section
 from .naming import NATIVE_SUFFIX, REFERENCE_MODEL_IDENTIFIER, UNITS, model_identifier
 
 __all__ = ["ControllerSpec", "PlantSpec", "ReferenceSpec", "NativePlantSpec", "fmu_specs", "build_all", "ensure_fmus",
@@ -43,7 +44,8 @@ CONTROLLER_FILES = ("fmi/compat.py", "fmi/slaves/controller.py")
 REFERENCE_FILES = ("references/trajectories.py", "references/kinematics.py", "references/cartesian.py",
                    "fmi/compat.py", "fmi/slaves/reference.py")
 REFERENCE_DATA = ("data/elfin3.json",)
-REFERENCE_EQUATIONS = """trajectory = 1: q_ref,i(t) = start_i + amplitude_i (1 - cos(omega t))
+REFERENCE_EQUATIONS = """trajectory = 0: q_ref,i(t) = (1 - exp(-0.05 t)) sin(pi t), the two-link study's Section 4 reference
+  trajectory = 1: q_ref,i(t) = start_i + amplitude_i (1 - cos(omega t))
   trajectory = 3, 4, 5: 100 mm square in a horizontal plane from the tool point of the start pose, each side a
   seven-phase jerk-limited S-curve (Case 3: 0.3 m/s, 0.6 m/s^2, 4 m/s^3; Cases 4-5: 0.6, 1.2, 8);
   joints 1-3 by inverse kinematics (wrist held), dq_ref = J^-1 p_d', ddq_ref = J^-1 (p_d'' - J' dq_ref)"""
@@ -108,7 +110,8 @@ class ControllerSpec:
                   if self.n_joints == 2 else "the paper's Section 4 values repeated per joint")
         return packaging.build_fmu(self.model_identifier, source, PACKAGE_DIR, self.files, pkg, out, UNITS,
                                    f"{kind.title} controller, {self.n_joints} joints",
-                                   f"{kind.summary} Start values: {origin}.", kind.equations,
+                                   f"{kind.summary} Start values: {origin}.",
+                                   kind.equations + margins_section(self.kind, self.n_joints, values),
                                    generated_files=extra, build_info={"digest": digest})
 
 

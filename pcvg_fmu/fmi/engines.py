@@ -372,6 +372,8 @@ class _StepTimer:
 #: records Reals and Integers only), and prints a JSON summary line.
 LIBCOSIM_SCRIPT = r"""
 import json, sys, time
+from pcvg_fmu.fmi.pythonfmu_exit import install
+install()      # pythonfmu's binary: its PyState released once before exit (issue 8)
 import numpy as np
 from libcosimpy.CosimEnums import CosimVariableType
 from libcosimpy.CosimExecution import CosimExecution
@@ -422,6 +424,8 @@ print(json.dumps({"stepping_s": wall, "time": ex.status().current_time / 1e9}), 
 
 ECOS_SCRIPT = r"""
 import json, sys, time
+from pcvg_fmu.fmi.pythonfmu_exit import install
+install()      # pythonfmu's binary: its PyState released once before exit (issue 8)
 import numpy as np
 from ecospy import EcosLib, EcosSimulation
 job = json.loads(sys.argv[1])

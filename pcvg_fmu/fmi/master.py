@@ -83,6 +83,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import pythonfmu_exit
 from ..progress import null_progress
 
 __all__ = ["Cosimulation", "CosimError", "CosimState", "FmuInstance", "PythonBlock", "extracted_folders",
@@ -173,16 +174,6 @@ _REMOVER = _Remover()
 
 
 _PID = os.getpid()
-#: True once a pythonfmu FMU was loaded into this process (see :func:`pcvg_fmu.cli.entry`).
-PYTHONFMU_IN_PROCESS = [False]
-
-
-def release_at_exit() -> None:
-    """What this module's exit handler does (wait for the removals, remove the kept folders), now: for a
-    process that leaves without the interpreter's exit handlers."""
-    _remove_extracted()
-
-
 @atexit.register
 def _remove_extracted() -> None:
     if os.getpid() != _PID:           # a forked child leaving: the folders are its parent's
@@ -471,7 +462,7 @@ class Cosimulation:
             _release_folder(tmp)
             raise
         if os.path.isfile(os.path.join(unzip, "resources", "slavemodule.txt")):
-            PYTHONFMU_IN_PROCESS[0] = True
+            pythonfmu_exit.install()     # its binary's PyState, released once before exit (issue 8)
         self._tmpdirs.append(tmp)
         vr = {v.name: v.valueReference for v in md.modelVariables if v.type in ("Real", "Boolean")}
         booleans = {v.valueReference for v in md.modelVariables if v.type == "Boolean"}

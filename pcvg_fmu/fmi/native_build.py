@@ -28,6 +28,7 @@ from xml.etree import ElementTree as ET
 from ..core.controllers.registry import INPUTS, PARAMETER_BOUNDS, default_params, get_kind
 from ..core.params import PARAMETER_RANGES, flat_params
 from . import ccompiler, packaging
+from .margins import margins_section
 from .naming import UNITS, model_identifier
 
 __all__ = ["NATIVE_DIR", "NATIVE_SOURCES", "Value", "controller_values", "fmi3_variables", "config_header",
@@ -399,7 +400,9 @@ class NativeControllerSpec:
             title = f"{kind.title} controller, {self.n_joints} joints (native, FMI {self.fmi}.0)"
             doc = packaging.documentation_page(title, kind.summary.replace("as an FMI 2.0 co-simulation FMU (pcvg-fmu)",
                                                f"as a native FMI {self.fmi}.0 co-simulation FMU (pcvg-fmu)"),
-                                               HOST_NOTE, kind.equations, _doc_rows(values, variables, self.fmi))
+                                               HOST_NOTE, kind.equations + margins_section(self.kind, self.n_joints,
+                                                                                           dict(self.start_values)),
+                                               _doc_rows(values, variables, self.fmi))
             info = {"model_identifier": ident, "digest": digest, "native": True, "fmi_version": self.fmi,
                     "kind": self.kind, "n_joints": self.n_joints}
             platform = "linux64" if self.fmi == 2 else "x86_64-linux"

@@ -208,7 +208,8 @@ def build_fmu(model_identifier: str, slave_source: str, src_dir: Path, modules, 
     """Build ``dest/<model_identifier>.fmu`` from a slave script and a bundled copy of ``modules``.
 
     The slave class (named ``model_identifier``) is instantiated once from the
-    bundle to read its ``fmu_meta``, which describes the variables.
+    bundle to read its ``fmu_meta``, which describes the variables.  Its entry module is
+    ``<model_identifier>__<package_name>``: unique per build, as the bundled package is.
     """
     from pythonfmu.builder import FmuBuilder
 
@@ -219,7 +220,10 @@ def build_fmu(model_identifier: str, slave_source: str, src_dir: Path, modules, 
         bundle = bundle_package(Path(src_dir), modules, tmp, package_name, extra_files)
         for rel, text in (generated_files or {}).items():
             (bundle / rel).write_text(text, encoding="utf-8")
-        script = tmp / f"{model_identifier}.py"
+        # the entry module's name is unique per build (pythonfmu imports it by that name, resources/slavemodule.txt):
+        # two builds of one model identifier (other start values, other sources) in one process then run their
+        # own code, not whichever module of that name the process imported first
+        script = tmp / f"{model_identifier}__{package_name}.py"
         script.write_text(slave_source, encoding="utf-8")
         import json
 

@@ -16,6 +16,8 @@
  *       PPC-VGFESO: x1, x2, x3, omega (observer), r1, r2 (tracking differentiator)    6 n
  *       ADRC:       x1, x2, x3, omega (observer)                                        4 n
  *       PID:        e_prev, integral, de_prev                                           3 n
+ *     then, every kind, the torques in flight under loop_delay d (Controller.pending, oldest first):
+ *       pending[j] of joint i at the state array (base + j), j < PCVG_MAX_LOOP_DELAY      8 n
  *
  * so memcpy of pcvg_core_bytes(c) bytes copies the whole controller.
  *
@@ -60,7 +62,8 @@ static const char *const SIGNAL_NAMES[PCVG_NSIGNALS] = {
     "tau", "tau_command", "saturated", "x1_hat", "x2_hat", "x3_hat", "e", "e_upper", "e_lower", "z", "r",
     "alpha1", "alpha1_dot", "omega", "inside", "integral", "de"};
 
-static int state_per_joint(int kind)
+/* State arrays of a kind before its pending torques. */
+static int state_base(int kind)
 {
     switch (kind) {
     case PCVG_PPC_VGFESO: return 6;
@@ -68,6 +71,12 @@ static int state_per_joint(int kind)
     case PCVG_PID: return 3;
     default: return -1;
     }
+}
+
+static int state_per_joint(int kind)
+{
+    int b = state_base(kind);
+    return b < 0 ? -1 : b + PCVG_MAX_LOOP_DELAY;
 }
 
 PCVG_CORE_API int pcvg_field_count(int kind)
@@ -96,7 +105,9 @@ PCVG_CORE_API int pcvg_param_count(int kind, int n)
     int nf = pcvg_field_count(kind);
     if (nf < 0 || n < 1)
         return -1;
-    return nf * n + (kind == PCVG_PPC_VGFESO ? 6 * n : 0) + 1 + (kind == PCVG_PID ? 0 : 1);
+    /* sample_period, observer_start (not PID), loop_delay, zr_weight (PPC-VGFESO) */
+    return nf * n + (kind == PCVG_PPC_VGFESO ? 6 * n : 0) + 1 + (kind == PCVG_PID ? 0 : 1) + 1
+           + (kind == PCVG_PPC_VGFESO ? 1 : 0);
 }
 
 PCVG_CORE_API const char *pcvg_signal_name(int signal)
@@ -141,7 +152,8 @@ static double *state(pcvg_core *c, int k)
 enum { ST_X1 = 0, ST_X2 = 1, ST_X3 = 2, ST_OMEGA = 3, ST_R1 = 4, ST_R2 = 5 };     /* PPC-VGFESO, ADRC */
 enum { ST_E_PREV = 0, ST_INTEGRAL = 1, ST_DE_PREV = 2 };                          /* PID */
 
-/* sample_period, then (PPC-VGFESO, ADRC) observer_start, after the per-joint fields and friction rows. */
+/* sample_period, then (PPC-VGFESO, ADRC) observer_start, then loop_delay, then (PPC-VGFESO) zr_weight, after
+ * the per-joint fields and friction rows. */
 static size_t scalar_offset(const pcvg_core *c)
 {
     return (size_t)pcvg_field_count(c->kind) * (size_t)c->n + (c->kind == PCVG_PPC_VGFESO ? 6u * (size_t)c->n : 0u);
@@ -167,6 +179,41 @@ static void start_observer(pcvg_core *c, const double *q)
 static double sample_period_of(const pcvg_core *c)
 {
     return c->d[scalar_offset(c)];
+}
+
+static int loop_delay_of(const pcvg_core *c)
+{
+    return (int)c->d[scalar_offset(c) + (c->kind == PCVG_PID ? 1 : 2)];
+}
+
+static double zr_weight_of(const pcvg_core *c)
+{
+    return c->d[scalar_offset(c) + 3];
+}
+
+/* Controller.pending[j] (n values), j < loop_delay. */
+static double *pending(pcvg_core *c, int j)
+{
+    return state(c, state_base(c->kind) + j);
+}
+
+/* Controller._in_flight: drop pending[0], append tau. */
+static void in_flight(pcvg_core *c, const double *tau)
+{
+    int d = loop_delay_of(c), j, i;
+    for (j = 0; j + 1 < d; j++)
+        memcpy(pending(c, j), pending(c, j + 1), (size_t)c->n * sizeof(double));
+    if (d > 0)
+        for (i = 0; i < c->n; i++)
+            pending(c, d - 1)[i] = tau[i];
+}
+
+/* pcvg_fmu.core.controllers.base.predicted_reference */
+static void predicted_reference(double q_ref, double dq_ref, double ddq_ref, double horizon, double *qr,
+                                double *dqr)
+{
+    *qr = (q_ref + (horizon * dq_ref)) + (((0.5 * horizon) * horizon) * ddq_ref);
+    *dqr = dq_ref + (horizon * ddq_ref);
 }
 
 /* Friction parameter g(k+1) of joint i (PPC-VGFESO). */
@@ -332,6 +379,22 @@ static int fail(char *msg, size_t len, const char *name, int i, double v, const 
     return 1;
 }
 
+/* _JointParams._normalise: loop_delay a whole number 0..PCVG_MAX_LOOP_DELAY (the range is the range table's). */
+static int check_loop_delay(int kind, int n, const double *par, char *msg, size_t len)
+{
+    size_t off = (size_t)pcvg_field_count(kind) * (size_t)n + (kind == PCVG_PPC_VGFESO ? 6u * (size_t)n : 0u);
+    double d = par[off + (kind == PCVG_PID ? 1 : 2)];
+    if (!(d == floor(d) && d >= 0.0 && d <= (double)PCVG_MAX_LOOP_DELAY)) {
+        char vs[40];
+        pcvg_repr(d, vs, sizeof vs);
+        if (msg != NULL && len > 0)
+            snprintf(msg, len, "loop_delay = %s: must be a whole number of communication steps, 0 to %d", vs,
+                     PCVG_MAX_LOOP_DELAY);
+        return 1;
+    }
+    return 0;
+}
+
 /* The rules of PPCParams / ADRCParams / ObserverParams.__post_init__ that are not ranges, in Python's order. */
 PCVG_CORE_API int pcvg_core_check(int kind, int n, const double *par, char *msg, size_t len)
 {
@@ -344,7 +407,7 @@ PCVG_CORE_API int pcvg_core_check(int kind, int n, const double *par, char *msg,
         return 1;
     }
     if (kind == PCVG_PID)
-        return 0;
+        return check_loop_delay(kind, n, par, msg, len);
     if (kind == PCVG_PPC_VGFESO) {
         for (i = 0; i < n; i++) {
             double m0 = par[PPC_MU0 * n + i], mi = par[PPC_MU_INF * n + i];
@@ -379,7 +442,7 @@ PCVG_CORE_API int pcvg_core_check(int kind, int n, const double *par, char *msg,
             return 1;
         }
     }
-    return 0;
+    return check_loop_delay(kind, n, par, msg, len);
 }
 
 PCVG_CORE_API int pcvg_core_init(pcvg_core *c, int kind, int n, const double *par)
@@ -423,14 +486,33 @@ PCVG_CORE_API void pcvg_core_reset(pcvg_core *c)
 }
 
 /* ------------------------------------------------------------------------------ the three laws */
+/* pcvg_fmu.core.differentiator.TrackingDifferentiator.update(alpha) over all joints (PPC-VGFESO: h0 = Ts,
+ * init_on_first); a1dot gets r2. */
+static void td_update(pcvg_core *c, const double *alpha, double *a1dot)
+{
+    int n = c->n, i;
+    double ts = sample_period_of(c);
+    double *r1 = state(c, ST_R1), *r2 = state(c, ST_R2);
+    if (!c->td_started) {
+        for (i = 0; i < n; i++)
+            r1[i] = alpha[i];
+        c->td_started = 1;
+    }
+    for (i = 0; i < n; i++) {
+        double a = r1[i], b = r2[i];
+        r1[i] = a + (ts * b);
+        r2[i] = b + (ts * fhan(a - alpha[i], b, PAR(c, PPC_R, i), ts));
+        a1dot[i] = r2[i];
+    }
+}
+
 /* pcvg_fmu.core.controllers.ppc_vgfeso.PPCVGFESO.step */
 static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_ref, const double *dq_ref)
 {
     int n = c->n, i;
-    double ts = sample_period_of(c);
+    double ts = sample_period_of(c), gamma = zr_weight_of(c);
     start_observer(c, q);
     double *x1 = state(c, ST_X1), *x2 = state(c, ST_X2), *x3 = state(c, ST_X3), *om = state(c, ST_OMEGA);
-    double *r1 = state(c, ST_R1), *r2 = state(c, ST_R2);
     double *s_tau = sig(c, PCVG_SIG_TAU), *s_u = sig(c, PCVG_SIG_TAU_COMMAND), *s_sat = sig(c, PCVG_SIG_SATURATED);
     double *s_x1 = sig(c, PCVG_SIG_X1_HAT), *s_x2 = sig(c, PCVG_SIG_X2_HAT), *s_x3 = sig(c, PCVG_SIG_X3_HAT);
     double *s_e = sig(c, PCVG_SIG_E), *s_up = sig(c, PCVG_SIG_E_UPPER), *s_lo = sig(c, PCVG_SIG_E_LOWER);
@@ -458,17 +540,7 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
     }
 
     /* TrackingDifferentiator.update(alpha) over all joints, h0 = Ts, init_on_first */
-    if (!c->td_started) {
-        for (i = 0; i < n; i++)
-            r1[i] = alpha[i];
-        c->td_started = 1;
-    }
-    for (i = 0; i < n; i++) {
-        double a = r1[i], b = r2[i];
-        r1[i] = a + (ts * b);
-        r2[i] = b + (ts * fhan(a - alpha[i], b, PAR(c, PPC_R, i), ts));
-        a1dot[i] = r2[i];
-    }
+    td_update(c, alpha, a1dot);
 
     /* second joint loop: control law (26), saturation, VGFESO (15) */
     for (i = 0; i < n; i++) {
@@ -476,7 +548,7 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
         double x2h = x2[i], fr, dfr, zr, u, tau, w;
         friction_and_slope(x2h, friction_row(c, i), &fr, &dfr);
         zr = s_z[i] * s_r[i];
-        u = (((((-x3[i]) + a1dot[i]) - zr) - (k2 * (x2h - alpha[i]))) / b0) + fr;
+        u = (((((-x3[i]) + a1dot[i]) - (gamma * zr)) - (k2 * (x2h - alpha[i]))) / b0) + fr;
         tau = clip(u, lim);
         w = bandwidth(t, PAR(c, PPC_OMEGA0, i), PAR(c, PPC_OMEGAT, i), PAR(c, PPC_TL, i));
         s_x1[i] = x1[i];
@@ -489,6 +561,123 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
         s_w[i] = w;
         om[i] = w;
     }
+}
+
+/* pcvg_fmu.core.controllers.ppc_vgfeso.PPCVGFESO._step_delayed (loop_delay >= 1) */
+static void step_ppc_delayed(pcvg_core *c, double t, const double *q, const double *q_ref, const double *dq_ref,
+                             const double *ddq_ref)
+{
+    int n = c->n, i, j, d = loop_delay_of(c);
+    double ts = sample_period_of(c);
+    double horizon = (double)d * ts;
+    double scale = 1.0 / (1.0 + (double)d);
+    double weight = zr_weight_of(c) * scale;
+    double tp = t + horizon;
+    start_observer(c, q);
+    double *x1 = state(c, ST_X1), *x2 = state(c, ST_X2), *x3 = state(c, ST_X3), *om = state(c, ST_OMEGA);
+    double *s_tau = sig(c, PCVG_SIG_TAU), *s_u = sig(c, PCVG_SIG_TAU_COMMAND), *s_sat = sig(c, PCVG_SIG_SATURATED);
+    double *s_x1 = sig(c, PCVG_SIG_X1_HAT), *s_x2 = sig(c, PCVG_SIG_X2_HAT), *s_x3 = sig(c, PCVG_SIG_X3_HAT);
+    double *s_e = sig(c, PCVG_SIG_E), *s_up = sig(c, PCVG_SIG_E_UPPER), *s_lo = sig(c, PCVG_SIG_E_LOWER);
+    double *s_z = sig(c, PCVG_SIG_Z), *s_r = sig(c, PCVG_SIG_R), *alpha = sig(c, PCVG_SIG_ALPHA1);
+    double *a1dot = sig(c, PCVG_SIG_ALPHA1_DOT), *s_w = sig(c, PCVG_SIG_OMEGA), *s_in = sig(c, PCVG_SIG_INSIDE);
+    /* the prediction's x2h and x3h of each joint, until the second loop: kept in tau_command and tau, which
+     * the second loop overwrites only after reading them */
+    double *p2s = s_u, *p3s = s_tau;
+    const double *applied = pending(c, 0);
+
+    for (i = 0; i < n; i++) {
+        double mu0 = PAR(c, PPC_MU0, i), mu_inf = PAR(c, PPC_MU_INF, i), l = PAR(c, PPC_L, i);
+        double rho1 = PAR(c, PPC_RHO1, i), rho2 = PAR(c, PPC_RHO2, i), k1 = PAR(c, PPC_K1, i);
+        double b0 = PAR(c, PPC_B0, i);
+        const double *g = friction_row(c, i);
+        double w = bandwidth(t, PAR(c, PPC_OMEGA0, i), PAR(c, PPC_OMEGAT, i), PAR(c, PPC_TL, i));
+        double fr, dfr, p1, p2, p3, travel, qr, dqr, decay, mu, dmu, e, z, r;
+        int inside;
+        friction_and_slope(x2[i], g, &fr, &dfr);
+        s_x1[i] = x1[i];
+        s_x2[i] = x2[i];
+        s_x3[i] = x3[i];
+        eso_kernel(&x1[i], &x2[i], &x3[i], q[i], applied[i], w, b0, fr, dfr, ts);
+        s_w[i] = w;
+        om[i] = w;
+        p1 = x1[i];
+        p2 = x2[i];
+        p3 = x3[i];
+        travel = p2;
+        for (j = 1; j < d; j++) {
+            friction_and_slope(p2, g, &fr, &dfr);
+            eso_kernel(&p1, &p2, &p3, p1, pending(c, j)[i], w, b0, fr, dfr, ts);
+            travel = travel + p2;
+        }
+        predicted_reference(q_ref[i], dq_ref[i], ddq_ref[i], horizon, &qr, &dqr);
+        decay = (mu0 - mu_inf) * exp((-l) * tp);
+        mu = decay + mu_inf;
+        dmu = (-l) * decay;
+        e = (q[i] + (ts * travel)) - qr;
+        transform_scalar(e, mu, rho1, rho2, &z, &r, &inside);
+        alpha[i] = ((((-(k1 * scale)) * z) * r) + dqr) + ((e * dmu) / mu);
+        s_e[i] = e;
+        s_up[i] = rho2 * mu;
+        s_lo[i] = (-rho1) * mu;
+        s_z[i] = z;
+        s_r[i] = r;
+        s_in[i] = inside ? 1.0 : 0.0;
+        p2s[i] = p2;
+        p3s[i] = p3;
+    }
+
+    td_update(c, alpha, a1dot);
+
+    for (i = 0; i < n; i++) {
+        double k2 = PAR(c, PPC_K2, i), b0 = PAR(c, PPC_B0, i), lim = PAR(c, PPC_TORQUE_LIMIT, i);
+        double p2 = p2s[i], p3 = p3s[i], fr, dfr, u, tau;
+        friction_and_slope(p2, friction_row(c, i), &fr, &dfr);
+        u = (((((-p3) + a1dot[i]) - (weight * (s_z[i] * s_r[i]))) - (k2 * (p2 - alpha[i]))) / b0) + fr;
+        tau = clip(u, lim);
+        s_tau[i] = tau;
+        s_u[i] = u;
+        s_sat[i] = tau != u ? 1.0 : 0.0;
+    }
+    in_flight(c, s_tau);
+}
+
+/* pcvg_fmu.core.controllers.adrc.ADRC._step_delayed (loop_delay >= 1) */
+static void step_adrc_delayed(pcvg_core *c, double t, const double *q, const double *q_ref, const double *dq_ref,
+                              const double *ddq_ref)
+{
+    int n = c->n, i, j, d = loop_delay_of(c);
+    double ts = sample_period_of(c);
+    double horizon = (double)d * ts;
+    start_observer(c, q);
+    double *x1 = state(c, ST_X1), *x2 = state(c, ST_X2), *x3 = state(c, ST_X3), *om = state(c, ST_OMEGA);
+    double *s_tau = sig(c, PCVG_SIG_TAU), *s_u = sig(c, PCVG_SIG_TAU_COMMAND), *s_sat = sig(c, PCVG_SIG_SATURATED);
+    double *s_x1 = sig(c, PCVG_SIG_X1_HAT), *s_x2 = sig(c, PCVG_SIG_X2_HAT), *s_x3 = sig(c, PCVG_SIG_X3_HAT);
+    double *s_w = sig(c, PCVG_SIG_OMEGA);
+    const double *applied = pending(c, 0);
+    for (i = 0; i < n; i++) {
+        double kp = PAR(c, ADRC_KP, i), kv = PAR(c, ADRC_KV, i), b0 = PAR(c, ADRC_B0, i);
+        double lim = PAR(c, ADRC_TORQUE_LIMIT, i);
+        double w = bandwidth(t, PAR(c, ADRC_OMEGA0, i), PAR(c, ADRC_OMEGAT, i), PAR(c, ADRC_TL, i));
+        double p1, p2, p3, qr, dqr, u, tau;
+        s_x1[i] = x1[i];
+        s_x2[i] = x2[i];
+        s_x3[i] = x3[i];
+        eso_kernel(&x1[i], &x2[i], &x3[i], q[i], applied[i], w, b0, 0.0, 0.0, ts);
+        p1 = x1[i];
+        p2 = x2[i];
+        p3 = x3[i];
+        for (j = 1; j < d; j++)
+            eso_kernel(&p1, &p2, &p3, p1, pending(c, j)[i], w, b0, 0.0, 0.0, ts);
+        predicted_reference(q_ref[i], dq_ref[i], ddq_ref[i], horizon, &qr, &dqr);
+        u = ((((kp * (qr - p1)) + (kv * (dqr - p2))) + ddq_ref[i]) - p3) / b0;
+        tau = clip(u, lim);
+        s_tau[i] = tau;
+        s_u[i] = u;
+        s_sat[i] = tau != u ? 1.0 : 0.0;
+        s_w[i] = w;
+        om[i] = w;
+    }
+    in_flight(c, s_tau);
 }
 
 /* pcvg_fmu.core.controllers.adrc.ADRC.step */
@@ -528,6 +717,8 @@ static void step_pid(pcvg_core *c, const double *q, const double *q_ref)
     double *e_prev = state(c, ST_E_PREV), *integral = state(c, ST_INTEGRAL), *de_prev = state(c, ST_DE_PREV);
     double *s_tau = sig(c, PCVG_SIG_TAU), *s_u = sig(c, PCVG_SIG_TAU_COMMAND), *s_sat = sig(c, PCVG_SIG_SATURATED);
     double *s_e = sig(c, PCVG_SIG_E), *s_int = sig(c, PCVG_SIG_INTEGRAL), *s_de = sig(c, PCVG_SIG_DE);
+    int delay = loop_delay_of(c);
+    double horizon = (double)delay * ts;
     for (i = 0; i < n; i++) {
         double kp = PAR(c, PID_KP, i), ki = PAR(c, PID_KI, i), kd = PAR(c, PID_KD, i);
         double lim = PAR(c, PID_TORQUE_LIMIT, i);
@@ -535,9 +726,10 @@ static void step_pid(pcvg_core *c, const double *q, const double *q_ref)
         double e = q[i] - q_ref[i];
         double raw = c->pid_started ? (e - e_prev[i]) / ts : 0.0;
         double de = de_prev[i] + (blend * (raw - de_prev[i]));
-        double u, tau;
+        double u, tau, ep;
         integral[i] = integral[i] + (e * ts);
-        u = -(((kp * e) + (ki * integral[i])) + (kd * de));
+        ep = delay ? e + (horizon * de) : e;
+        u = -(((kp * ep) + (ki * integral[i])) + (kd * de));
         tau = clip(u, lim);
         s_tau[i] = tau;
         s_u[i] = u;
@@ -549,14 +741,25 @@ static void step_pid(pcvg_core *c, const double *q, const double *q_ref)
         de_prev[i] = de;
     }
     c->pid_started = 1;
+    in_flight(c, s_tau);
 }
 
 PCVG_CORE_API void pcvg_core_step(pcvg_core *c, double t, const double *q, const double *q_ref,
                                   const double *dq_ref, const double *ddq_ref)
 {
     switch (c->kind) {
-    case PCVG_PPC_VGFESO: step_ppc(c, t, q, q_ref, dq_ref); break;
-    case PCVG_ADRC: step_adrc(c, t, q, q_ref, dq_ref, ddq_ref); break;
+    case PCVG_PPC_VGFESO:
+        if (loop_delay_of(c) > 0)
+            step_ppc_delayed(c, t, q, q_ref, dq_ref, ddq_ref);
+        else
+            step_ppc(c, t, q, q_ref, dq_ref);
+        break;
+    case PCVG_ADRC:
+        if (loop_delay_of(c) > 0)
+            step_adrc_delayed(c, t, q, q_ref, dq_ref, ddq_ref);
+        else
+            step_adrc(c, t, q, q_ref, dq_ref, ddq_ref);
+        break;
     case PCVG_PID: step_pid(c, q, q_ref); break;
     default: break;
     }

@@ -30,8 +30,13 @@ enum { PID_KP, PID_KI, PID_KD, PID_DERIVATIVE_FILTER, PID_TORQUE_LIMIT, PID_NFIE
  *   field f of joint i          at  f * n + i                    (f < nfields)
  *   friction g(k+1) of joint i  at  nfields * n + 6 * i + k      (PPC-VGFESO only, k = 0..5)
  *   sample_period               next
- *   observer_start              last (PPC-VGFESO and ADRC only): 1 = x1_hat(0) = q(0), 0 = x1_hat(0) = 0
+ *   observer_start              next (PPC-VGFESO and ADRC only): 1 = x1_hat(0) = q(0), 0 = x1_hat(0) = 0
+ *   loop_delay                  next: samples by which tau reaches the drive late (0..PCVG_MAX_LOOP_DELAY)
+ *   zr_weight                   last (PPC-VGFESO only): weight of the -z r term of (26)
  */
+
+/* pcvg_fmu.core.params.MAX_LOOP_DELAY: torques in flight a controller holds per joint. */
+#define PCVG_MAX_LOOP_DELAY 8
 
 /* Signals (pcvg_fmu.core.controllers.*.SIGNALS), n values each; a kind leaves the ones it lacks at 0. */
 enum pcvg_signal {

@@ -141,11 +141,13 @@ def reproduce_paper_2link(out_dir="results/paper-2link", progress=None, case: Pa
 
 def write_study_report(folder, metrics: dict, case: PaperTwoLinkCase, paths) -> Path:
     """``report.html`` of the study into the result folder being written (so its manifest lists it)."""
+    from ..analysis.margins import study_margins
     from ..analysis.theorem1 import theorem1_diagnostic
     from ..report import write_report
 
     params = case.controller_params()
     title = f"{metrics.get('scenario') or case.name}: the paper's Section 4 two-link study ({metrics.get('engine')})"
     return write_report(folder.path, title, metrics, [p for p in paths if Path(p).suffix == ".png"],
-                        params=params, theorem1=theorem1_diagnostic(params["ppc_vgfeso"]), margins=None,
+                        params=params, theorem1=theorem1_diagnostic(params["ppc_vgfeso"]),
+                        margins=study_margins(params),
                         command=folder.command)

@@ -12,6 +12,9 @@ class PID(Controller):
 
     ``de`` is the backward difference (e_k - e_{k-1}) / Ts (zero on the first
     sample), optionally low-passed with time constant ``derivative_filter``.
+
+    With ``loop_delay = d >= 1`` the proportional term acts on the error predicted d samples ahead,
+    e + d Ts de: u = -(kp (e + d Ts de) + ki sum(e) Ts + kd de).
     """
 
     name = "pid"
@@ -37,18 +40,22 @@ class PID(Controller):
         s = self.signals
         ts = self.params.sample_period
         e_prev, integral, de_prev = self._e_prev, self._integral, self._de_prev
+        horizon = self.delay * ts
         for i, kp, ki, kd, lim, blend in self._joints:
             e = q[i] - q_ref[i]
             raw = (e - e_prev[i]) / ts if self.started else 0.0
             de = de_prev[i] + blend * (raw - de_prev[i])
             integral[i] += e * ts
-            u = -(kp * e + ki * integral[i] + kd * de)
+            ep = e + horizon * de if self.delay else e
+            u = -(kp * ep + ki * integral[i] + kd * de)
             tau = clip(u, lim)
             s["tau"][i], s["tau_command"][i], s["saturated"][i] = tau, u, float(tau != u)
             s["e"][i], s["integral"][i], s["de"][i] = e, integral[i], de
             e_prev[i], de_prev[i] = e, de
         self.started = True
-        return list(s["tau"])
+        tau = list(s["tau"])
+        self._in_flight(tau)
+        return tau
 
     def get_state(self) -> dict:
         state = super().get_state()

@@ -7,7 +7,7 @@ from ..differentiator import TrackingDifferentiator
 from ..observer import ExtendedStateObserver, bandwidth, eso_kernel, friction_and_slope
 from ..params import PPCParams
 from ..performance import transform_scalar
-from .base import Controller, clip
+from .base import Controller, clip, predicted_reference
 
 __all__ = ["PPCVGFESO"]
 
@@ -22,9 +22,21 @@ class PPCVGFESO(Controller):
     * alpha1 = -k1 z r + dq_d + e mu'/mu                            (21)
     * alpha1' estimated by the discrete TD (25) fed alpha1;
     * eps_hat = x2h - alpha1;
-      tau = (-x3h + alpha1'_hat - z r - k2 eps_hat) / b0 + Ff(x2h)   (26)
-      then saturated;
+      tau = (-x3h + alpha1'_hat - gamma z r - k2 eps_hat) / b0 + Ff(x2h)   (26)
+      then saturated, gamma = ``zr_weight`` (1: the paper's);
     * the VGFESO (15) advances with q and the saturated torque.
+
+    With ``loop_delay = d >= 1`` (the torque reaches the drive d samples late):
+
+    * the VGFESO first advances with q and the torque the drive holds now (``pending[0]``), then runs
+      open loop (no measurement) over the d - 1 torques still in flight: x_hat(t + j Ts), j = 1..d;
+    * the law acts at t_p = t + d Ts on q_p = q + Ts sum_j x2h(t + j Ts), the reference
+      q_d + d Ts dq_d + (d Ts)^2 ddq_d / 2, dq_d + d Ts ddq_d, and mu(t_p), mu'(t_p);
+    * its funnel stiffness is divided by 1 + d: k1 -> k1/(1 + d) in (21) and gamma -> gamma/(1 + d) in
+      (26).  Near the funnel's end z r ~ c^2 e / mu^2 (c = 1/rho1 + 1/rho2), a loop of ~k1 c^2/mu^2 =
+      1300 1/s on the paper's values, which one sample of delay destabilises even with the prediction;
+      each sample of delay halves, then thirds, ... that bandwidth.
+    Signals e, e_upper, e_lower, z, r, inside are then those of the prediction.
     """
 
     name = "ppc_vgfeso"
@@ -47,8 +59,11 @@ class PPCVGFESO(Controller):
         self.td.reset()
 
     def step(self, t, q, q_ref, dq_ref, ddq_ref):
+        if self.delay:
+            return self._step_delayed(t, q, q_ref, dq_ref, ddq_ref)
         obs, td, s = self.observer, self.td, self.signals
         ts = self.params.sample_period
+        gamma = self.params.zr_weight
         if not obs.started:
             obs.start(q)
         x1, x2, x3 = obs.x1, obs.x2, obs.x3
@@ -67,7 +82,7 @@ class PPCVGFESO(Controller):
             x2h = x2[i]
             fr, dfr = friction_and_slope(x2h, g)
             zr = z * r
-            u = (-x3[i] + a1dot[i] - zr - k2 * (x2h - alpha[i])) / b0 + fr
+            u = (-x3[i] + a1dot[i] - gamma * zr - k2 * (x2h - alpha[i])) / b0 + fr
             tau = clip(u, lim)
             w = bandwidth(t, w0, wT, tL)
             s["x1_hat"][i], s["x2_hat"][i], s["x3_hat"][i] = x1[i], x2h, x3[i]
@@ -78,6 +93,54 @@ class PPCVGFESO(Controller):
             s["omega"][i], s["inside"][i] = w, float(inside)
             obs.omega[i] = w
         return list(s["tau"])
+
+    def _step_delayed(self, t, q, q_ref, dq_ref, ddq_ref):
+        obs, td, s = self.observer, self.td, self.signals
+        ts = self.params.sample_period
+        d = self.delay
+        if not obs.started:
+            obs.start(q)
+        x1, x2, x3 = obs.x1, obs.x2, obs.x3
+        pending = self.pending
+        horizon = d * ts
+        scale = 1.0 / (1.0 + d)
+        weight = self.params.zr_weight * scale
+        tp = t + horizon
+        alpha = [0.0] * self.n_joints
+        terms = []
+        for i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g in self._joints:
+            w = bandwidth(t, w0, wT, tL)
+            fr, dfr = friction_and_slope(x2[i], g)
+            s["x1_hat"][i], s["x2_hat"][i], s["x3_hat"][i] = x1[i], x2[i], x3[i]
+            x1[i], x2[i], x3[i] = eso_kernel(x1[i], x2[i], x3[i], q[i], pending[0][i], w, b0, fr, dfr, ts)
+            s["omega"][i] = w
+            obs.omega[i] = w
+            p1, p2, p3 = x1[i], x2[i], x3[i]
+            travel = p2
+            for j in range(1, d):
+                fr, dfr = friction_and_slope(p2, g)
+                p1, p2, p3 = eso_kernel(p1, p2, p3, p1, pending[j][i], w, b0, fr, dfr, ts)
+                travel = travel + p2
+            qr, dqr = predicted_reference(q_ref[i], dq_ref[i], ddq_ref[i], horizon)
+            decay = (mu0 - mu_inf) * math.exp(-l * tp)
+            mu, dmu = decay + mu_inf, -l * decay
+            e = (q[i] + ts * travel) - qr
+            z, r, inside = transform_scalar(e, mu, rho1, rho2)
+            alpha[i] = -(k1 * scale) * z * r + dqr + e * dmu / mu
+            terms.append((z, r, e, mu, inside, p2, p3))
+        a1dot = td.update(alpha)
+        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (z, r, e, mu, inside, p2, p3) in zip(
+                self._joints, terms):
+            fr, _ = friction_and_slope(p2, g)
+            u = (-p3 + a1dot[i] - weight * (z * r) - k2 * (p2 - alpha[i])) / b0 + fr
+            tau = clip(u, lim)
+            s["tau"][i], s["tau_command"][i], s["saturated"][i] = tau, u, float(tau != u)
+            s["e"][i], s["e_upper"][i], s["e_lower"][i] = e, rho2 * mu, -rho1 * mu
+            s["z"][i], s["r"][i], s["alpha1"][i], s["alpha1_dot"][i] = z, r, alpha[i], a1dot[i]
+            s["inside"][i] = float(inside)
+        tau = list(s["tau"])
+        self._in_flight(tau)
+        return tau
 
     def get_state(self) -> dict:
         state = super().get_state()

@@ -69,6 +69,10 @@ PARAMETERS = {
     "sample_period": ("s", "controller sample period Ts (inputs sampled and tau held every Ts)"),
     "observer_start": ("1", "observer start: 1 = x1_hat(0) = q(0), the measured position (any angles); "
                             "0 = x1_hat(0) = 0, the paper's start"),
+    "loop_delay": ("1", "loop delay d in communication steps by which tau reaches the drive late (a parallel, "
+                        "Jacobi master: 1); the law acts on its prediction d steps ahead; 0 = the paper's law"),
+    "zr_weight": ("1", "weight gamma of the -z r cross term of (26) (Lyapunov function z^2/2 + eps^2/(2 gamma)); "
+                       "1 = the paper's"),
     "friction_g1": ("N.m", "friction model g1: Stribeck amplitude (eq. 10)"),
     "friction_g2": ("s/rad", "friction model g2: fast Stribeck rate (eq. 10)"),
     "friction_g3": ("s/rad", "friction model g3: slow Stribeck rate (eq. 10)"),
@@ -88,19 +92,31 @@ _EQ_PPC = """Per joint, sampled every sample_period (zero-order hold), e = q - q
   r = (1/(2 mu)) [1/(lam + rho1) - 1/(lam - rho2)]                          (9)
   alpha1 = -k1 z r + dq_ref + e mu'/mu                                       (21)
   alpha1' estimated by Han's discrete tracking differentiator, bound R      (25)
-  tau = sat( (-x3h + alpha1'_hat - z r - k2 (x2h - alpha1)) / b0 + Ff(x2h) ) (26)
+  tau = sat( (-x3h + alpha1'_hat - gamma z r - k2 (x2h - alpha1)) / b0 + Ff(x2h) )  (26)
+  gamma = zr_weight (1: the paper's (26))
   VGFESO, omega(t) = omega0 + (omegaT - omega0)(t/tL)^3 (t <= tL):           (14)
     x1h' = x2h + 3 omega (q - x1h)
     x2h' = x3h + 3 omega^2 (q - x1h) - b0 Ff(x2h) + b0 tau
     x3h' = omega^3 (q - x1h)                                                (15)
-  Ff(v) = g1 (tanh(g2 v) - tanh(g3 v)) + g4 tanh(g5 v) + g6 v               (10)"""
+  Ff(v) = g1 (tanh(g2 v) - tanh(g3 v)) + g4 tanh(g5 v) + g6 v               (10)
+With loop_delay = d >= 1 (tau reaches the drive d samples late, e.g. 1 in a parallel/Jacobi master):
+  the VGFESO advances with q and the torque applied now (computed d samples ago), then runs open loop
+  over the d - 1 torques still in flight, giving x_hat(t + j Ts), j = 1..d;
+  the law acts at t_p = t + d Ts on q_p = q + Ts sum_j x2h(t + j Ts), on x2h, x3h at t_p, on
+  q_ref + d Ts dq_ref + (d Ts)^2 ddq_ref/2 and dq_ref + d Ts ddq_ref, and on mu(t_p);
+  k1 -> k1/(1 + d) in (21) and gamma -> gamma/(1 + d) in (26) (the funnel's stiffness, ~c^2/mu^2 with
+  c = 1/rho1 + 1/rho2, is the loop's bandwidth: each sample of delay divides it).
+  d = 0: none of this; the law above exactly."""
 
 _EQ_ADRC = """Per joint, sampled every sample_period (zero-order hold):
   u = [kp (q_ref - x1h) + kv (dq_ref - x2h) + ddq_ref - x3h] / b0, tau = sat(u)   (34)
-  LESO (15) without friction model, bandwidth omega(t) of (14) (constant when tL = 0)"""
+  LESO (15) without friction model, bandwidth omega(t) of (14) (constant when tL = 0)
+With loop_delay = d >= 1: the LESO advances with q and the torque applied now, then open loop over the
+  d - 1 torques in flight; (34) acts on x_hat(t + d Ts) and the reference predicted d Ts ahead."""
 
 _EQ_PID = """Per joint, sampled every sample_period (zero-order hold), e = q - q_ref:
-  u = -(kp e + ki sum(e) Ts + kd de),  de = backward difference of e (optionally low-passed), tau = sat(u)"""
+  u = -(kp e + ki sum(e) Ts + kd de),  de = backward difference of e (optionally low-passed), tau = sat(u)
+With loop_delay = d >= 1: kp acts on the error predicted d samples ahead, e + d Ts de."""
 
 _SUMMARY = ("Joint controller of Chen et al., Symmetry 2024, 16(4), 423, as an FMI 2.0 co-simulation FMU (pcvg-fmu). "
             "Inputs: measured q and the reference q_ref, dq_ref, ddq_ref; output: the saturated torque tau.")
@@ -275,7 +291,7 @@ def params_from_flat(key: str, n_joints: int, values: dict):
     for flat, value in values.items():
         name, i = _flat_key(flat)
         if i is None:
-            if name == "sample_period" or (name == "observer_start" and name in kw):
+            if name == "sample_period" or (name in ("observer_start", "loop_delay", "zr_weight") and name in kw):
                 kw[name] = float(value)
                 continue
             raise ParameterError(f"unknown parameter {flat!r} for {key}")

@@ -5,6 +5,8 @@ Outputs ``q_ref[i]``, ``dq_ref[i]``, ``ddq_ref[i]`` (i = 1..6) and the desired
 tool point ``x_d``, ``y_d``, ``z_d``, at the end time of each step (at the
 start time after initialisation).  Parameter ``trajectory``:
 
+* 0: the two-link study's Section 4 reference (1 - exp(-0.05 t)) sin(pi t) on every joint (connect as
+  many joints as the controller has);
 * 1: joint space, q_ref,i = start[i] + amplitude[i] (1 - cos(omega t)) (Cases 1-2);
 * 3, 4, 5: the 100 mm Cartesian square of Case 3 (300 mm/s, 600 mm/s^2,
   4000 mm/s^3) or Cases 4-5 (doubled), S-curve sides, joints by inverse
@@ -23,7 +25,7 @@ from pythonfmu.default_experiment import DefaultExperiment
 from ...references.cartesian import DEFAULT_START_POSE, CartesianSquareReference
 from ..compat import CheckedAccess, StepContract, fail_initialisation, register
 from ...references.kinematics import forward_kinematics
-from ...references.trajectories import CosineReference
+from ...references.trajectories import CosineReference, PaperTwoLinkReference
 
 __all__ = ["ReferenceSlave", "REFERENCE_UNITS"]
 
@@ -31,13 +33,14 @@ N = 6
 REFERENCE_UNITS = {"rad": dict(rad=1), "rad/s": dict(rad=1, s=-1), "rad/s2": dict(rad=1, s=-2), "m": dict(m=1),
                    "1": {}}
 JOINT_TRAJECTORY = 1
+PAPER_TRAJECTORY = 0
 CARTESIAN_CASES = (3, 4, 5)
 #: Case 1 defaults: joints 2 and 3 move by 0.0873 (1 - cos(pi t)).
 DEFAULT_AMPLITUDE = (0.0, 0.0873, 0.0873, 0.0, 0.0, 0.0)
 
 
 #: Physical range of each parameter (inclusive): a value outside is refused at initialisation.
-PARAMETER_RANGES = {"trajectory": (1.0, 5.0), "omega": (0.0, 1e3), "start": (-1e3, 1e3), "amplitude": (-10.0, 10.0)}
+PARAMETER_RANGES = {"trajectory": (0.0, 5.0), "omega": (0.0, 1e3), "start": (-1e3, 1e3), "amplitude": (-10.0, 10.0)}
 
 
 class ReferenceSlave(CheckedAccess, Fmi2Slave):
@@ -60,7 +63,8 @@ class ReferenceSlave(CheckedAccess, Fmi2Slave):
         self.ref = None
         self.t0 = 0.0
         self.contract = StepContract()
-        descs = {"trajectory": ("1", "1: joint cosine; 3, 4, 5: Cartesian square of that case"),
+        descs = {"trajectory": ("1", "0: the two-link study's Section 4 reference on every joint; 1: joint cosine; "
+                                     "3, 4, 5: Cartesian square of that case"),
                  "omega": ("rad/s", "angular frequency of the joint cosine"),
                  "start": ("rad", "start position (joint trajectory) or start pose (Cartesian square)"),
                  "amplitude": ("rad", "amplitude A of q_ref = start + A (1 - cos(omega t))")}
@@ -102,13 +106,17 @@ class ReferenceSlave(CheckedAccess, Fmi2Slave):
                 raise ValueError(f"{key} = {value}: must be >= {lo:g} and <= {hi:g}")
         kind = self.p["trajectory"]
         start = [self.p[f"start[{i + 1}]"] for i in range(N)]
+        if kind == PAPER_TRAJECTORY:
+            self.cartesian = False
+            return PaperTwoLinkReference(n_joints=N)
         if kind == JOINT_TRAJECTORY:
             self.cartesian = False
             return CosineReference(start, [self.p[f"amplitude[{i + 1}]"] for i in range(N)], self.p["omega"])
         if kind in CARTESIAN_CASES:
             self.cartesian = True
             return CartesianSquareReference.case(int(kind), start_pose=start)
-        raise ValueError(f"trajectory = {kind}: must be 1 (joint cosine) or 3, 4, 5 (Cartesian square case)")
+        raise ValueError(f"trajectory = {kind}: must be 0 (Section 4), 1 (joint cosine) or 3, 4, 5 (Cartesian square "
+                         "case)")
 
     def _publish(self, t) -> bool:
         """Outputs at ``t``; False (and the outputs unchanged) if any would not be finite."""

@@ -128,6 +128,7 @@ def reproduce_elfin(study: str, out_dir=None, engine: str = "fmu", fmu_dir=DEFAU
 def _write_elfin_report(study, results, metrics, written, folder) -> list[Path]:
     """``report.html`` of one study into the result folder being written and, for the Cartesian study, the GIF
     of :data:`ANIMATED_RUN` that it shows (both listed in the manifest); returns their paths."""
+    from ...analysis.margins import study_margins
     from ...analysis.theorem1 import theorem1_diagnostic
     from ...plots import LABELS
     from ...report import write_report
@@ -144,7 +145,8 @@ def _write_elfin_report(study, results, metrics, written, folder) -> list[Path]:
         paths.append(gif)
     title = f"{STUDY_TITLES[study]} ({metrics.get('engine')})"
     paths.append(write_report(folder.path, title, metrics, [p for p in written if p.suffix == ".png"],
-                              params=params, theorem1=theorem1_diagnostic(params["ppc_vgfeso"]), margins=None,
+                              params=params, theorem1=theorem1_diagnostic(params["ppc_vgfeso"]),
+                              margins=study_margins(params),
                               animation=animation, command=folder.command))
     return paths
 
