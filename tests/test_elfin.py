@@ -12,20 +12,14 @@ from pcvg_fmu.studies.elfin import (
     HOME_POSE,
     N_JOINTS,
     PAPER_TABLE4_MM,
-    TUNING_SPACES,
-    ADRC_GAINS,
-    PID_GAINS,
-    PPC_GAINS,
     DelayedReference,
     ElfinCase,
     ShiftedReference,
     elfin_case,
     elfin_controller_params,
-    evaluate_on_case1,
     nominal_friction_model,
     plant_inertia_b0,
     plant_torque_limits,
-    ppc_params_from_gains,
     run_case_python,
     score_case,
 )
@@ -42,8 +36,6 @@ SQUARE_SIDE = 0.1               # m
 EXACT = 1e-12                   # rad or m: values that are copied, not computed
 IK_TOL = 1e-9                   # m: the square's joint table meets its path
 B0_RTOL = 1e-3                  # ELFIN_B0 holds 4 significant digits of 1 / M_ii
-SHORT_RUN = 1.5                 # s: long enough for a bad candidate to show itself
-UNSTABLE_PPC = dict(k1=0.04, k2=200.0, omegaT=500.0, R=2e4)   # the search's rejected corner
 
 
 # ----------------------------------------------------------------- case definitions
@@ -156,26 +148,32 @@ def test_controller_parameters_are_valid_for_six_joints():
     assert np.allclose(model[:, [0, 3, 5]], 0.8 * true[:, [0, 3, 5]], rtol=1e-12, atol=0)
     assert np.array_equal(model[:, [1, 2, 4]], true[:, [1, 2, 4]])
     assert ppc.friction == nominal_friction_model()
-    # observer ramp of (14) on both ESO-based controllers
-    assert ppc.omega0 == adrc.omega0 == (0.0,) * N_JOINTS
-    assert ppc.tL == adrc.tL == (0.3,) * N_JOINTS
+    # the observer ramp (14) is a gain pcvg tune searched: one value on every joint
+    for p in (ppc, adrc):
+        assert len(set(p.omega0)) == len(set(p.tL)) == 1 and p.omega0[0] <= p.omegaT[0]
     # the sample period is passed on
     assert all(p.sample_period == 2e-3 for p in elfin_controller_params(2e-3).values())
 
 
-def test_chosen_gains_are_points_of_the_search_grids():
-    for name, gains in (("ppc_vgfeso", PPC_GAINS), ("adrc", ADRC_GAINS), ("pid", PID_GAINS)):
-        grid = TUNING_SPACES[name].grid
-        assert set(gains) == set(grid)
-        for gain, value in gains.items():
-            assert value in grid[gain], (name, gain)
+def test_the_gains_are_what_pcvg_tune_wrote_and_it_found_them_admissible():
+    """Issue 10.5: the gains file holds one pcvg tune result per controller, admissible in every scenario
+    (nominal, b0 x 0.7, b0 x 1.4, the rated 3 kg payload), and the study uses exactly those values."""
+    import json
 
+    from pcvg_fmu.core.params import flat_params
+    from pcvg_fmu.studies.elfin.retune import GAINS_FILE, PAYLOAD_KG, fixed_values
 
-def test_tuning_criterion_accepts_the_chosen_gains_and_rejects_an_unstable_set():
-    chosen = evaluate_on_case1("ppc_vgfeso", elfin_controller_params()["ppc_vgfeso"], duration=SHORT_RUN)
-    assert chosen["ok"], chosen
-    bad = evaluate_on_case1("ppc_vgfeso", ppc_params_from_gains(**UNSTABLE_PPC), duration=SHORT_RUN)
-    assert not bad["ok"] and bad["oscillating"], bad
+    data = json.loads(GAINS_FILE.read_text())
+    sets = elfin_controller_params()
+    for kind in CONTROLLER_ORDER:
+        rep = data[kind]["report"]
+        assert rep["admissible"] and rep["reference"] == "elfin-case-1" and rep["payload_kg"] == PAYLOAD_KG
+        assert [r["label"] for r in rep["scenarios"]] == ["nominal", "b0 x 0.7", "b0 x 1.4", "payload 3 kg"]
+        assert all(r["admissible"] for r in rep["scenarios"])
+        flat = flat_params(sets[kind])
+        assert all(flat[k] == v for k, v in data[kind]["controller"].items() if k != "sample_period")
+    # the search started from the paper's Section 4 gains, not from the file it replaced
+    assert fixed_values("ppc_vgfeso")["k2[1]"] == 40.0 and fixed_values("adrc")["kp[1]"] == 400.0
 
 
 # ----------------------------------------------------------------- closed loop

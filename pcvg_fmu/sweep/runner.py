@@ -42,7 +42,6 @@ import hashlib
 import io as _io
 import json
 import math
-import os
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path

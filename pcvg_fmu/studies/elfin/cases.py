@@ -5,8 +5,8 @@ This module is data: the cases (:class:`ElfinCase`, :data:`ELFIN_CASES`,
 paper's Table 4.  The gains of the three controllers are in
 :mod:`pcvg_fmu.studies.elfin.gains`, the pure-Python closed loop in
 :mod:`pcvg_fmu.studies.elfin.loop`, the scoring in
-:mod:`pcvg_fmu.studies.elfin.scoring` and the search that chose the gains in
-:mod:`pcvg_fmu.studies.elfin.tuning`.
+:mod:`pcvg_fmu.studies.elfin.scoring` and the pcvg tune runs that chose the gains in
+:mod:`pcvg_fmu.studies.elfin.retune`.
 
 The cases
 ---------

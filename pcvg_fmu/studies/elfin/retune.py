@@ -1,0 +1,142 @@
+"""The Elfin3 gains, derived with ``pcvg tune`` (:func:`pcvg_fmu.tuning.tune`), and written where the study
+reads them (:data:`GAINS_FILE`).
+
+``python -m pcvg_fmu.studies.elfin.retune [--budget 400] [--workers N] [--fmu-dir dist/fmus] [--out FILE]``
+
+For each controller, one ``pcvg tune`` run on the native Elfin3 plant FMU (absolute angles, its effort limits
+as torque limits), on Case 1's joint trajectory (``elfin-case-1``) for :data:`DURATION` seconds, admissible
+only if it also holds with the rated :data:`PAYLOAD_KG` payload and with b0 off by x0.7 and x1.4:
+
+* the plant starts as in Case 1 (:func:`case1_plant`: 1 degree off the reference on joints 2 and 3), so the
+  start-up transient of the study is part of every run;
+* the fixed parts are given, not searched: b0 = 1/M_ii at the home pose (:data:`~.gains.ELFIN_B0`), the
+  paper's Table 3 funnel (:data:`~.cases.ELFIN_FUNNEL`, for every controller's score), and for PPC-VGFESO
+  the friction model 0.8 x the plant's true friction (:func:`~.gains.nominal_friction_model`);
+* the search starts from the paper's Section 4 gains (the registry defaults for six joints), so the result
+  does not depend on the gains in the file it replaces;
+* the search space, objective and admissibility are pcvg tune's (:mod:`pcvg_fmu.tuning.space`,
+  :mod:`pcvg_fmu.tuning.objective`), seeded (:data:`SEED`).
+
+The file holds, per controller, the tuned ``controller`` section (every FMI parameter of the six-joint
+FMU) and a short report (the command's settings, the objective, whether it was admissible, the wall time).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+__all__ = ["GAINS_FILE", "DURATION", "PAYLOAD_KG", "BUDGET", "SEED", "fixed_values", "retune", "main"]
+
+from .gains import GAINS_FILE  # noqa: E402  (re-exported: where this module writes)
+#: Run length (s) of every tuning run, on Case 1's trajectory.
+DURATION = 4.0
+#: The Elfin3's rated payload (kg): the second scenario of every candidate.
+PAYLOAD_KG = 3.0
+BUDGET = 400
+SEED = 0
+KINDS = ("ppc_vgfeso", "adrc", "pid")
+
+
+def fixed_values(kind: str) -> dict:
+    """The controller values of a tuning run before the search: the paper's gains (its start) and the fixed
+    parts (b0, funnel, friction model, observer start)."""
+    from ...core.controllers.registry import default_params
+    from ...core.params import flat_params
+    from .cases import ELFIN_FUNNEL, N_JOINTS
+    from .gains import ELFIN_B0, nominal_friction_model
+
+    p = default_params(kind, N_JOINTS)
+    values = flat_params(p)
+    for key in [k for k in values if k == "sample_period" or k.startswith("torque_limit[")]:
+        del values[key]                     # the torque limits are the plant's (pcvg tune reads its effort_limit)
+    # PID has no b0: pcvg tune scales its gains by J = 1/b0 (the b0 given here)
+    values.update({f"b0[{i + 1}]": float(b) for i, b in enumerate(ELFIN_B0)})
+    if kind == "ppc_vgfeso":
+        values.update({f"{name}[{i + 1}]": float(v) for name, v in ELFIN_FUNNEL.items() for i in range(N_JOINTS)})
+        model = nominal_friction_model()
+        values.update({f"friction_g{k + 1}[{i + 1}]": float(g) for i, row in enumerate(model.rows())
+                       for k, g in enumerate(row)})
+    return values
+
+
+def case1_plant() -> dict:
+    """The plant of Case 1 (:func:`~.cases.elfin_case`): its start pose 1 degree off the reference on joints 2 and 3,
+    no payload, the encoder quantised: the tuning sees the start-up the study runs."""
+    from .cases import elfin_case
+
+    return elfin_case(1).plant_params()
+
+
+def retune(kinds=KINDS, budget: int = BUDGET, workers=None, fmu_dir=None, seed: int = SEED, log=None,
+           progress=None) -> dict:
+    """Tune every kind of ``kinds`` (see the module docstring); ``{kind: {"controller": {...}, "report": {...}}}``."""
+    from ...fmi.build import ensure_fmus, native_available
+    from ...fmi.loops import DEFAULT_FMU_DIR, plant_path
+    from ...tuning import Executor, tune
+    from .cases import ELFIN_FUNNEL
+    from .gains import nominal_friction_model
+
+    fmu_dir = Path(fmu_dir or DEFAULT_FMU_DIR)
+    native = native_available()
+    ensure_fmus(fmu_dir, kinds=(), joints=(6,), plants=("elfin3",), native=native, log=log)
+    plant = plant_path(fmu_dir, "elfin3", native)
+    funnel = [ELFIN_FUNNEL[k] for k in ("mu0", "mu_inf", "l", "rho1", "rho2")]
+    out = {}
+    with Executor(workers=workers) as executor:
+        for kind in kinds:
+            values = fixed_values(kind)
+            t0 = time.perf_counter()
+            res = tune(kind, plant, "elfin-case-1", payloads=(PAYLOAD_KG,), budget=budget, executor=executor,
+                       seed=seed, funnel=funnel, friction=nominal_friction_model() if kind == "ppc_vgfeso" else None,
+                       duration=DURATION, fmu_dir=fmu_dir, controller_values=values, plant_values=case1_plant(),
+                       bisect=False, progress=progress, log=log)
+            seconds = time.perf_counter() - t0
+            rep = res.report
+            nominal = rep["winner"]["runs"][0] if rep["winner"]["runs"] else {}
+            out[kind] = {
+                "controller": dict(sorted(res.controller.items())),
+                "report": {"admissible": res.admissible, "verdict": rep.get("verdict"),
+                           "objective_rad": nominal.get("objective_rad"),
+                           "scenarios": [{"label": r["label"], "admissible": r["admissible"],
+                                          "objective_rad": r["objective_rad"]} for r in rep["winner"]["runs"]],
+                           "evaluations": rep["search"]["evaluations"], "seed": seed, "budget": budget,
+                           "reference": "elfin-case-1", "duration_s": DURATION, "payload_kg": PAYLOAD_KG,
+                           "wall_time_s": round(seconds, 1), "executor": rep["executor"]}}
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m pcvg_fmu.studies.elfin.retune", description=__doc__.split("\n\n")[0])
+    p.add_argument("--kinds", default=",".join(KINDS), help="controllers to tune (default all three)")
+    p.add_argument("--budget", type=int, default=BUDGET, help=f"evaluations per controller (default {BUDGET})")
+    p.add_argument("--workers", type=int, help="processes (default all cores)")
+    p.add_argument("--seed", type=int, default=SEED)
+    p.add_argument("--fmu-dir", default="dist/fmus")
+    p.add_argument("--out", default=str(GAINS_FILE), help="the gains file to write (default: the study's)")
+    a = p.parse_args(argv)
+    from ...io import write_json
+    from ...progress import ProgressBar
+
+    kinds = tuple(k.strip() for k in a.kinds.split(",") if k.strip())
+    old = {}
+    if Path(a.out).exists():
+        old = json.loads(Path(a.out).read_text(encoding="utf-8"))
+    new = retune(kinds, a.budget, a.workers, a.fmu_dir, a.seed,
+                 log=lambda m: print(m, file=sys.stderr, flush=True), progress=ProgressBar)
+    data = {**{k: v for k, v in old.items() if k in KINDS}, **new}
+    data = {"about": "The Elfin3 study's gains, written by python -m pcvg_fmu.studies.elfin.retune (pcvg tune on "
+                     "Case 1, see pcvg_fmu/studies/elfin/retune.py)", **{k: data[k] for k in KINDS if k in data}}
+    write_json(data, a.out)
+    for k in kinds:
+        r = new[k]["report"]
+        print(f"{k}: admissible {r['admissible']}, RMS {r['objective_rad']:.3g} rad, {r['evaluations']} evaluations, "
+              f"{r['wall_time_s']:.0f} s")
+    print(f"wrote {a.out}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
