@@ -375,7 +375,7 @@ def _warn_parallel_master(controller_fmu, controller_values: dict, step: float) 
         params, rows = margins_of(kind, n, start_values(kind, n, controller_fmu, controller_values))
     except (ValueError, ArithmeticError, OSError):
         return
-    warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)))
+    warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)), params.sample_period)
     if warn:
         print(f"pcvg: {warn} (pcvg margin --controller {controller_fmu})", file=sys.stderr)
 
@@ -570,7 +570,7 @@ def cmd_margin(args) -> int:
     step = args.step or params.sample_period
     print(format_margins(rows, params.sample_period, f"{get_kind(kind).title}, {n} joints, loop_delay = "
                                                      f"{int(getattr(params, 'loop_delay', 0))}: stability margins"))
-    warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)))
+    warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)), params.sample_period)
     print(warn or f"a parallel (Jacobi) master's one-step delay ({step * 1e3:g} ms) is within the delay margin")
     out = {"controller": kind, "joints": n, "margins": [r.to_dict() for r in rows], "parallel_master": warn}
     if args.check:

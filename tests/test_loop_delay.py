@@ -65,22 +65,26 @@ def test_one_sample_of_delay_breaks_the_paper_law_and_loop_delay_one_holds_the_f
     assert np.sqrt(np.mean((q - q_ref)[after] ** 2, axis=0)).max() < 1e-4
 
 
-def test_zr_weight_one_and_no_delay_is_the_paper_law():
-    """The same torques, bit for bit, as the paper's law written out (zr_weight 1, loop_delay 0)."""
+#: The paper's law before loop_delay and zr_weight existed (commit 6fc9377): the torque and q after 500 samples
+#: of the loop below, written by that commit's core.
+BEFORE_THE_CHANGE = ([-0.9351403379138157, -1.517960935006605], [0.03871249211496299, 0.04300922931699069])
+
+
+def _toy_loop(params, steps=500):
     ref = PaperTwoLinkReference()
-    a = make_controller("ppc_vgfeso", paper_ppc_params())
-    b = make_controller("ppc_vgfeso", paper_ppc_params(zr_weight=1.0, loop_delay=0))
-    half = make_controller("ppc_vgfeso", paper_ppc_params(zr_weight=0.5))
+    c = make_controller("ppc_vgfeso", params)
     q = [0.5, 0.5]
-    differs = False
-    for k in range(500):
+    for k in range(steps):
         t = k * 1e-3
-        args = (t, q, *ref.evaluate(t))
-        ta, tb, th = a.step(*args), b.step(*args), half.step(*args)
-        assert ta == tb
-        differs |= ta != th
-        q = [x + 1e-4 * v for x, v in zip(q, ta)]
-    assert differs                                               # the weight is used
+        tau = c.step(t, q, *ref.evaluate(t))
+        q = [x + 1e-4 * v for x, v in zip(q, tau)]
+    return tau, q
+
+
+def test_zr_weight_one_and_no_delay_is_the_paper_law():
+    """zr_weight 1 and loop_delay 0 give, bit for bit, what the paper's law gave before they existed."""
+    assert _toy_loop(paper_ppc_params(zr_weight=1.0, loop_delay=0)) == BEFORE_THE_CHANGE
+    assert _toy_loop(paper_ppc_params(zr_weight=0.5)) != BEFORE_THE_CHANGE          # the weight is used
 
 
 @pytest.mark.parametrize("kind", ["ppc_vgfeso", "adrc", "pid"])

@@ -229,9 +229,10 @@ def test_agrees_with_python(lib, key, n, variant):
         assert seen["inside"] == {0.0, 1.0}
 
 
+@pytest.mark.parametrize("variant", ["default", "delay3"])
 @pytest.mark.parametrize("key", KIND_ORDER)
-def test_reset_signals(lib, key):
-    params = _params(key, 2, "default")
+def test_reset_signals(lib, key, variant):
+    params = _params(key, 2, variant)
     c = Core(lib, key, params)
     for name in ("tau", "x1_hat", "z", "omega", "integral"):
         assert c.signal(name) == [0.0, 0.0]
@@ -243,13 +244,15 @@ def test_reset_signals(lib, key):
     fresh = bytes(c.buf)
     for k in range(50):
         c.step(*inputs(2, k))
-    lib.pcvg_core_reset(c.buf)
+    assert bytes(c.buf)[:c.size] != fresh[:c.size]
+    lib.pcvg_core_reset(c.buf)                               # the torques in flight too (delay3)
     assert bytes(c.buf)[:c.size] == fresh[:c.size]
 
 
+@pytest.mark.parametrize("variant", ["custom", "delay3_custom"])
 @pytest.mark.parametrize("key", KIND_ORDER)
-def test_memcpy_copies_the_controller(lib, key):
-    params = _params(key, 6, "custom")
+def test_memcpy_copies_the_controller(lib, key, variant):
+    params = _params(key, 6, variant)
     a, b, saved = Core(lib, key, params), Core(lib, key, params), Core(lib, key, params)
     names = [lib.pcvg_signal_name(s).decode() for s in range(NSIGNALS)]
     for k in range(700):

@@ -224,3 +224,26 @@ def test_bad_input_is_one_line_and_exit_2(argv, why, fmu_dir, tmp_path, capsys):
     code = run(_args(*argv, "--fmu-dir", str(fmu_dir), "--out", str(tmp_path / "o"), "--quiet"))
     err = capsys.readouterr().err
     assert code == 2 and why in err and err.count("\n") == 1
+
+
+def test_samples_a_failed_run_did_not_reach_count_as_outside():
+    """A run that stopped on an FMU error after a quarter of its samples is inside for at most a quarter of
+    them, never holds the funnel, and its message stays on one line of the table."""
+    from pcvg_fmu.sweep.runner import _metrics
+    from pcvg_fmu.tuning.objective import RunResult
+
+    joint = {"fraction_inside_funnel": 1.0, "max_abs_error_after_settling": 1e-3, "rms_error_after_settling": 1e-4,
+             "max_error_over_bound": 0.5, "fraction_saturated": 0.0}
+    m = RunResult("x", False, 1.0, 1e-4, {"completed": False, "funnel_held": True}, [joint, joint],
+                  error="doStep failed\nat t = 1")
+    row = _metrics(m, (0, 1), 2, 0.25)
+    assert row["inside"] == 0.25 and row["inside[2]"] == 0.25 and row["holds"] == 0 and row["completed"] == 0
+    assert row["error"] == "doStep failed at t = 1"
+
+
+def test_a_failed_run_marks_its_cell_whatever_the_order():
+    rows = [{"a": "0", "b": "0", "inside": "1.0", "max_error": "0.001"},
+            {"a": "0", "b": "0", "inside": "0.0", "max_error": "nan"}]
+    for order in (rows, rows[::-1]):
+        _, _, _, worst, _ = cells(order, "a", "b", "grid")
+        assert math.isinf(worst[0, 0])

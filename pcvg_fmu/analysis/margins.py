@@ -360,12 +360,20 @@ def format_margins(rows: list[JointMargins], h: float, title: str = "") -> str:
     return "\n".join(lines)
 
 
-def parallel_master_warning(rows: list[JointMargins], step: float, loop_delay: int = 0) -> str | None:
-    """A warning when a parallel (Jacobi) master's one-step delay exceeds the delay margin, else None."""
+def parallel_master_warning(rows: list[JointMargins], step: float, loop_delay: int = 0,
+                            sample_period: float | None = None) -> str | None:
+    """A warning when a parallel (Jacobi) master's one-step delay exceeds the delay margin, else None.
+
+    The advice to set ``loop_delay = 1`` is given when the step is the controller's sample period (or
+    ``sample_period`` is not given): ``loop_delay`` counts controller samples, and the law's prediction
+    assumes each sample's torque reaches the drive, which holds when the master steps at the sample period.
+    """
     worst = min(rows, key=lambda r: r.delay_margin_s)
     if worst.delay_margin_s > step:
         return None
-    hint = "" if loop_delay else " Set the controller's loop_delay = 1 (the law then acts on its one-step prediction)."
+    at_sample_rate = sample_period is None or abs(step - sample_period) <= 1e-9 * sample_period
+    hint = "" if loop_delay or not at_sample_rate else (
+        " Set the controller's loop_delay = 1 (the law then acts on its one-step prediction).")
     return (f"warning: the delay margin of joint {worst.joint} is {worst.delay_margin_s * 1e3:.3g} ms, below one "
             f"communication step ({step * 1e3:g} ms): in a parallel (Jacobi) master, which delays the torque by one "
             f"step, this loop is expected to lose its funnel.{hint}")
@@ -477,7 +485,7 @@ def study_margins(params_by_kind: dict, step: float | None = None) -> dict:
         except ValueError as exc:
             out[kind] = {"not computed": str(exc)}
             continue
-        warn = parallel_master_warning(rows, h, int(getattr(params, "loop_delay", 0)))
+        warn = parallel_master_warning(rows, h, int(getattr(params, "loop_delay", 0)), params.sample_period)
         entry = {f"joint {r.joint}": {k: v for k, v in r.to_dict().items() if k != "joint"} for r in rows}
         entry["parallel (Jacobi) master"] = warn or f"one step of delay ({h * 1e3:g} ms) is within the delay margin"
         out[kind] = entry

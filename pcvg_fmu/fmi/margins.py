@@ -69,7 +69,7 @@ def margins_report(kind: str, n: int, flat: dict, step=None, plant_b0=None) -> d
 
     params, rows = margins_of(kind, n, flat, plant_b0)
     step = params.sample_period if step is None else float(step)
-    warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)))
+    warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)), params.sample_period)
     return {"joints": [r.to_dict() for r in rows], "loop_delay": int(getattr(params, "loop_delay", 0)),
             "parallel_master": warn or f"a parallel master's one-step delay ({step * 1e3:g} ms) is within the margin",
             "linearised_at": f"the funnel's end, reference at {OPERATING_VELOCITY:g} rad/s, the joint as the "
@@ -84,7 +84,7 @@ def margins_text(kind: str, n: int, flat: dict) -> str:
 
     params, rows = margins_of(kind, n, flat)
     h = params.sample_period
-    warn = parallel_master_warning(rows, h, int(getattr(params, "loop_delay", 0)))
+    warn = parallel_master_warning(rows, h, int(getattr(params, "loop_delay", 0)), h)
     text = format_margins(rows, h)
     note = ("Delay margin: the smallest loop delay at which the discrete loop, linearised at the funnel's end "
             "(pcvg_fmu.analysis.margins), is unstable; gain margin K: the range of the joint's true input gain over "

@@ -14,7 +14,8 @@ An axis is ``NAME=LO:HI`` (a range), ``NAME=V1,V2,...`` (listed values) or ``NAM
 ``loop_delay`` (0 or 1)
     communication steps by which the plant gets the torque late: 0 runs the master in Gauss-Seidel order
     (controller first), 1 in Jacobi order (every FMU from the previous step's outputs, as a parallel
-    master does).
+    master does).  This is the loop's delay; the controller's own ``loop_delay`` parameter (what the law
+    compensates) is ``controller.loop_delay``.
 ``disturbance`` (>= 0)
     the plant's ``disturbance_amplitude`` entries times this.
 ``q0`` (rad)

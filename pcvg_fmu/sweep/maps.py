@@ -5,7 +5,8 @@
     worst joint's, averaged over the runs of each cell, so over the axes not shown).  A cell is a grid point
     (grid designs, listed values) or one of :data:`BINS` equal bins of a range.
 ``map_<controller>_error.png``
-    the same panels for the largest max |e| after the funnel's settling time in each cell (log colours).
+    the same panels for the largest max |e| after the funnel's settling time in each cell (log colours; grey:
+    a run of the cell failed, so it has no such error).
     With one varied axis, ``map_<controller>.png`` shows both as curves instead.
 ``map_compare.png``
     the controllers side by side on the first pair of axes (``payload`` x ``fric_scale`` when both are
@@ -46,13 +47,15 @@ def cells(rows, a: str, b: str, design: str):
     inside, maxe = _floats(rows, "inside"), _floats(rows, "max_error")
     shape = (len(cb), len(ca))
     sums, count, worst = np.zeros(shape), np.zeros(shape, dtype=int), np.full(shape, np.nan)
+    failed = np.zeros(shape, dtype=bool)
     for i, j, v, e in zip(ib, ia, inside, maxe):
         sums[i, j] += 0.0 if math.isnan(v) else v
         count[i, j] += 1
-        if not math.isnan(e):
+        if math.isnan(e):
+            failed[i, j] = True                   # a failed run: no error after t_s to show
+        else:
             worst[i, j] = e if math.isnan(worst[i, j]) else max(worst[i, j], e)
-        elif count[i, j] == 1:
-            worst[i, j] = math.inf                # a failed run: no error after t_s to show
+    worst[failed] = math.inf                      # the cell's worst run failed (drawn grey)
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = np.where(count > 0, sums / np.maximum(count, 1), np.nan)
     return ca, cb, mean, worst, count
@@ -74,6 +77,7 @@ def _mesh(ax, ca, cb, values, **kw):
         mid = 0.5 * (c[:-1] + c[1:])
         return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
 
+    ax.set_facecolor("0.75")                           # cells without a finite value (a failed run): grey
     mesh = ax.pcolormesh(edges(ca), edges(cb), np.ma.masked_invalid(values), shading="flat", **kw)
     if len(ca) <= 4:                                   # listed values: ticks on them
         ax.set_xticks(ca)

@@ -97,6 +97,8 @@ class Plan:
         out = asdict(self)
         out.pop("points")
         out["version"] = PLAN_VERSION
+        # the design's points themselves (an lhs from another scipy would differ): a resume compares them
+        out["points_sha256"] = hashlib.sha256(json.dumps(list(self.points)).encode()).hexdigest()
         return out
 
     @property
@@ -221,7 +223,8 @@ def run_task(task) -> dict:
     except Exception as exc:                 # a run that cannot even start is a row with its reason
         row.update(_failed(spec.n_joints, f"{type(exc).__name__}: {' '.join(str(exc).split())}"))
         return row
-    row.update(_metrics(m, moving, spec.n_joints))
+    steps = max(1, int(round(duration / spec.step_size)))
+    row.update(_metrics(m, moving, spec.n_joints, min(1.0, len(result.t) / steps)))
     return row
 
 
@@ -233,11 +236,13 @@ def _failed(n: int, why: str) -> dict:
     return out
 
 
-def _metrics(m, moving, n: int) -> dict:
+def _metrics(m, moving, n: int, ran: float = 1.0) -> dict:
+    """A row's metrics; ``ran``: the share of the run's samples that were run (the samples a failed run did
+    not reach count as outside the funnel)."""
     if not m.joints:
         return _failed(n, m.error or "no finite samples")
     js = m.joints
-    inside = [j["fraction_inside_funnel"] for j in js]
+    inside = [j["fraction_inside_funnel"] * ran for j in js]
     maxe = [j["max_abs_error_after_settling"] for j in js]
     rms = [js[j]["rms_error_after_settling"] for j in moving]
     out = {"completed": int(m.checks["completed"]),
@@ -247,7 +252,7 @@ def _metrics(m, moving, n: int) -> dict:
            "rms_error": max((x for x in rms if x is not None), default=math.nan),
            "max_error_over_bound": max(j["max_error_over_bound"] for j in js),
            "saturated": max(j["fraction_saturated"] for j in js),
-           "error": m.error or ""}
+           "error": " ".join((m.error or "").split())}
     for k in range(n):
         out[f"inside[{k + 1}]"] = inside[k]
         out[f"max_error[{k + 1}]"] = math.nan if maxe[k] is None else maxe[k]
@@ -284,7 +289,7 @@ def _resume(out: Path, plan: Plan, restart: bool, say) -> dict:
     """The rows already in ``out`` for this plan (run -> row dict); InputError if ``out`` holds another sweep."""
     plan_file, table = out / PLAN, out / TABLE
     if restart:
-        for p in (plan_file, table):
+        for p in [plan_file, table, out / "runs.parquet", *out.glob("map_*.png")]:
             if p.exists():
                 p.unlink()
         return {}

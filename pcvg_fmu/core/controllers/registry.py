@@ -69,8 +69,9 @@ PARAMETERS = {
     "sample_period": ("s", "controller sample period Ts (inputs sampled and tau held every Ts)"),
     "observer_start": ("1", "observer start: 1 = x1_hat(0) = q(0), the measured position (any angles); "
                             "0 = x1_hat(0) = 0, the paper's start"),
-    "loop_delay": ("1", "loop delay d in communication steps by which tau reaches the drive late (a parallel, "
-                        "Jacobi master: 1); the law acts on its prediction d steps ahead; 0 = the paper's law"),
+    "loop_delay": ("1", "loop delay d in controller samples (sample_period) by which tau reaches the drive late (a "
+                        "parallel, Jacobi master stepping at the sample period: 1); the law acts on its prediction d "
+                        "samples ahead; 0 = the paper's law"),
     "zr_weight": ("1", "weight gamma of the -z r cross term of (26) (Lyapunov function z^2/2 + eps^2/(2 gamma)); "
                        "1 = the paper's"),
     "friction_g1": ("N.m", "friction model g1: Stribeck amplitude (eq. 10)"),
