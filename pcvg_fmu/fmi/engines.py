@@ -450,6 +450,7 @@ for s in range(1, steps + 1):
 wall = time.perf_counter() - t0
 t_end = sim.get_time()
 sim.terminate()
+sim.free()     # the instances and their libraries go while Python runs, not in the interpreter's teardown
 np.savez(job["out"], **out)
 print(json.dumps({"stepping_s": wall, "time": t_end}), flush=True)
 """
