@@ -239,3 +239,25 @@ def test_case_description_is_plain_data():
         text = json.dumps(elfin_case(n).to_dict())
         assert json.loads(text)["number"] == n
     assert isinstance(elfin_case(1), ElfinCase)
+
+
+@pytest.mark.slow
+def test_the_stored_ppc_gains_are_admissible_when_scored_again(fmu_dir):
+    """Not only the stored flag: pcvg tune's objective scores the file's PPC-VGFESO set again on the Elfin3 FMU,
+    every scenario (nominal, b0 x 0.7, b0 x 1.4, 3 kg), and finds it admissible."""
+    from pcvg_fmu.studies.elfin.gains import nominal_friction_model, tuned_values
+    from pcvg_fmu.studies.elfin.retune import DURATION, PAYLOAD_KG, case1_plant, fixed_values
+    from pcvg_fmu.tuning import Executor
+    from pcvg_fmu.tuning.tuner import prepare
+
+    plant = fmu_dir / "Elfin3Arm_fmi2.fmu"
+    if not plant.exists():
+        pytest.skip("no native FMUs")
+    funnel = [ELFIN_FUNNEL[k] for k in ("mu0", "mu_inf", "l", "rho1", "rho2")]
+    with Executor(workers=1) as ex:
+        setup = prepare("ppc_vgfeso", plant, "elfin-case-1", executor=ex, payloads=(PAYLOAD_KG,), funnel=funnel,
+                        friction=nominal_friction_model(), duration=DURATION, fmu_dir=fmu_dir,
+                        controller_values=fixed_values("ppc_vgfeso"), plant_values=case1_plant())
+    ev = setup.problem.evaluate({**dict(setup.problem.base), **tuned_values("ppc_vgfeso")}, full=True)
+    assert [r.label for r in ev.runs] == ["nominal", "b0 x 0.7", "b0 x 1.4", "payload 3 kg"]
+    assert ev.admissible, [(r.label, r.checks) for r in ev.runs]
