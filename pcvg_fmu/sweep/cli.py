@@ -60,18 +60,9 @@ def _log(msg: str) -> None:
 
 
 def _values(items) -> tuple[dict, dict]:
-    from ..io import InputError
+    from ..tuning.cli import set_values
 
-    out = {"controller": {}, "plant": {}}
-    for item in items or ():
-        key, sep, value = item.partition("=")
-        fmu, _, var = key.strip().partition(".")
-        if not sep or fmu not in out or not var:
-            raise InputError(f"--set {item!r}: expected controller.NAME=VALUE or plant.NAME=VALUE")
-        try:
-            out[fmu][var] = float(value)
-        except ValueError:
-            raise InputError(f"--set {item!r}: {value!r} is not a number") from None
+    out = set_values(items, {"controller": {}, "plant": {}})
     return out["controller"], out["plant"]
 
 

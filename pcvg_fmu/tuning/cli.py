@@ -68,6 +68,23 @@ def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
+def set_values(items, sections: dict) -> dict:
+    """``--set controller.NAME=VALUE`` / ``plant.NAME=VALUE`` items into ``sections`` (``{"controller": {}, ...}``,
+    updated and returned); :class:`~pcvg_fmu.io.InputError` names a malformed item."""
+    from ..io import InputError
+
+    for item in items or ():
+        key, sep, value = item.partition("=")
+        fmu, _, var = key.strip().partition(".")
+        if not sep or fmu not in sections or not var:
+            raise InputError(f"--set {item!r}: expected controller.NAME=VALUE or plant.NAME=VALUE")
+        try:
+            sections[fmu][var] = float(value)
+        except ValueError:
+            raise InputError(f"--set {item!r}: {value!r} is not a number") from None
+    return sections
+
+
 def _start_values(args) -> tuple[dict, dict, dict]:
     from ..fmi.loops import load_start_values
     from ..io import InputError
@@ -81,15 +98,7 @@ def _start_values(args) -> tuple[dict, dict, dict]:
                              "'controller' or 'plant'")
         for k, v in data.items():
             sections[k].update(v)
-    for item in args.set or ():
-        key, sep, value = item.partition("=")
-        fmu, _, var = key.strip().partition(".")
-        if not sep or fmu not in sections or not var:
-            raise InputError(f"--set {item!r}: expected controller.NAME=VALUE or plant.NAME=VALUE")
-        try:
-            sections[fmu][var] = float(value)
-        except ValueError:
-            raise InputError(f"--set {item!r}: {value!r} is not a number") from None
+    set_values(args.set, sections)
     experiment = {}
     for item in args.experiment_set or ():
         key, sep, value = item.partition("=")
