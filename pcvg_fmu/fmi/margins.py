@@ -8,7 +8,7 @@ import functools
 import re
 from pathlib import Path
 
-__all__ = ["controller_values", "kind_of_fmu", "margins_of", "margins_report", "margins_text", "margins_section"]
+__all__ = ["controller_values", "kind_of_fmu", "margins_of", "margins_text", "margins_section"]
 
 _IDENT = re.compile(r"^Pcvg([A-Za-z]+?)(\d+)(_fmi[23])?$")
 
@@ -61,21 +61,6 @@ def margins_of(kind: str, n: int, flat: dict, plant_b0=None, v0=None):
             b0 = default_params("ppc_vgfeso", n).b0
         plant_b0 = b0
     return params, margins(kind, params, OPERATING_VELOCITY if v0 is None else v0, plant_b0)
-
-
-def margins_report(kind: str, n: int, flat: dict, step=None, plant_b0=None) -> dict:
-    """JSON-ready margins of one controller: the per-joint rows, the assumptions and the parallel-master verdict."""
-    from ..analysis.margins import OPERATING_VELOCITY, TD_GAINS, parallel_master_warning
-
-    params, rows = margins_of(kind, n, flat, plant_b0)
-    step = params.sample_period if step is None else float(step)
-    warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)), params.sample_period)
-    return {"joints": [r.to_dict() for r in rows], "loop_delay": int(getattr(params, "loop_delay", 0)),
-            "parallel_master": warn or f"a parallel master's one-step delay ({step * 1e3:g} ms) is within the margin",
-            "linearised_at": f"the funnel's end, reference at {OPERATING_VELOCITY:g} rad/s, the joint as the "
-                             f"controller's model (b0{' of our PPC-VGFESO FMU' if kind == 'pid' else ''}); "
-                             + (f"the worst over the TD's describing-function gain g in {list(TD_GAINS)}"
-                                if kind == "ppc_vgfeso" else "")}
 
 
 def margins_text(kind: str, n: int, flat: dict) -> str:

@@ -51,6 +51,7 @@ import numpy as np
 from ..io import InputError, atomic_open, write_json
 from ..tuning.executor import Executor, LoopSpec, run_loop
 from ..tuning.objective import CHATTER_BOUND, Funnel, run_metrics
+from ..tuning.objective import _reference as cached_reference   # built once per worker from its text
 from .design import apply_point, design_points
 
 __all__ = ["Plan", "SweepResult", "plan_sweep", "run_sweep", "read_table", "TABLE", "PLAN", "metric_columns"]
@@ -206,19 +207,13 @@ def _task(plan: Plan, run: int, bases: dict, plant_params: dict, limit, moving) 
             tuple(limit), tuple(moving))
 
 
-def _reference(text: str, n: int):
-    from ..tuning.objective import _reference as cached
-
-    return cached(text, n)
-
-
 def run_task(task) -> dict:
     """One run of a sweep (a module-level function, for the executors): its table row without the axes."""
     run, sample, kind, order, spec, reference, duration, cvals, pvals, funnel_d, limit, moving = task
     fun = Funnel(**{k: tuple(v) for k, v in funnel_d.items()})
     row = {"run": run, "sample": sample, "controller": kind, "order": order}
     try:
-        result = run_loop(spec, _reference(reference, spec.n_joints), cvals, pvals, duration)
+        result = run_loop(spec, cached_reference(reference, spec.n_joints), cvals, pvals, duration)
         m = run_metrics(result, fun, limit, moving, fun.settling_time, CHATTER_BOUND, True, kind)
     except Exception as exc:                 # a run that cannot even start is a row with its reason
         row.update(_failed(spec.n_joints, f"{type(exc).__name__}: {' '.join(str(exc).split())}"))
