@@ -13,14 +13,16 @@ from pathlib import Path
 
 import pytest
 
-from pcvg_fmu.core.controllers.registry import KIND_ORDER, default_params, make_controller
+from pcvg_fmu.core.controllers.registry import BUILD_ORDER, default_params, make_controller
 from pcvg_fmu.core.friction import FrictionModel
 from pcvg_fmu.core.params import ParameterError, flat_params
 from pcvg_fmu.fmi import ccompiler
 
 NATIVE = Path(__file__).resolve().parents[1] / "pcvg_fmu" / "native"
-KIND = {"ppc_vgfeso": 0, "adrc": 1, "pid": 2}
-NSIGNALS = 17
+KIND = {"ppc_vgfeso": 0, "ppc_vgfeso_as": 3, "adrc": 1, "pid": 2}
+NSIGNALS = 21
+#: The PPC-VGFESO family: friction rows, zr_weight, funnel signals.
+PPC = ("ppc_vgfeso", "ppc_vgfeso_as")
 RTOL = 1e-12
 #: Where C doubles round as Python's (SSE2 / AArch64: no excess precision; the same libm in the process),
 #: the mirror is exact and the test demands it: 1e-12 alone would let a misassociated expression through
@@ -116,6 +118,15 @@ def _ppc_custom(n):
                          "omega0": tuple(5.0 * i for i in range(n)), "R": tuple(1500.0 + 130.7 * i for i in range(n))})
 
 
+def _ppc_as_custom(n):
+    """The custom PPC-VGFESO with the auxiliary system at other rates on each joint."""
+    base = _ppc_custom(n)
+    return default_params("ppc_vgfeso_as", n).__class__(**{**base.__dict__,
+                                                           "aux_c1": tuple(40.0 + 7.0 * i for i in range(n)),
+                                                           "aux_c2": tuple(55.0 - 3.0 * i for i in range(n)),
+                                                           "torque_limit": tuple(30.0 + 5.0 * i for i in range(n))})
+
+
 def _adrc_custom(n):
     base = default_params("adrc", n)
     return type(base)(**{**base.__dict__, "omega0": tuple(10.0 + i for i in range(n)),
@@ -128,13 +139,16 @@ def _pid_custom(n):
                          "torque_limit": (math.inf,) * (n - 1) + (100.0,)})
 
 
-CASES = [(key, n, "default") for key in KIND_ORDER for n in (2, 6)] + [
+CASES = [(key, n, "default") for key in BUILD_ORDER for n in (2, 6)] + [
     ("ppc_vgfeso", 2, "custom"), ("ppc_vgfeso", 6, "custom"), ("ppc_vgfeso", 2, "no_friction"),
     ("adrc", 2, "custom"), ("pid", 6, "custom"), ("ppc_vgfeso", 6, "measured"), ("adrc", 2, "measured"),
     # issue 11: the cross-term weight, and the laws that compensate a loop delay of d samples
     ("ppc_vgfeso", 2, "zr_weight"), ("ppc_vgfeso", 2, "delay1"), ("ppc_vgfeso", 6, "delay3"),
     ("ppc_vgfeso", 2, "delay1_custom"), ("adrc", 2, "delay1"), ("adrc", 6, "delay2"), ("pid", 2, "delay1"),
-    ("pid", 6, "delay8")]
+    ("pid", 6, "delay8"),
+    # issue 11: PPC-VGFESO-AS (its auxiliary system runs whenever a torque saturates)
+    ("ppc_vgfeso_as", 2, "custom"), ("ppc_vgfeso_as", 6, "custom"), ("ppc_vgfeso_as", 2, "delay1_custom"),
+    ("ppc_vgfeso_as", 6, "delay3"), ("ppc_vgfeso_as", 2, "no_friction")]
 
 
 def _params(key, n, variant):
@@ -142,13 +156,14 @@ def _params(key, n, variant):
         d, _, rest = variant[len("delay"):].partition("_")
         p = _params(key, n, rest or "default")
         extra = {"loop_delay": float(d)}
-        if key == "ppc_vgfeso" and rest:
+        if key in PPC and rest:
             extra["zr_weight"] = 0.4
         if hasattr(p, "observer_start"):
             extra["observer_start"] = 1.0
         return type(p)(**{**p.__dict__, **extra})
     if variant == "custom":
-        return {"ppc_vgfeso": _ppc_custom, "adrc": _adrc_custom, "pid": _pid_custom}[key](n)
+        return {"ppc_vgfeso": _ppc_custom, "ppc_vgfeso_as": _ppc_as_custom, "adrc": _adrc_custom,
+                "pid": _pid_custom}[key](n)
     p = default_params(key, n)
     if variant == "zr_weight":
         p = type(p)(**{**p.__dict__, "zr_weight": 0.3})
@@ -162,7 +177,7 @@ def _params(key, n, variant):
 def _flat(key, params):
     """The C's flat vector; without a friction model, rows of zeros (which give Ff = Ff' = 0 as None does)."""
     flat = flat_params(params)
-    if key == "ppc_vgfeso" and params.friction is None:
+    if key in PPC and params.friction is None:
         values, at = list(flat.values()), list(flat).index("sample_period")
         return values[:at] + [0.0] * (6 * params.n_joints) + values[at:]
     return list(flat.values())
@@ -174,7 +189,7 @@ def _bits(x):
 
 # --------------------------------------------------------------------------------------------- tests
 def test_names_and_counts(lib):
-    assert KIND_ORDER == tuple(KIND)
+    assert set(BUILD_ORDER) == set(KIND)
     for key, kind in KIND.items():
         for n in (1, 2, 6):
             p = default_params(key, n)
@@ -186,14 +201,14 @@ def test_names_and_counts(lib):
             assert lib.pcvg_param_count(kind, n) == len(flat)
             # the header's layout: field f of joint i at f n + i, friction g(k+1) at nf n + 6 i + k, then Ts
             expect = [f"{name}[{i + 1}]" for name in fields for i in range(n)]
-            if key == "ppc_vgfeso":
+            if key in PPC:
                 expect += [f"friction_g{k + 1}[{i + 1}]" for i in range(n) for k in range(6)]
             assert flat == expect + ["sample_period"] + (["observer_start"] if key != "pid" else []) + ["loop_delay"] \
-                + (["zr_weight"] if key == "ppc_vgfeso" else [])
+                + (["zr_weight"] if key in PPC else [])
         sigs = [lib.pcvg_signal_name(s).decode() for s in range(NSIGNALS)]
         assert set(make_controller(key, default_params(key, 2)).SIGNALS) <= set(sigs)
     assert lib.pcvg_signal_name(NSIGNALS) is None
-    assert lib.pcvg_field_count(3) == -1 and lib.pcvg_param_count(0, 0) == -1 and lib.pcvg_core_size(7, 2) == 0
+    assert lib.pcvg_field_count(4) == -1 and lib.pcvg_param_count(0, 0) == -1 and lib.pcvg_core_size(7, 2) == 0
 
 
 @pytest.mark.parametrize("key,n,variant", CASES)
@@ -225,20 +240,24 @@ def test_agrees_with_python(lib, key, n, variant):
     if BITWISE:
         assert nonbitwise == 0
     assert seen["saturated"] == {0.0, 1.0}                  # the inputs exercise both branches
-    if key == "ppc_vgfeso":
+    if key in PPC:
         assert seen["inside"] == {0.0, 1.0}
+    if key == "ppc_vgfeso_as":                               # the auxiliary system really ran
+        assert max(abs(v) for v in py.chi1) > 0.0
 
 
 @pytest.mark.parametrize("variant", ["default", "delay3"])
-@pytest.mark.parametrize("key", KIND_ORDER)
+@pytest.mark.parametrize("key", BUILD_ORDER)
 def test_reset_signals(lib, key, variant):
     params = _params(key, 2, variant)
     c = Core(lib, key, params)
     for name in ("tau", "x1_hat", "z", "omega", "integral"):
         assert c.signal(name) == [0.0, 0.0]
-    if key == "ppc_vgfeso":
+    if key in PPC:
         assert c.signal("e_upper") == [r * m for r, m in zip(params.rho2, params.mu0)]
         assert c.signal("e_lower") == [-r * m for r, m in zip(params.rho1, params.mu0)]
+        relaxed = c.signal("e_upper") if key == "ppc_vgfeso_as" else [0.0, 0.0]
+        assert c.signal("e_upper_relaxed") == relaxed
     else:
         assert c.signal("e_upper") == c.signal("e_lower") == [0.0, 0.0]
     fresh = bytes(c.buf)
@@ -250,7 +269,7 @@ def test_reset_signals(lib, key, variant):
 
 
 @pytest.mark.parametrize("variant", ["custom", "delay3_custom"])
-@pytest.mark.parametrize("key", KIND_ORDER)
+@pytest.mark.parametrize("key", BUILD_ORDER)
 def test_memcpy_copies_the_controller(lib, key, variant):
     params = _params(key, 6, variant)
     a, b, saved = Core(lib, key, params), Core(lib, key, params), Core(lib, key, params)
@@ -271,7 +290,7 @@ def test_memcpy_copies_the_controller(lib, key, variant):
         assert a.signals(names) == first[k - 700]
 
 
-@pytest.mark.parametrize("key", KIND_ORDER)
+@pytest.mark.parametrize("key", BUILD_ORDER)
 def test_instances_do_not_interfere(lib, key):
     pa, pb = _params(key, 2, "default"), _params(key, 6, "custom")
     alone_a, alone_b, a, b = Core(lib, key, pa), Core(lib, key, pb), Core(lib, key, pa), Core(lib, key, pb)
@@ -304,7 +323,7 @@ def _python_error(params, **fields):
 
 
 def test_check_accepts_defaults(lib):
-    for key in KIND_ORDER:
+    for key in BUILD_ORDER:
         for n in (2, 6):
             assert _check(lib, key, default_params(key, n)) == (0, "")
             assert _check(lib, key, _params(key, n, "custom")) == (0, "")

@@ -19,7 +19,7 @@ from .friction import FrictionModel
 __all__ = ["ParameterError", "PPCParams", "ADRCParams", "PIDParams", "ObserverParams",
            "paper_ppc_params", "paper_adrc_params", "paper_pid_params", "paper_friction_model",
            "PAPER_TRUE_FRICTION", "PAPER_SAMPLE_PERIOD", "flat_params", "Range", "PARAMETER_RANGES",
-           "OBSERVER_STARTS", "MAX_LOOP_DELAY"]
+           "OBSERVER_STARTS", "MAX_LOOP_DELAY", "PPCASParams", "paper_ppc_as_params", "AUX_RATE"]
 
 PerJoint = Union[float, Sequence[float]]
 
@@ -117,6 +117,7 @@ PARAMETER_RANGES = {
     "observer_start": Range(0.0, 1.0, lo_open=False),
     "loop_delay": Range(0.0, float(MAX_LOOP_DELAY), lo_open=False),
     "zr_weight": Range(0.0, 10.0),
+    "aux_c1": Range(0.0, 1e4), "aux_c2": Range(0.0, 1e4),
     # friction model (10): amplitudes in N m, rates in s/rad, viscous in N m s/rad
     "friction_g1": Range(0.0, 1e4, lo_open=False), "friction_g2": Range(0.0, 1e5, lo_open=False),
     "friction_g3": Range(0.0, 1e5, lo_open=False), "friction_g4": Range(0.0, 1e4, lo_open=False),
@@ -279,6 +280,27 @@ class PPCParams(_JointParams):
                               self.friction, self.sample_period, self.torque_limit, self.observer_start)
 
 
+#: Default rates c1 = c2 (1/s) of the anti-saturation auxiliary system of PPC-VGFESO-AS: the relaxation
+#: decays as (1 + c s) exp(-c s) once the drive no longer saturates (0.1 s: 1 %, 0.2 s: 2e-5 of its peak).
+AUX_RATE = 60.0
+
+
+@dataclass(frozen=True)
+class PPCASParams(PPCParams):
+    """PPC-VGFESO-AS: PPC-VGFESO with the anti-saturation auxiliary system (see
+    :class:`pcvg_fmu.core.controllers.ppc_vgfeso.PPCVGFESOAS`): ``aux_c1``, ``aux_c2`` (1/s, > 0) are its rates."""
+
+    aux_c1: PerJoint = AUX_RATE
+    aux_c2: PerJoint = AUX_RATE
+
+    _per_joint_fields = PPCParams._per_joint_fields + ("aux_c1", "aux_c2")
+
+    def __post_init__(self):
+        super().__post_init__()
+        _positive("aux_c1", self.aux_c1)
+        _positive("aux_c2", self.aux_c2)
+
+
 @dataclass(frozen=True)
 class ADRCParams(_JointParams):
     """ADRC baseline (34) on a LESO: u = [kp (q_d - x1h) + kv (dq_d - x2h) + ddq_d - x3h] / b0.
@@ -354,6 +376,14 @@ def paper_ppc_params(**overrides) -> PPCParams:
               friction=paper_friction_model(2), torque_limit=PAPER_TORQUE_LIMIT)
     kw.update(overrides)
     return PPCParams(**kw)
+
+
+def paper_ppc_as_params(**overrides) -> PPCASParams:
+    """The Section 4 gains of PPC-VGFESO with the auxiliary system at its default rates (:data:`AUX_RATE`)."""
+    base = paper_ppc_params()
+    kw = {f.name: getattr(base, f.name) for f in fields(base)}
+    kw.update(overrides)
+    return PPCASParams(**kw)
 
 
 def paper_adrc_params(**overrides) -> ADRCParams:

@@ -21,7 +21,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..core.controllers.registry import KIND_ORDER, get_kind
+from ..core.controllers.registry import BUILD_ORDER, KIND_ORDER, get_kind
 from . import packaging
 from .compat import ENTRY_NAMESPACE_FIX
 from .margins import margins_section
@@ -253,14 +253,15 @@ def default_start_values(kind: str, n_joints: int, friction=None, friction_joint
     studies pass their own ``observer_start = 0``.
     """
     values = {}
+    family = get_kind(kind).parent or kind              # PPC-VGFESO-AS starts from PPC-VGFESO's gains
     if n_joints == ELFIN_JOINTS:
         from ..core.params import flat_params
         from ..studies.elfin.gains import elfin_controller_params
 
-        tuned = elfin_controller_params().get(kind)          # a kind the Elfin3 study has not tuned: defaults
+        tuned = elfin_controller_params().get(family)        # a kind the Elfin3 study has not tuned: defaults
         if tuned is not None:
             values.update(flat_params(tuned))
-    if friction is not None and kind == "ppc_vgfeso":
+    if friction is not None and family == "ppc_vgfeso":
         values.update(friction_start_values(friction, n_joints, friction_joint))
     from ..core.params import flat_params as _flat
     from ..core.controllers.registry import default_params
@@ -280,7 +281,7 @@ def start_values_for(kind: str, n_joints: int, values: dict) -> dict:
     return dict(values) if values and set(values) <= set(names) else {}
 
 
-def fmu_specs(joints=(2, 6), kinds=KIND_ORDER, plants=("two_link", "elfin3"), reference=True, friction=None,
+def fmu_specs(joints=(2, 6), kinds=BUILD_ORDER, plants=("two_link", "elfin3"), reference=True, friction=None,
               friction_joint=None, python=True, native=(2, 3), start_values=None) -> list:
     """The specs of the FMUs to build: ``kinds`` x ``joints`` controllers, then ``plants`` and the reference.
 
@@ -333,7 +334,7 @@ def ensure_fmus(fmu_dir=DEFAULT_OUT, kinds=KIND_ORDER, joints=(2,), plants=("two
     return built
 
 
-def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=KIND_ORDER, plants=True, progress=None,
+def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=BUILD_ORDER, plants=True, progress=None,
               friction=None, friction_joint=None, native=None, note=None, start_values=None) -> list[Path]:
     """Build the controller FMUs for ``joints`` x ``kinds`` and (``plants``) the plant and reference FMUs into ``out``.
 

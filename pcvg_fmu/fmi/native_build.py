@@ -101,7 +101,7 @@ def controller_values(kind_key: str, n: int, start_values=None) -> list[Value]:
                                 f"{sig.description}, joint {i}", 0.0))
     for sig in kind.outputs:
         for i in range(1, n + 1):
-            deps = tuple(f"{p}[{i}]" for p in ("mu0", "rho1", "rho2")) if sig.name in ("e_upper", "e_lower") else ()
+            deps = tuple(f"{p}[{i}]" for p in ("mu0", "rho1", "rho2")) if sig.name.startswith(("e_upper", "e_lower")) else ()
             values.append(Value(f"{sig.name}[{i}]", sig.name, i, "output",
                                 "discrete" if sig.boolean else "continuous", sig.boolean, sig.unit,
                                 f"{sig.description}, joint {i}", None, init_deps=deps))
@@ -157,7 +157,7 @@ def config_header(kind_key: str, n: int, values, variables, identifier: str, tok
     """``pcvg_config.h`` for one FMU."""
     kind = get_kind(kind_key)
     params = [v for v in values if v.causality == "parameter"]
-    kinds = {"ppc_vgfeso": "PCVG_PPC_VGFESO", "adrc": "PCVG_ADRC", "pid": "PCVG_PID"}
+    kinds = {"ppc_vgfeso": "PCVG_PPC_VGFESO", "ppc_vgfeso_as": "PCVG_PPC_VGFESO_AS", "adrc": "PCVG_ADRC", "pid": "PCVG_PID"}
 
     def arr(ctype, name, items, per_line=6):
         rows = [", ".join(items[i:i + per_line]) for i in range(0, len(items), per_line)]

@@ -14,6 +14,7 @@
  *   [np, np + NSIG n)         the signals, signal s of joint i at np + s n + i
  *   [np + NSIG n, ...)        the state the next step needs:
  *       PPC-VGFESO: x1, x2, x3, omega (observer), r1, r2 (tracking differentiator)    6 n
+ *       PPC-VGFESO-AS: the same, then chi1, chi2 (auxiliary system)                     8 n
  *       ADRC:       x1, x2, x3, omega (observer)                                        4 n
  *       PID:        e_prev, integral, de_prev                                           3 n
  *     then, every kind, the torques in flight under loop_delay d (Controller.pending, oldest first):
@@ -54,19 +55,27 @@ struct pcvg_core {
 /* ------------------------------------------------------------------------------------------- names */
 static const char *const PPC_FIELDS[PPC_NFIELDS] = {
     "mu0", "mu_inf", "l", "rho1", "rho2", "k1", "k2", "omegaT", "b0", "R", "omega0", "tL", "torque_limit"};
+static const char *const PPC_AS_FIELDS[PPC_AS_NFIELDS] = {
+    "mu0", "mu_inf", "l", "rho1", "rho2", "k1", "k2", "omegaT", "b0", "R", "omega0", "tL", "torque_limit", "aux_c1",
+    "aux_c2"};
 static const char *const ADRC_FIELDS[ADRC_NFIELDS] = {
     "kp", "kv", "b0", "omegaT", "omega0", "tL", "torque_limit"};
 static const char *const PID_FIELDS[PID_NFIELDS] = {
     "kp", "ki", "kd", "derivative_filter", "torque_limit"};
 static const char *const SIGNAL_NAMES[PCVG_NSIGNALS] = {
     "tau", "tau_command", "saturated", "x1_hat", "x2_hat", "x3_hat", "e", "e_upper", "e_lower", "z", "r",
-    "alpha1", "alpha1_dot", "omega", "inside", "integral", "de"};
+    "alpha1", "alpha1_dot", "omega", "inside", "integral", "de", "relaxation", "e_upper_relaxed", "e_lower_relaxed",
+    "inside_relaxed"};
+
+/* The PPC-VGFESO family: PPC-VGFESO and PPC-VGFESO-AS (friction rows, zr_weight, the TD). */
+static int is_ppc(int kind) { return kind == PCVG_PPC_VGFESO || kind == PCVG_PPC_VGFESO_AS; }
 
 /* State arrays of a kind before its pending torques. */
 static int state_base(int kind)
 {
     switch (kind) {
     case PCVG_PPC_VGFESO: return 6;
+    case PCVG_PPC_VGFESO_AS: return 8;
     case PCVG_ADRC: return 4;
     case PCVG_PID: return 3;
     default: return -1;
@@ -83,6 +92,7 @@ PCVG_CORE_API int pcvg_field_count(int kind)
 {
     switch (kind) {
     case PCVG_PPC_VGFESO: return PPC_NFIELDS;
+    case PCVG_PPC_VGFESO_AS: return PPC_AS_NFIELDS;
     case PCVG_ADRC: return ADRC_NFIELDS;
     case PCVG_PID: return PID_NFIELDS;
     default: return -1;
@@ -95,6 +105,7 @@ PCVG_CORE_API const char *pcvg_field_name(int kind, int field)
         return NULL;
     switch (kind) {
     case PCVG_PPC_VGFESO: return PPC_FIELDS[field];
+    case PCVG_PPC_VGFESO_AS: return PPC_AS_FIELDS[field];
     case PCVG_ADRC: return ADRC_FIELDS[field];
     default: return PID_FIELDS[field];
     }
@@ -105,9 +116,8 @@ PCVG_CORE_API int pcvg_param_count(int kind, int n)
     int nf = pcvg_field_count(kind);
     if (nf < 0 || n < 1)
         return -1;
-    /* sample_period, observer_start (not PID), loop_delay, zr_weight (PPC-VGFESO) */
-    return nf * n + (kind == PCVG_PPC_VGFESO ? 6 * n : 0) + 1 + (kind == PCVG_PID ? 0 : 1) + 1
-           + (kind == PCVG_PPC_VGFESO ? 1 : 0);
+    /* sample_period, observer_start (not PID), loop_delay, zr_weight (PPC-VGFESO family) */
+    return nf * n + (is_ppc(kind) ? 6 * n : 0) + 1 + (kind == PCVG_PID ? 0 : 1) + 1 + (is_ppc(kind) ? 1 : 0);
 }
 
 PCVG_CORE_API const char *pcvg_signal_name(int signal)
@@ -150,13 +160,14 @@ static double *state(pcvg_core *c, int k)
 }
 
 enum { ST_X1 = 0, ST_X2 = 1, ST_X3 = 2, ST_OMEGA = 3, ST_R1 = 4, ST_R2 = 5 };     /* PPC-VGFESO, ADRC */
+enum { ST_CHI1 = 6, ST_CHI2 = 7 };                                                /* PPC-VGFESO-AS */
 enum { ST_E_PREV = 0, ST_INTEGRAL = 1, ST_DE_PREV = 2 };                          /* PID */
 
-/* sample_period, then (PPC-VGFESO, ADRC) observer_start, then loop_delay, then (PPC-VGFESO) zr_weight, after
+/* sample_period, then (not PID) observer_start, then loop_delay, then (PPC-VGFESO family) zr_weight, after
  * the per-joint fields and friction rows. */
 static size_t scalar_offset(const pcvg_core *c)
 {
-    return (size_t)pcvg_field_count(c->kind) * (size_t)c->n + (c->kind == PCVG_PPC_VGFESO ? 6u * (size_t)c->n : 0u);
+    return (size_t)pcvg_field_count(c->kind) * (size_t)c->n + (is_ppc(c->kind) ? 6u * (size_t)c->n : 0u);
 }
 
 static double observer_start_of(const pcvg_core *c)
@@ -216,10 +227,10 @@ static void predicted_reference(double q_ref, double dq_ref, double ddq_ref, dou
     *dqr = dq_ref + (horizon * ddq_ref);
 }
 
-/* Friction parameter g(k+1) of joint i (PPC-VGFESO). */
+/* Friction parameter g(k+1) of joint i (PPC-VGFESO family). */
 static const double *friction_row(pcvg_core *c, int i)
 {
-    return c->d + (size_t)PPC_NFIELDS * (size_t)c->n + 6u * (size_t)i;
+    return c->d + (size_t)pcvg_field_count(c->kind) * (size_t)c->n + 6u * (size_t)i;
 }
 
 /* ------------------------------------------------------------------------------ kernels */
@@ -382,7 +393,7 @@ static int fail(char *msg, size_t len, const char *name, int i, double v, const 
 /* _JointParams._normalise: loop_delay a whole number 0..PCVG_MAX_LOOP_DELAY (the range is the range table's). */
 static int check_loop_delay(int kind, int n, const double *par, char *msg, size_t len)
 {
-    size_t off = (size_t)pcvg_field_count(kind) * (size_t)n + (kind == PCVG_PPC_VGFESO ? 6u * (size_t)n : 0u);
+    size_t off = (size_t)pcvg_field_count(kind) * (size_t)n + (is_ppc(kind) ? 6u * (size_t)n : 0u);
     double d = par[off + (kind == PCVG_PID ? 1 : 2)];
     if (!(d == floor(d) && d >= 0.0 && d <= (double)PCVG_MAX_LOOP_DELAY)) {
         char vs[40];
@@ -408,7 +419,7 @@ PCVG_CORE_API int pcvg_core_check(int kind, int n, const double *par, char *msg,
     }
     if (kind == PCVG_PID)
         return check_loop_delay(kind, n, par, msg, len);
-    if (kind == PCVG_PPC_VGFESO) {
+    if (is_ppc(kind)) {
         for (i = 0; i < n; i++) {
             double m0 = par[PPC_MU0 * n + i], mi = par[PPC_MU_INF * n + i];
             if (!(mi < m0))
@@ -432,7 +443,7 @@ PCVG_CORE_API int pcvg_core_check(int kind, int n, const double *par, char *msg,
     }
     {
         int nf = pcvg_field_count(kind);
-        double start = par[(size_t)nf * n + (kind == PCVG_PPC_VGFESO ? 6 * n : 0) + 1];
+        double start = par[(size_t)nf * n + (is_ppc(kind) ? 6 * n : 0) + 1];
         if (!(start == 0.0 || start == 1.0)) {
             char vs[40];
             pcvg_repr(start, vs, sizeof vs);
@@ -470,12 +481,17 @@ PCVG_CORE_API void pcvg_core_reset(pcvg_core *c)
     c->td_started = 0;
     c->obs_started = 0;
     c->pid_started = 0;
-    if (c->kind == PCVG_PPC_VGFESO) {
+    if (is_ppc(c->kind)) {
         double *up = sig(c, PCVG_SIG_E_UPPER), *lo = sig(c, PCVG_SIG_E_LOWER), *om = state(c, ST_OMEGA);
+        double *upr = sig(c, PCVG_SIG_E_UPPER_RELAXED), *lor = sig(c, PCVG_SIG_E_LOWER_RELAXED);
         for (i = 0; i < n; i++) {
             /* what the Python FMU outputs before its first sample (slaves/controller.py) */
             up[i] = PAR(c, PPC_RHO2, i) * PAR(c, PPC_MU0, i);
             lo[i] = (-PAR(c, PPC_RHO1, i)) * PAR(c, PPC_MU0, i);
+            if (c->kind == PCVG_PPC_VGFESO_AS) {
+                upr[i] = up[i];
+                lor[i] = lo[i];
+            }
             om[i] = bandwidth(0.0, PAR(c, PPC_OMEGA0, i), PAR(c, PPC_OMEGAT, i), PAR(c, PPC_TL, i));
         }
     } else if (c->kind == PCVG_ADRC) {
@@ -506,7 +522,45 @@ static void td_update(pcvg_core *c, const double *alpha, double *a1dot)
     }
 }
 
-/* pcvg_fmu.core.controllers.ppc_vgfeso.PPCVGFESO.step */
+/* The auxiliary system's state chi1 or chi2 of joint i (PPC-VGFESO-AS), or 0 (PPC-VGFESO: never advanced). */
+static double chi_of(pcvg_core *c, int k, int i)
+{
+    return c->kind == PCVG_PPC_VGFESO_AS ? state(c, k)[i] : 0.0;
+}
+
+/* Rate aux_c1 (f = PPC_AUX_C1) or aux_c2 of joint i (PPC-VGFESO-AS), or 0. */
+static double aux_rate(pcvg_core *c, int f, int i)
+{
+    return c->kind == PCVG_PPC_VGFESO_AS ? PAR(c, f, i) : 0.0;
+}
+
+/* pcvg_fmu.core.controllers.ppc_vgfeso.PPCVGFESO._relax (PPC-VGFESO-AS): the signals of joint i, then the
+ * auxiliary system over one sample; e and mu are the law's (the prediction's under loop_delay). */
+static void relax(pcvg_core *c, int i, double e, double mu, double tau, double u)
+{
+    double ts = sample_period_of(c);
+    double rho1 = PAR(c, PPC_RHO1, i), rho2 = PAR(c, PPC_RHO2, i), b0 = PAR(c, PPC_B0, i);
+    double c1 = PAR(c, PPC_AUX_C1, i), c2 = PAR(c, PPC_AUX_C2, i);
+    double *chi1 = state(c, ST_CHI1), *chi2 = state(c, ST_CHI2);
+    double x1 = chi1[i], x2 = chi2[i], lam = e / mu;
+    sig(c, PCVG_SIG_INSIDE_RELAXED)[i] = sig(c, PCVG_SIG_INSIDE)[i];
+    sig(c, PCVG_SIG_INSIDE)[i] = ((-rho1 < lam) && (lam < rho2)) ? 1.0 : 0.0;
+    sig(c, PCVG_SIG_RELAXATION)[i] = x1;
+    sig(c, PCVG_SIG_E_UPPER_RELAXED)[i] = (rho2 * mu) + x1;
+    sig(c, PCVG_SIG_E_LOWER_RELAXED)[i] = ((-rho1) * mu) + x1;
+    chi1[i] = x1 + (ts * (((-c1) * x1) + x2));
+    chi2[i] = x2 + (ts * (((-c2) * x2) + (b0 * (tau - u))));
+}
+
+/* mu of (5) at time t for joint i, as the first loop of the PPC steps computes it. */
+static double funnel_mu(pcvg_core *c, int i, double t)
+{
+    double mu0 = PAR(c, PPC_MU0, i), mu_inf = PAR(c, PPC_MU_INF, i), l = PAR(c, PPC_L, i);
+    return ((mu0 - mu_inf) * exp((-l) * t)) + mu_inf;
+}
+
+/* pcvg_fmu.core.controllers.ppc_vgfeso.PPCVGFESO.step (and PPCVGFESOAS.step: chi and the rates are 0 for
+ * PPC-VGFESO, which makes every chi term an exact - 0.0) */
 static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_ref, const double *dq_ref)
 {
     int n = c->n, i;
@@ -528,9 +582,10 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
         double decay = (mu0 - mu_inf) * exp((-l) * t);
         double mu = decay + mu_inf, dmu = (-l) * decay;
         double e = q[i] - q_ref[i], z, r;
+        double chi1 = chi_of(c, ST_CHI1, i), em = e - chi1;
         int inside;
-        transform_scalar(e, mu, rho1, rho2, &z, &r, &inside);
-        alpha[i] = ((((-k1) * z) * r) + dq_ref[i]) + ((e * dmu) / mu);
+        transform_scalar(em, mu, rho1, rho2, &z, &r, &inside);
+        alpha[i] = (((((-k1) * z) * r) + dq_ref[i]) - (aux_rate(c, PPC_AUX_C1, i) * chi1)) + ((em * dmu) / mu);
         s_e[i] = e;
         s_up[i] = rho2 * mu;
         s_lo[i] = (-rho1) * mu;
@@ -545,10 +600,11 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
     /* second joint loop: control law (26), saturation, VGFESO (15) */
     for (i = 0; i < n; i++) {
         double k2 = PAR(c, PPC_K2, i), b0 = PAR(c, PPC_B0, i), lim = PAR(c, PPC_TORQUE_LIMIT, i);
-        double x2h = x2[i], fr, dfr, zr, u, tau, w;
+        double x2h = x2[i], fr, dfr, zr, u, tau, w, chi2 = chi_of(c, ST_CHI2, i);
         friction_and_slope(x2h, friction_row(c, i), &fr, &dfr);
         zr = s_z[i] * s_r[i];
-        u = (((((-x3[i]) + a1dot[i]) - (gamma * zr)) - (k2 * (x2h - alpha[i]))) / b0) + fr;
+        u = ((((((-x3[i]) + a1dot[i]) - (aux_rate(c, PPC_AUX_C2, i) * chi2)) - (gamma * zr))
+              - (k2 * ((x2h - alpha[i]) - chi2))) / b0) + fr;
         tau = clip(u, lim);
         w = bandwidth(t, PAR(c, PPC_OMEGA0, i), PAR(c, PPC_OMEGAT, i), PAR(c, PPC_TL, i));
         s_x1[i] = x1[i];
@@ -560,6 +616,8 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
         s_sat[i] = tau != u ? 1.0 : 0.0;
         s_w[i] = w;
         om[i] = w;
+        if (c->kind == PCVG_PPC_VGFESO_AS)
+            relax(c, i, s_e[i], funnel_mu(c, i, t), tau, u);
     }
 }
 
@@ -614,8 +672,11 @@ static void step_ppc_delayed(pcvg_core *c, double t, const double *q, const doub
         mu = decay + mu_inf;
         dmu = (-l) * decay;
         e = (q[i] + (ts * travel)) - qr;
-        transform_scalar(e, mu, rho1, rho2, &z, &r, &inside);
-        alpha[i] = ((((-(k1 * scale)) * z) * r) + dqr) + ((e * dmu) / mu);
+        {
+            double chi1 = chi_of(c, ST_CHI1, i), em = e - chi1;
+            transform_scalar(em, mu, rho1, rho2, &z, &r, &inside);
+            alpha[i] = (((((-(k1 * scale)) * z) * r) + dqr) - (aux_rate(c, PPC_AUX_C1, i) * chi1)) + ((em * dmu) / mu);
+        }
         s_e[i] = e;
         s_up[i] = rho2 * mu;
         s_lo[i] = (-rho1) * mu;
@@ -630,13 +691,16 @@ static void step_ppc_delayed(pcvg_core *c, double t, const double *q, const doub
 
     for (i = 0; i < n; i++) {
         double k2 = PAR(c, PPC_K2, i), b0 = PAR(c, PPC_B0, i), lim = PAR(c, PPC_TORQUE_LIMIT, i);
-        double p2 = p2s[i], p3 = p3s[i], fr, dfr, u, tau;
+        double p2 = p2s[i], p3 = p3s[i], fr, dfr, u, tau, chi2 = chi_of(c, ST_CHI2, i);
         friction_and_slope(p2, friction_row(c, i), &fr, &dfr);
-        u = (((((-p3) + a1dot[i]) - (weight * (s_z[i] * s_r[i]))) - (k2 * (p2 - alpha[i]))) / b0) + fr;
+        u = ((((((-p3) + a1dot[i]) - (aux_rate(c, PPC_AUX_C2, i) * chi2)) - (weight * (s_z[i] * s_r[i])))
+              - (k2 * ((p2 - alpha[i]) - chi2))) / b0) + fr;
         tau = clip(u, lim);
         s_tau[i] = tau;
         s_u[i] = u;
         s_sat[i] = tau != u ? 1.0 : 0.0;
+        if (c->kind == PCVG_PPC_VGFESO_AS)
+            relax(c, i, s_e[i], funnel_mu(c, i, tp), tau, u);
     }
     in_flight(c, s_tau);
 }
@@ -749,6 +813,7 @@ PCVG_CORE_API void pcvg_core_step(pcvg_core *c, double t, const double *q, const
 {
     switch (c->kind) {
     case PCVG_PPC_VGFESO:
+    case PCVG_PPC_VGFESO_AS:
         if (loop_delay_of(c) > 0)
             step_ppc_delayed(c, t, q, q_ref, dq_ref, ddq_ref);
         else

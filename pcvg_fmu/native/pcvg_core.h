@@ -1,4 +1,4 @@
-/* pcvg_core.h: the three joint-control laws of pcvg_fmu.core (PPC-VGFESO, ADRC, PID) in C99.
+/* pcvg_core.h: the joint-control laws of pcvg_fmu.core (PPC-VGFESO, PPC-VGFESO-AS, ADRC, PID) in C99.
  *
  * This is a mirror of the Python core, operation for operation, so that the two agree to rounding
  * (compile with -ffp-contract=off and without -ffast-math).  The Python core is the readable reference;
@@ -17,22 +17,24 @@
 extern "C" {
 #endif
 
-/* Controller kinds, in the order of pcvg_fmu.core.controllers.registry.KIND_ORDER. */
-enum pcvg_kind { PCVG_PPC_VGFESO = 0, PCVG_ADRC = 1, PCVG_PID = 2, PCVG_NKINDS = 3 };
+/* Controller kinds (pcvg_fmu.core.controllers.registry.KINDS; the FMU build maps the keys onto these). */
+enum pcvg_kind { PCVG_PPC_VGFESO = 0, PCVG_ADRC = 1, PCVG_PID = 2, PCVG_PPC_VGFESO_AS = 3, PCVG_NKINDS = 4 };
 
 /* Per-joint parameter fields of each kind, in the order of the Python classes' _per_joint_fields. */
 enum { PPC_MU0, PPC_MU_INF, PPC_L, PPC_RHO1, PPC_RHO2, PPC_K1, PPC_K2, PPC_OMEGAT, PPC_B0, PPC_R, PPC_OMEGA0,
        PPC_TL, PPC_TORQUE_LIMIT, PPC_NFIELDS };
+/* PPC-VGFESO-AS: the PPC-VGFESO fields, then the auxiliary system's rates (PPCASParams._per_joint_fields). */
+enum { PPC_AUX_C1 = PPC_NFIELDS, PPC_AUX_C2, PPC_AS_NFIELDS };
 enum { ADRC_KP, ADRC_KV, ADRC_B0, ADRC_OMEGAT, ADRC_OMEGA0, ADRC_TL, ADRC_TORQUE_LIMIT, ADRC_NFIELDS };
 enum { PID_KP, PID_KI, PID_KD, PID_DERIVATIVE_FILTER, PID_TORQUE_LIMIT, PID_NFIELDS };
 
 /* Flat parameter vector, the order of pcvg_fmu.core.params.flat_params:
  *   field f of joint i          at  f * n + i                    (f < nfields)
- *   friction g(k+1) of joint i  at  nfields * n + 6 * i + k      (PPC-VGFESO only, k = 0..5)
+ *   friction g(k+1) of joint i  at  nfields * n + 6 * i + k      (PPC-VGFESO and -AS only, k = 0..5)
  *   sample_period               next
- *   observer_start              next (PPC-VGFESO and ADRC only): 1 = x1_hat(0) = q(0), 0 = x1_hat(0) = 0
+ *   observer_start              next (not PID): 1 = x1_hat(0) = q(0), 0 = x1_hat(0) = 0
  *   loop_delay                  next: samples by which tau reaches the drive late (0..PCVG_MAX_LOOP_DELAY)
- *   zr_weight                   last (PPC-VGFESO only): weight of the -z r term of (26)
+ *   zr_weight                   last (PPC-VGFESO and -AS only): weight of the -z r term of (26)
  */
 
 /* pcvg_fmu.core.params.MAX_LOOP_DELAY: torques in flight a controller holds per joint. */
@@ -42,7 +44,8 @@ enum { PID_KP, PID_KI, PID_KD, PID_DERIVATIVE_FILTER, PID_TORQUE_LIMIT, PID_NFIE
 enum pcvg_signal {
     PCVG_SIG_TAU, PCVG_SIG_TAU_COMMAND, PCVG_SIG_SATURATED, PCVG_SIG_X1_HAT, PCVG_SIG_X2_HAT, PCVG_SIG_X3_HAT,
     PCVG_SIG_E, PCVG_SIG_E_UPPER, PCVG_SIG_E_LOWER, PCVG_SIG_Z, PCVG_SIG_R, PCVG_SIG_ALPHA1, PCVG_SIG_ALPHA1_DOT,
-    PCVG_SIG_OMEGA, PCVG_SIG_INSIDE, PCVG_SIG_INTEGRAL, PCVG_SIG_DE, PCVG_NSIGNALS
+    PCVG_SIG_OMEGA, PCVG_SIG_INSIDE, PCVG_SIG_INTEGRAL, PCVG_SIG_DE, PCVG_SIG_RELAXATION, PCVG_SIG_E_UPPER_RELAXED,
+    PCVG_SIG_E_LOWER_RELAXED, PCVG_SIG_INSIDE_RELAXED, PCVG_NSIGNALS
 };
 
 typedef struct pcvg_core pcvg_core;   /* opaque: one block of pcvg_core_size() bytes, no pointers inside */

@@ -8,9 +8,10 @@
 from .adrc import ADRC
 from .base import Controller
 from .pid import PID
-from .ppc_vgfeso import PPCVGFESO
-from .registry import (INPUTS, KIND_ORDER, KINDS, PARAMETERS, ControllerKind, Signal, default_params, get_kind,
+from .ppc_vgfeso import PPCVGFESO, PPCVGFESOAS
+from .registry import (BUILD_ORDER, INPUTS, KIND_ORDER, KINDS, PARAMETERS, ControllerKind, Signal, default_params, get_kind,
                        make_controller, params_from_flat, parameter_info)
 
-__all__ = ["Controller", "PPCVGFESO", "ADRC", "PID", "ControllerKind", "Signal", "KINDS", "KIND_ORDER", "INPUTS",
+__all__ = ["Controller", "PPCVGFESO", "PPCVGFESOAS", "ADRC", "PID", "ControllerKind", "Signal", "KINDS", "KIND_ORDER",
+           "BUILD_ORDER", "INPUTS",
            "PARAMETERS", "get_kind", "make_controller", "default_params", "params_from_flat", "parameter_info"]

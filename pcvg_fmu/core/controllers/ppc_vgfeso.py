@@ -1,15 +1,17 @@
-"""PPC-VGFESO: prescribed performance control (21), (26) on a VGFESO (14)-(15) with friction model (10)."""
+"""PPC-VGFESO: prescribed performance control (21), (26) on a VGFESO (14)-(15) with friction model (10);
+and PPC-VGFESO-AS, the same law with an anti-saturation auxiliary system that relaxes the funnel while the
+drive saturates."""
 from __future__ import annotations
 
 import math
 
 from ..differentiator import TrackingDifferentiator
 from ..observer import ExtendedStateObserver, bandwidth, eso_kernel, friction_and_slope
-from ..params import PPCParams
+from ..params import PPCASParams, PPCParams
 from ..performance import transform_scalar
 from .base import Controller, clip, predicted_reference
 
-__all__ = ["PPCVGFESO"]
+__all__ = ["PPCVGFESO", "PPCVGFESOAS"]
 
 
 class PPCVGFESO(Controller):
@@ -51,12 +53,33 @@ class PPCVGFESO(Controller):
         p = params
         self._joints = list(zip(range(p.n_joints), p.mu0, p.mu_inf, p.l, p.rho1, p.rho2, p.k1, p.k2,
                                 p.b0, p.torque_limit, p.omega0, p.omegaT, p.tL, self.observer.friction_rows))
+        #: The auxiliary system's rates (c1, c2) per joint; zero and never advanced in the paper's law.
+        self._aux_rates = list(zip(getattr(p, "aux_c1", (0.0,) * p.n_joints),
+                                   getattr(p, "aux_c2", (0.0,) * p.n_joints)))
         super().__init__(params)
+
+    #: The law has the anti-saturation auxiliary system (PPCVGFESOAS).
+    aux = False
 
     def reset(self) -> None:
         super().reset()
         self.observer.reset()
         self.td.reset()
+        #: Auxiliary system state chi1 (rad), chi2 (rad/s) per joint: the funnel's shift.
+        self.chi1 = [0.0] * self.n_joints
+        self.chi2 = [0.0] * self.n_joints
+
+    def _relax(self, i, e, mu, rho1, rho2, b0, tau, u):
+        """PPC-VGFESO-AS: the aux signals of joint i, then the auxiliary system advanced over one sample."""
+        s, ts = self.signals, self.params.sample_period
+        c1, c2 = self._aux_rates[i]
+        chi1, chi2 = self.chi1[i], self.chi2[i]
+        lam = e / mu
+        s["inside"][i] = float(-rho1 < lam < rho2)
+        s["relaxation"][i] = chi1
+        s["e_upper_relaxed"][i], s["e_lower_relaxed"][i] = rho2 * mu + chi1, -rho1 * mu + chi1
+        self.chi1[i] = chi1 + ts * (-c1 * chi1 + chi2)
+        self.chi2[i] = chi2 + ts * (-c2 * chi2 + b0 * (tau - u))
 
     def step(self, t, q, q_ref, dq_ref, ddq_ref):
         if self.delay:
@@ -69,12 +92,15 @@ class PPCVGFESO(Controller):
         x1, x2, x3 = obs.x1, obs.x2, obs.x3
         alpha = [0.0] * self.n_joints
         zr_terms = []
-        for i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g in self._joints:
+        chi1, chi2 = self.chi1, self.chi2
+        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (c1, c2) in zip(self._joints,
+                                                                                            self._aux_rates):
             decay = (mu0 - mu_inf) * math.exp(-l * t)
             mu, dmu = decay + mu_inf, -l * decay
             e = q[i] - q_ref[i]
-            z, r, inside = transform_scalar(e, mu, rho1, rho2)
-            alpha[i] = -k1 * z * r + dq_ref[i] + e * dmu / mu
+            em = e - chi1[i]
+            z, r, inside = transform_scalar(em, mu, rho1, rho2)
+            alpha[i] = -k1 * z * r + dq_ref[i] - c1 * chi1[i] + em * dmu / mu
             zr_terms.append((z, r, e, mu, inside))
         a1dot = td.update(alpha)
         for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (z, r, e, mu, inside) in zip(
@@ -82,7 +108,8 @@ class PPCVGFESO(Controller):
             x2h = x2[i]
             fr, dfr = friction_and_slope(x2h, g)
             zr = z * r
-            u = (-x3[i] + a1dot[i] - gamma * zr - k2 * (x2h - alpha[i])) / b0 + fr
+            c2 = self._aux_rates[i][1]
+            u = (-x3[i] + a1dot[i] - c2 * chi2[i] - gamma * zr - k2 * (x2h - alpha[i] - chi2[i])) / b0 + fr
             tau = clip(u, lim)
             w = bandwidth(t, w0, wT, tL)
             s["x1_hat"][i], s["x2_hat"][i], s["x3_hat"][i] = x1[i], x2h, x3[i]
@@ -92,6 +119,9 @@ class PPCVGFESO(Controller):
             s["z"][i], s["r"][i], s["alpha1"][i], s["alpha1_dot"][i] = z, r, alpha[i], a1dot[i]
             s["omega"][i], s["inside"][i] = w, float(inside)
             obs.omega[i] = w
+            if self.aux:
+                s["inside_relaxed"][i] = float(inside)
+                self._relax(i, e, mu, rho1, rho2, b0, tau, u)
         return list(s["tau"])
 
     def _step_delayed(self, t, q, q_ref, dq_ref, ddq_ref):
@@ -125,19 +155,25 @@ class PPCVGFESO(Controller):
             decay = (mu0 - mu_inf) * math.exp(-l * tp)
             mu, dmu = decay + mu_inf, -l * decay
             e = (q[i] + ts * travel) - qr
-            z, r, inside = transform_scalar(e, mu, rho1, rho2)
-            alpha[i] = -(k1 * scale) * z * r + dqr + e * dmu / mu
+            c1 = self._aux_rates[i][0]
+            em = e - self.chi1[i]
+            z, r, inside = transform_scalar(em, mu, rho1, rho2)
+            alpha[i] = -(k1 * scale) * z * r + dqr - c1 * self.chi1[i] + em * dmu / mu
             terms.append((z, r, e, mu, inside, p2, p3))
         a1dot = td.update(alpha)
         for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (z, r, e, mu, inside, p2, p3) in zip(
                 self._joints, terms):
             fr, _ = friction_and_slope(p2, g)
-            u = (-p3 + a1dot[i] - weight * (z * r) - k2 * (p2 - alpha[i])) / b0 + fr
+            c2, chi2 = self._aux_rates[i][1], self.chi2[i]
+            u = (-p3 + a1dot[i] - c2 * chi2 - weight * (z * r) - k2 * (p2 - alpha[i] - chi2)) / b0 + fr
             tau = clip(u, lim)
             s["tau"][i], s["tau_command"][i], s["saturated"][i] = tau, u, float(tau != u)
             s["e"][i], s["e_upper"][i], s["e_lower"][i] = e, rho2 * mu, -rho1 * mu
             s["z"][i], s["r"][i], s["alpha1"][i], s["alpha1_dot"][i] = z, r, alpha[i], a1dot[i]
             s["inside"][i] = float(inside)
+            if self.aux:
+                s["inside_relaxed"][i] = float(inside)
+                self._relax(i, e, mu, rho1, rho2, b0, tau, u)
         tau = list(s["tau"])
         self._in_flight(tau)
         return tau
@@ -146,9 +182,51 @@ class PPCVGFESO(Controller):
         state = super().get_state()
         state["observer"] = self.observer.get_state()
         state["td"] = self.td.get_state()
+        state["aux"] = [list(self.chi1), list(self.chi2)]
         return state
 
     def set_state(self, state: dict) -> None:
         super().set_state(state)
         self.observer.set_state(state["observer"])
         self.td.set_state(state["td"])
+        chi1, chi2 = state.get("aux", ([0.0] * self.n_joints, [0.0] * self.n_joints))
+        self.chi1, self.chi2 = [float(x) for x in chi1], [float(x) for x in chi2]
+
+
+class PPCVGFESOAS(PPCVGFESO):
+    """PPC-VGFESO-AS: PPC-VGFESO whose funnel is relaxed while the drive saturates, and restored after.
+
+    An auxiliary system per joint, driven by the torque the drive could not give (Delta tau = tau - u, tau the
+    saturated torque, u the law's command), after Chen, Ge & Ren (Automatica 47(3), 2011) for backstepping
+    under input saturation, here shifting the prescribed funnel:
+
+        chi1' = -c1 chi1 + chi2,   chi2' = -c2 chi2 + b0 Delta tau          (forward Euler at Ts)
+
+    chi1 is the part of the error that the missing torque causes in the nominal joint (x1'' = f + b0 tau).
+    The law is PPC-VGFESO on the modified error e_m = e - chi1 and the modified virtual-control error
+    eps = x2h - alpha1 - chi2:
+
+        z, r = (8), (9) of e_m / mu
+        alpha1 = -k1 z r + dq_d - c1 chi1 + e_m mu'/mu                                   (21')
+        u = (-x3h + alpha1'_hat - c2 chi2 - gamma z r - k2 eps) / b0 + Ff(x2h),  tau = sat(u)   (26')
+
+    so that eps' = -gamma z r - k2 eps, z' = r (eps - k1 z r) in the nominal model whatever the saturation
+    (V = z^2/2 + eps^2/(2 gamma) decreases): e_m stays inside the paper's funnel, i.e. e stays inside the
+    relaxed funnel (-rho1 mu + chi1, rho2 mu + chi1).  When nothing saturates, Delta tau = 0, chi stays 0 and
+    the law is PPC-VGFESO exactly (bit for bit: every chi term is a +-0.0).  Once the drive stops saturating,
+    chi decays as (1 + c s) exp(-c s) (c1 = c2 = c), and e is back in the paper's funnel as soon as |chi1| is
+    below the room e_m leaves inside it.
+
+    Extra signals: ``relaxation`` (chi1, rad), ``e_upper_relaxed``, ``e_lower_relaxed`` (the relaxed funnel),
+    ``inside_relaxed`` (e_m inside the funnel); ``inside`` is e inside the paper's funnel, and z, r are those
+    of e_m.
+    """
+
+    name = "ppc_vgfeso_as"
+    aux = True
+    SIGNALS = PPCVGFESO.SIGNALS + ("relaxation", "e_upper_relaxed", "e_lower_relaxed", "inside_relaxed")
+
+    def __init__(self, params: PPCASParams):
+        if not isinstance(params, PPCASParams):
+            raise TypeError(f"PPCVGFESOAS needs PPCASParams, got {type(params).__name__}")
+        super().__init__(params)

@@ -17,14 +17,14 @@ from dataclasses import dataclass, field, fields
 from typing import Callable
 
 from ..friction import FrictionModel
-from ..params import (PARAMETER_RANGES, ADRCParams, ParameterError, PIDParams, PPCParams, paper_adrc_params, paper_pid_params,
-                      paper_ppc_params)
+from ..params import (PARAMETER_RANGES, ADRCParams, ParameterError, PIDParams, PPCASParams, PPCParams, paper_adrc_params,
+                      paper_pid_params, paper_ppc_as_params, paper_ppc_params)
 from .adrc import ADRC
 from .base import Controller
 from .pid import PID
-from .ppc_vgfeso import PPCVGFESO
+from .ppc_vgfeso import PPCVGFESO, PPCVGFESOAS
 
-__all__ = ["Signal", "ControllerKind", "KINDS", "KIND_ORDER", "PARAMETERS", "INPUTS", "PARAMETER_BOUNDS", "get_kind",
+__all__ = ["Signal", "ControllerKind", "KINDS", "KIND_ORDER", "BUILD_ORDER", "PARAMETERS", "INPUTS", "PARAMETER_BOUNDS", "get_kind",
            "make_controller", "default_params", "params_from_flat", "parameter_info"]
 
 
@@ -74,6 +74,8 @@ PARAMETERS = {
                         "samples ahead; 0 = the paper's law"),
     "zr_weight": ("1", "weight gamma of the -z r cross term of (26) (Lyapunov function z^2/2 + eps^2/(2 gamma)); "
                        "1 = the paper's"),
+    "aux_c1": ("1/s", "rate c1 of the anti-saturation auxiliary system: chi1' = -c1 chi1 + chi2"),
+    "aux_c2": ("1/s", "rate c2 of the anti-saturation auxiliary system: chi2' = -c2 chi2 + b0 (tau - u)"),
     "friction_g1": ("N.m", "friction model g1: Stribeck amplitude (eq. 10)"),
     "friction_g2": ("s/rad", "friction model g2: fast Stribeck rate (eq. 10)"),
     "friction_g3": ("s/rad", "friction model g3: slow Stribeck rate (eq. 10)"),
@@ -108,6 +110,20 @@ With loop_delay = d >= 1 (tau reaches the drive d samples late, e.g. 1 in a para
   k1 -> k1/(1 + d) in (21) and gamma -> gamma/(1 + d) in (26) (the funnel's stiffness, ~c^2/mu^2 with
   c = 1/rho1 + 1/rho2, is the loop's bandwidth: each sample of delay divides it).
   d = 0: none of this; the law above exactly."""
+
+_EQ_PPC_AS = """PPC-VGFESO (below) with an anti-saturation auxiliary system per joint (after Chen, Ge & Ren,
+Automatica 47(3), 2011), driven by the torque the drive could not give, Delta tau = tau - u:
+  chi1' = -c1 chi1 + chi2,   chi2' = -c2 chi2 + b0 Delta tau      (forward Euler at sample_period; chi(0) = 0)
+  e_m = e - chi1 ;  z, r = (8), (9) of e_m / mu
+  alpha1 = -k1 z r + dq_ref - c1 chi1 + e_m mu'/mu                                  (21')
+  tau = sat( (-x3h + alpha1'_hat - c2 chi2 - gamma z r - k2 (x2h - alpha1 - chi2)) / b0 + Ff(x2h) )   (26')
+In the nominal joint eps = x2h - alpha1 - chi2 then obeys eps' = -gamma z r - k2 eps whatever the saturation:
+e_m stays inside the paper's funnel, so e stays inside the relaxed funnel
+  -rho1 mu + chi1 < e < rho2 mu + chi1        (outputs e_lower_relaxed, e_upper_relaxed; relaxation = chi1)
+When nothing saturates chi stays 0 and the law is PPC-VGFESO exactly.  After saturation ends chi decays as
+(1 + c t) exp(-c t) (c1 = c2 = c): the error is back in the paper's funnel (output inside) once |chi1| is
+below the room e_m leaves in it.  loop_delay and zr_weight act as in PPC-VGFESO:
+""" + _EQ_PPC
 
 _EQ_ADRC = """Per joint, sampled every sample_period (zero-order hold):
   u = [kp (q_ref - x1h) + kv (dq_ref - x2h) + ddq_ref - x3h] / b0, tau = sat(u)   (34)
@@ -148,6 +164,9 @@ class ControllerKind:
         Plain-text equations for the FMU's documentation.
     color : str
         Matplotlib colour of its curves.
+    parent : str or None
+        The kind whose law this one extends and equals when its extension is idle (PPC-VGFESO-AS:
+        ``"ppc_vgfeso"``): its tuned gains and friction start values serve this kind too.
     """
 
     key: str
@@ -161,6 +180,7 @@ class ControllerKind:
     color: str
     parameter_overrides: dict = field(default_factory=dict)
     summary: str = _SUMMARY
+    parent: str | None = None
 
     @property
     def label(self) -> str:
@@ -197,6 +217,23 @@ KINDS: dict[str, ControllerKind] = {k.key: k for k in (
                  Signal("inside", "", "true if the error is inside the prescribed bounds", boolean=True),
                  Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True))),
     ControllerKind(
+        key="ppc_vgfeso_as", title="PPC-VGFESO-AS", fmu_id="PpcVgfesoAs", controller=PPCVGFESOAS, params=PPCASParams,
+        paper_defaults=paper_ppc_as_params, equations=_EQ_PPC_AS, color="tab:purple", parent="ppc_vgfeso",
+        outputs=(Signal("tau", "N.m", "joint torque command, saturated (eq. 26')"),
+                 Signal("x1_hat", "rad", "VGFESO estimate of the joint position"),
+                 Signal("x2_hat", "rad/s", "VGFESO estimate of the joint velocity"),
+                 Signal("x3_hat", "rad/s2", "VGFESO estimate of the lumped uncertainty f (eq. 3)"),
+                 Signal("e_upper", "rad", "upper prescribed bound rho2 mu(t) of the paper's funnel (eqs. 4-5)"),
+                 Signal("e_lower", "rad", "lower prescribed bound -rho1 mu(t) of the paper's funnel (eqs. 4-5)"),
+                 Signal("e_upper_relaxed", "rad", "upper bound of the relaxed funnel, rho2 mu(t) + chi1"),
+                 Signal("e_lower_relaxed", "rad", "lower bound of the relaxed funnel, -rho1 mu(t) + chi1"),
+                 Signal("relaxation", "rad", "the funnel's shift chi1 by the anti-saturation auxiliary system"),
+                 Signal("z", "1", "transformed modified error (eq. 8 of e - chi1)"),
+                 Signal("omega", "rad/s", "current observer bandwidth omega(t) (eq. 14)"),
+                 Signal("inside", "", "true if the error is inside the paper's prescribed bounds", boolean=True),
+                 Signal("inside_relaxed", "", "true if the error is inside the relaxed bounds", boolean=True),
+                 Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True))),
+    ControllerKind(
         key="adrc", title="ADRC", fmu_id="Adrc", controller=ADRC, params=ADRCParams,
         paper_defaults=paper_adrc_params, equations=_EQ_ADRC, color="tab:blue",
         parameter_overrides={"kp": ("1/s2", "ADRC position gain kp (eq. 34)"),
@@ -218,8 +255,10 @@ KINDS: dict[str, ControllerKind] = {k.key: k for k in (
                  Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True))),
 )}
 
-#: The order in which studies, tables and figures list the controllers.
-KIND_ORDER = tuple(KINDS)
+#: The order in which the paper's studies, tables and figures list the controllers: the paper's three.
+KIND_ORDER = ("ppc_vgfeso", "adrc", "pid")
+#: Every kind, in the order the build makes their FMUs.
+BUILD_ORDER = tuple(KINDS)
 
 
 def get_kind(key: str) -> ControllerKind:
@@ -231,7 +270,7 @@ def get_kind(key: str) -> ControllerKind:
 
 
 def make_controller(key: str, params) -> Controller:
-    """Controller by its short name (``ppc_vgfeso``, ``adrc``, ``pid``)."""
+    """Controller by its short name (``ppc_vgfeso``, ``ppc_vgfeso_as``, ``adrc``, ``pid``)."""
     return get_kind(key).controller(params)
 
 

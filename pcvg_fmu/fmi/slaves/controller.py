@@ -116,7 +116,7 @@ class ControllerSlave(CheckedAccess, Fmi2Slave):
         for sig in self._outputs:
             for i in range(n):
                 init_deps = ([f"{p}[{i + 1}]" for p in ("mu0", "rho1", "rho2")]
-                             if sig.name in ("e_upper", "e_lower") else None)
+                             if sig.name.startswith(("e_upper", "e_lower")) else None)
                 getter = (self._flag_getter if sig.boolean else self._list_getter)(self._out[sig.name], i)
                 self._register(f"{sig.name}[{i + 1}]", Fmi2Causality.output,
                                Fmi2Variability.discrete if sig.boolean else Fmi2Variability.continuous, sig.unit,
@@ -173,6 +173,9 @@ class ControllerSlave(CheckedAccess, Fmi2Slave):
             for i in range(self.N_JOINTS):
                 self._out["e_upper"][i] = params.rho2[i] * params.mu0[i]
                 self._out["e_lower"][i] = -params.rho1[i] * params.mu0[i]
+                if "e_upper_relaxed" in self._out:              # no relaxation before the first sample
+                    self._out["e_upper_relaxed"][i] = self._out["e_upper"][i]
+                    self._out["e_lower_relaxed"][i] = self._out["e_lower"][i]
         return True
 
     def do_step(self, current_time, step_size):
