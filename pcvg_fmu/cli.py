@@ -116,6 +116,16 @@ def cmd_reproduce(args) -> int:
         if args.engine not in (None, "native"):
             raise InputError(f"--native with --engine {args.engine}: choose one")
         args.engine = "native"
+    if args.study == "saturation":
+        if args.engine not in (None, "python"):
+            raise InputError(f"saturation with --engine {args.engine}: this study runs the pure-Python loop (the "
+                             "PPC-VGFESO-AS FMUs are tested equal to it)")
+        from .studies.saturation import reproduce_saturation
+
+        _, table, written = reproduce_saturation(args.out, progress=_progress(args))
+        print(table)
+        _wrote(written)
+        return 0
     if args.study.startswith("elfin"):
         from .studies.elfin.study import reproduce_elfin
 
@@ -621,8 +631,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("reproduce", help="reproduce a study of the paper")
-    p.add_argument("study", choices=["paper-2link", "elfin-joint", "elfin-cartesian"],
-                   help="paper-2link: Section 4; elfin-joint: Cases 1-2; elfin-cartesian: Cases 3-5 (Table 4)")
+    p.add_argument("study", choices=["paper-2link", "elfin-joint", "elfin-cartesian", "saturation"],
+                   help="paper-2link: Section 4; elfin-joint: Cases 1-2; elfin-cartesian: Cases 3-5 (Table 4); "
+                        "saturation: PPC-VGFESO against PPC-VGFESO-AS under torque limits (beyond the paper)")
     p.add_argument("--engine", choices=["python", "fmu", "native"],
                    help="pure-Python closed loop, the FMUs co-simulated by fmpy, or their native twins (default: "
                         "python for paper-2link, fmu for the Elfin3 studies)")

@@ -281,8 +281,10 @@ class PPCParams(_JointParams):
 
 
 #: Default rates c1 = c2 (1/s) of the anti-saturation auxiliary system of PPC-VGFESO-AS: the relaxation
-#: decays as (1 + c s) exp(-c s) once the drive no longer saturates (0.1 s: 1 %, 0.2 s: 2e-5 of its peak).
-AUX_RATE = 60.0
+#: decays as (1 + c s) exp(-c s) once the drive no longer saturates (0.1 s: 4 %, 0.2 s: 5e-4 of its value).
+#: Faster is not better: on the two-link arm at 80 / 50 N m (``pcvg reproduce saturation``) c = 40..80 hold
+#: the relaxed funnel and c = 90 or more do not (the auxiliary loop itself goes unstable while saturated).
+AUX_RATE = 50.0
 
 
 @dataclass(frozen=True)
