@@ -53,6 +53,7 @@ from ..tuning.executor import Executor, LoopSpec, run_loop
 from ..tuning.objective import CHATTER_BOUND, Funnel, run_metrics
 from ..tuning.objective import _reference as cached_reference   # built once per worker from its text
 from .design import apply_point, design_points
+from ..core.controllers.registry import family
 
 __all__ = ["Plan", "SweepResult", "plan_sweep", "run_sweep", "read_table", "TABLE", "PLAN", "metric_columns"]
 
@@ -196,7 +197,7 @@ def _task(plan: Plan, run: int, bases: dict, plant_params: dict, limit, moving) 
     kind = plan.controllers[c]
     point = plan.points[sample]
     cbase = {**bases[kind], **plan.controller_values}
-    if kind == "ppc_vgfeso":
+    if family(kind) == "ppc_vgfeso":
         cbase.update(Funnel(**{k: tuple(v) for k, v in plan.funnel.items()}).flat())
     pbase = {**plant_params, **plan.plant_values}
     c_over, p_over, order = apply_point(point, kind, cbase, pbase)

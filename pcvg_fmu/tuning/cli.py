@@ -22,7 +22,7 @@ HELP = ("tune a controller FMU for a plant FMU: b0 from torque pulses, the frict
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Add ``tune`` to ``subparsers`` (from ``parser.add_subparsers()``); returns its parser."""
     p = subparsers.add_parser("tune", help=HELP, description=HELP)
-    p.add_argument("--controller", required=True, metavar="{ppc_vgfeso,adrc,pid}", help="controller kind")
+    p.add_argument("--controller", required=True, metavar="{ppc_vgfeso,ppc_vgfeso_as,adrc,pid}", help="controller kind")
     p.add_argument("--plant", required=True, help="plant FMU (FMI 2.0; inputs tau[i]; outputs q[i], dq[i])")
     p.add_argument("--reference", required=True,
                    help="'paper', 'elfin-case-N' (N = 1-5, the Elfin3 cases in absolute angles), a CSV with "

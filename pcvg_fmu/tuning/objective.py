@@ -48,6 +48,7 @@ import numpy as np
 from ..core.performance import performance_function
 from .executor import LoopSpec, run_loop
 from .space import SearchSpace
+from ..core.controllers.registry import family
 
 __all__ = ["CHATTER_BOUND", "B0_FACTORS", "SETTLE_FRACTION", "MOVING_SPAN", "PENALTY", "Funnel", "Criteria",
            "Scenario", "Problem", "RunResult", "Evaluation", "scale_b0", "run_metrics"]
@@ -328,7 +329,7 @@ class Problem:
         """The full flat parameter set of search point ``x``."""
         out = dict(self.base)
         out.update(self.space.to_flat(x, self.b0, self.funnel.mu_inf))
-        if self.kind == "ppc_vgfeso":
+        if family(self.kind) == "ppc_vgfeso":
             out.update(self.funnel.flat())
         return out
 

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.params import PARAMETER_RANGES
+from ..core.controllers.registry import family
 
 __all__ = ["Coordinate", "SearchSpace", "search_space", "SEARCHED"]
 
@@ -78,7 +79,7 @@ class Coordinate:
 
 
 def _ranges(kind: str, ts: float) -> tuple:
-    if kind == "ppc_vgfeso":
+    if family(kind) == "ppc_vgfeso":
         return (("kappa1", 10.0, 3000.0, True), ("k2", 1.0, 1000.0, True), ("omegaT", 0.02 / ts, 1.0 / ts, True),
                 ("R", 1e2, 1e6, True), ("tL", 0.0, 1.0, False), ("omega0_ratio", 0.0, 0.9, False))
     if kind == "adrc":
@@ -131,7 +132,7 @@ class SearchSpace:
         out = {}
         for i, g in enumerate(self._per_joint_values(x), start=1):
             b, m = float(b0[i - 1]), float(mu_inf[i - 1])
-            if self.kind == "ppc_vgfeso":
+            if family(self.kind) == "ppc_vgfeso":
                 vals = {"k1": g["kappa1"] * m * m, "k2": g["k2"], "omegaT": g["omegaT"], "R": g["R"], "tL": g["tL"],
                         "omega0": g["omega0_ratio"] * g["omegaT"], "b0": b}
             elif self.kind == "adrc":
@@ -151,7 +152,7 @@ class SearchSpace:
         for i in range(1, self.n_joints + 1):
             get = (lambda name, i=i: float(flat[f"{name}[{i}]"]))
             b, m = float(b0[i - 1]), float(mu_inf[i - 1])
-            if self.kind == "ppc_vgfeso":
+            if family(self.kind) == "ppc_vgfeso":
                 w_t = get("omegaT")
                 g = {"kappa1": get("k1") / (m * m), "k2": get("k2"), "omegaT": w_t, "R": get("R"), "tL": get("tL"),
                      "omega0_ratio": get("omega0") / w_t if w_t > 0 else 0.0}
@@ -180,7 +181,7 @@ class SearchSpace:
 
 def search_space(kind: str, n_joints: int, sample_period: float, per_joint: bool = False) -> SearchSpace:
     """The search space of controller ``kind`` (see the module docstring for the coordinates and bounds)."""
-    ranges = _ranges(kind, sample_period)
+    ranges = _ranges(family(kind), sample_period)
     if per_joint:
         coords = tuple(Coordinate(name, lo, hi, log, joint=j) for j in range(1, n_joints + 1)
                        for name, lo, hi, log in ranges)

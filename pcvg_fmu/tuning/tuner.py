@@ -40,6 +40,7 @@ from .objective import Criteria, Evaluation, Funnel, Problem, PENALTY, evaluate_
 from .plant import PlantInfo, identify_b0, identify_friction_model, inspect_plant
 from .references import make_reference, reference_duration
 from .space import search_space
+from ..core.controllers.registry import family
 
 __all__ = ["tune", "prepare", "Setup", "TuneResult", "de_settings", "resolve_controller_fmu", "parse_funnel", "FUNNEL_NAMES",
            "BISECTION_STEPS", "BISECTION_CANDIDATES"]
@@ -174,7 +175,7 @@ def _friction_values(kind, n, friction, plant: PlantInfo, plant_values, m_diag, 
     """(flat friction values, report) for the PPC-VGFESO; nothing for the others."""
     from ..core.friction import PARAMETER_NAMES, FrictionModel
 
-    if kind != "ppc_vgfeso":
+    if family(kind) != "ppc_vgfeso":
         return {}, {"source": f"none: {kind} has no friction model"}
     if isinstance(friction, str) and friction == "identify":
         rep = identify_friction_model(plant, plant_values, m_diag, executor, seed)
@@ -379,7 +380,7 @@ def prepare(kind: str, plant_fmu, reference="paper", *, executor: Executor, orde
 
     # the funnel: the user's, never searched
     if funnel is None:
-        if kind == "ppc_vgfeso":
+        if family(kind) == "ppc_vgfeso":
             fun = Funnel.from_flat({**base, **given}, n)
         else:
             from ..core.controllers.registry import default_params
@@ -397,7 +398,7 @@ def prepare(kind: str, plant_fmu, reference="paper", *, executor: Executor, orde
         raise InputError(f"--duration {duration:g} s: the funnel settles at t_s = {t_s:.3g} s (mu within 5 % of "
                          "mu_inf); the run must be longer to score the tracking after it")
     q0 = plant.start_pose(plant_values)
-    if q0 is not None and kind == "ppc_vgfeso":
+    if q0 is not None and family(kind) == "ppc_vgfeso":
         e0 = np.array(q0) - np.array(ref.evaluate(0.0)[0])
         lower, upper = fun.bounds(np.array([0.0]))
         bad = [i for i in range(n) if not lower[0, i] < e0[i] < upper[0, i]]
@@ -419,7 +420,7 @@ def prepare(kind: str, plant_fmu, reference="paper", *, executor: Executor, orde
         b0_rep = identify_b0(plant, exp_values)
         b0 = b0_rep["b0"]
         m_diag = b0_rep["M_diag"]
-    if kind == "ppc_vgfeso" and isinstance(friction, str) and friction == "identify":
+    if family(kind) == "ppc_vgfeso" and isinstance(friction, str) and friction == "identify":
         say(f"tune: identifying the friction of {n} joints (constant-velocity runs + fit, {executor.description})")
     fric_values, fric_rep = _friction_values(kind, n, friction, plant, exp_values, m_diag, executor, seed)
     if experiment_values:
@@ -438,13 +439,13 @@ def prepare(kind: str, plant_fmu, reference="paper", *, executor: Executor, orde
 
     space = search_space(kind, n, ts, per_joint)
     start_flat = dict(fixed)
-    if kind == "ppc_vgfeso":
+    if family(kind) == "ppc_vgfeso":
         start_flat.update(fun.flat())
     x0 = space.from_flat(start_flat, b0, fun.mu_inf)
     loop = LoopSpec(str(cfmu), str(plant.path), n, h, order)
     problem = Problem(kind, loop, ref_text if ref_text is not None else ref, duration,
                       tuple(sorted(fixed.items())), tuple(float(b) for b in b0), fun, limit, space,
-                      Criteria(require_funnel=kind == "ppc_vgfeso", payloads=payloads,
+                      Criteria(require_funnel=family(kind) == "ppc_vgfeso", payloads=payloads,
                                payload_parameter=payload_parameter),
                       _moving_joints(ref, n, duration), tuple(sorted(plant_values.items())))
     return Setup(problem, x0, cfmu, b0_rep, fric_rep, plant_values, time.perf_counter() - t0, ref_text)
@@ -539,7 +540,7 @@ def tune(kind: str, plant_fmu, reference="paper", *, order: str = "gauss-seidel"
         x_best = np.asarray(res.x, dtype=float)
         start_eval, best_eval = ex.map(_evaluate_args, [(problem, x0, True), (problem, x_best, True)])
         bisection = None
-        if not best_eval.admissible and bisect and kind == "ppc_vgfeso":
+        if not best_eval.admissible and bisect and family(kind) == "ppc_vgfeso":
             order_ = np.argsort(res.population_energies)[:BISECTION_CANDIDATES]
             say(f"tune: no admissible set for mu_inf = {max(fun.mu_inf):g}; bisecting mu_inf on the "
                 f"{len(order_)} best candidates")

@@ -269,6 +269,12 @@ def get_kind(key: str) -> ControllerKind:
         raise ValueError(f"unknown controller {key!r}: choose from {sorted(KINDS)}") from None
 
 
+def family(key: str) -> str:
+    """The kind whose law ``key`` extends (its ``parent``), or ``key`` itself: PPC-VGFESO-AS -> PPC-VGFESO.  What
+    holds for a family (a funnel to keep, a friction model, the searched gains) holds for its members."""
+    return get_kind(key).parent or key
+
+
 def make_controller(key: str, params) -> Controller:
     """Controller by its short name (``ppc_vgfeso``, ``ppc_vgfeso_as``, ``adrc``, ``pid``)."""
     return get_kind(key).controller(params)
