@@ -146,7 +146,8 @@ class PlantSpec:
         module, _, cls = s.slave.partition(":")
         source = _entry(pkg, module, cls, s.model_identifier, f"plant {s.name}")
         return packaging.build_fmu(s.model_identifier, source, PLANT_DIR, s.modules, pkg, out, s.units, s.title,
-                                   s.summary, s.equations, extra_files=s.data_files, build_info={"digest": digest})
+                                   s.summary, s.equations, extra_files=s.data_files, build_info={"digest": digest},
+                                   resource_files=s.resource_files())
 
 
 @dataclass(frozen=True)

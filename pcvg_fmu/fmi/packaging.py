@@ -18,6 +18,7 @@ import hashlib
 import html
 import importlib
 import importlib.util
+import math
 import os
 import shutil
 import sys
@@ -132,7 +133,8 @@ def complete_model_description(xml_bytes: bytes, meta: dict, units: dict, doc_no
             if info.get(bound) is not None:
                 real.set(bound, repr(float(info[bound])))
         if info.get("start") is not None and real.get("start") is not None:
-            real.set("start", repr(float(info["start"])))     # the exact value (repr reads back as itself)
+            start = float(info["start"])        # the exact value (repr reads back as itself); xs:double's INF
+            real.set("start", repr(start) if math.isfinite(start) else ("INF" if start > 0 else "-INF"))
     missing = used_units - set(units)
     if missing:
         raise ValueError(f"units without a definition: {sorted(missing)}")
@@ -204,12 +206,13 @@ table{{border-collapse:collapse}}pre{{background:#f6f6f6;padding:1em}}</style></
 
 def build_fmu(model_identifier: str, slave_source: str, src_dir: Path, modules, package_name: str, dest: Path,
               units: dict, title: str, summary: str, equations: str, extra_files=(), generated_files=None,
-              build_info: dict | None = None) -> Path:
+              build_info: dict | None = None, resource_files: dict | None = None) -> Path:
     """Build ``dest/<model_identifier>.fmu`` from a slave script and a bundled copy of ``modules``.
 
     The slave class (named ``model_identifier``) is instantiated once from the
     bundle to read its ``fmu_meta``, which describes the variables.  Its entry module is
     ``<model_identifier>__<package_name>``: unique per build, as the bundled package is.
+    ``resource_files`` (file name -> text) go to the FMU's ``resources/`` folder.
     """
     from pythonfmu.builder import FmuBuilder
 
@@ -232,13 +235,17 @@ def build_fmu(model_identifier: str, slave_source: str, src_dir: Path, modules, 
         info = tmp / BUILD_INFO
         info.write_text(json.dumps({"model_identifier": model_identifier, "package": package_name,
                                     **(build_info or {})}, indent=1, sort_keys=True), encoding="utf-8")
+        resources = []
+        for rel, text in (resource_files or {}).items():
+            (tmp / rel).write_text(text, encoding="utf-8")
+            resources.append(tmp / rel)
         docs = tmp / "documentation"
         docs.mkdir()
         (docs / "index.html").write_text("<html><body>placeholder</body></html>", encoding="utf-8")
         before = set(sys.modules)
         sys.path.insert(0, str(tmp))
         try:
-            fmu = FmuBuilder.build_FMU(script, dest=tmp / "out", project_files=[bundle, requirements, info],
+            fmu = FmuBuilder.build_FMU(script, dest=tmp / "out", project_files=[bundle, requirements, info, *resources],
                                        documentation_folder=docs, **CAPABILITIES)
             # the entry module by its file, never by its name: a host in this process (pythonfmu's binary) may
             # have imported another FMU's module of that name, with other start values

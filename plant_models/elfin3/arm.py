@@ -22,12 +22,19 @@ communication step and integrates with equal substeps of at most
 for outputs and checks (:meth:`Elfin3Arm.link_poses`,
 :meth:`Elfin3Arm.forward_kinematics`, :meth:`Elfin3Arm.potential_energy`)
 use a separate, plain homogeneous-transform chain.
+
+Drive imperfections (:mod:`plant_models.drive`, ``params.drive``, all off by
+default): encoder noise (true angle -> noise -> quantisation) and latency,
+torque ripple, joint elasticity (the rotor inertia of an elastic joint leaves
+``M`` for the motor side), a Stribeck friction law with memory.  The tool point
+is always computed from the true link angles.
 """
 from __future__ import annotations
 
 import math
 from typing import Any, Mapping, Sequence
 
+from ..drive import MeasurementChannel, ripple_torque, stribeck_torque, substep_problem
 from ..integrators import integrate
 from .kernels import (add_point_mass, crba, inertia_about_origin, link_rotations, matmul3, matvec3, rnea,
                       rot_z, rpy_matrix, solve_spd)
@@ -81,12 +88,24 @@ class Elfin3Arm:
             if mass is not None:
                 last = add_point_mass(links[-1], mass, self._tool_point)
                 self._links_by_payload[mass] = tuple(links[:-1]) + (last,)
-        self._rotor = p.reflected_rotor_inertia
+        d = self.drive = p.drive
+        #: the reflected rotor inertia: in M for a rigid joint, on the motor side for an elastic one
+        self._motor_inertia = p.reflected_rotor_inertia
+        self._rotor = tuple(0.0 if e else j for e, j in zip(d.elastic, self._motor_inertia))
         self._friction = tuple(f.as_tuple() for f in p.friction)
         self._limits = p.effort_limit
         self._resolution = p.encoder_resolution
         self._tau_total = list(_ZERO_VECTOR)
+        self._tau_ext = list(_ZERO_VECTOR)
+        #: offsets of the motor block and of the friction memory in the state (None: absent)
+        self._motor = 2 * N_JOINTS if d.any_elastic else None
+        self._memory = (4 * N_JOINTS if d.any_elastic else 2 * N_JOINTS) if d.memory else None
+        self._channel = MeasurementChannel(d, self._quantise if p.quantise_encoder else None)
         self.reset(_ZERO_VECTOR if q0 is None else q0, dq0, t0)
+        if d.any_elastic or d.friction_law == 1:
+            problem = substep_problem(d, p.max_substep, self._inverse_mass_diagonal(), self._motor_inertia)
+            if problem is not None:
+                raise ValueError(problem)
 
     # -- state ----------------------------------------------------------------
     def reset(self, q0: Sequence[float], dq0: Sequence[float] | None = None, t0: float = 0.0) -> None:
@@ -97,6 +116,31 @@ class Elfin3Arm:
         self._x = list(q) + list(dq)
         self._tau_applied = list(_ZERO_VECTOR)
         self._select_payload(self._t)
+        d = self.drive
+        if self._motor is not None:         # at rest under gravity: theta0 = q0 + G(q0) / K
+            g = self.gravity_torque(q)
+            self._x += [qi + gi / k if e else qi for qi, gi, k, e in zip(q, g, d.gear_stiffness, d.elastic)]
+            self._x += list(dq)
+        if self._memory is not None:
+            self._x += list(dq) if self._motor is None else self._x[3 * N_JOINTS:4 * N_JOINTS]
+        self._channel.reset(*self._sensed())
+
+    def _quantise(self, angles):
+        return [round(x / r) * r for x, r in zip(angles, self._resolution)]
+
+    def _sensed(self):
+        """(angles, velocities) at the encoders: the motor side of an elastic joint when encoder_side = 1."""
+        n, x = N_JOINTS, self._x
+        if self._motor is None or self.drive.encoder_side == 0:
+            return x[:n], x[n:2 * n]
+        e, m = self.drive.elastic, self._motor
+        return ([x[m + i] if e[i] else x[i] for i in range(n)],
+                [x[m + n + i] if e[i] else x[n + i] for i in range(n)])
+
+    def _inverse_mass_diagonal(self):
+        """(M^-1)_ii at the current pose (the link side: rotors of elastic joints excluded)."""
+        m = self.mass_matrix(self._x[:N_JOINTS])
+        return [solve_spd(m, [1.0 if j == i else 0.0 for j in range(N_JOINTS)])[i] for i in range(N_JOINTS)]
 
     def _select_payload(self, t: float) -> None:
         self._payload = self.params.payload_mass_at(t)
@@ -112,7 +156,7 @@ class Elfin3Arm:
     @property
     def dq(self) -> tuple[float, ...]:
         """Joint velocities (rad/s)."""
-        return tuple(self._x[N_JOINTS:])
+        return tuple(self._x[N_JOINTS:2 * N_JOINTS])
 
     @property
     def t(self) -> float:
@@ -132,14 +176,29 @@ class Elfin3Arm:
     def measured_q(self) -> list[float]:
         """Joint positions as the encoders report them (rad).
 
-        With ``params.quantise_encoder`` each position is rounded to the nearest
-        multiple of the joint-side resolution ``params.encoder_resolution``;
-        otherwise the exact positions.
+        The angle at the encoder (link, or motor with ``drive.encoder_side = 1``)
+        plus the encoder noise, then, with ``params.quantise_encoder``, rounded to
+        the nearest multiple of the resolution ``params.encoder_resolution``;
+        ``drive.measurement_latency`` samples old.  With the defaults: the exact
+        positions.
         """
-        q = self._x[:N_JOINTS]
-        if not self.params.quantise_encoder:
-            return list(q)
-        return [round(x / r) * r for x, r in zip(q, self._resolution)]
+        return list(self._channel.output[0])
+
+    def measured_dq(self) -> list[float]:
+        """Joint velocities as reported (encoder side and latency; no noise) (rad/s)."""
+        return list(self._channel.output[1])
+
+    def energy(self) -> float:
+        """Kinetic (links, rigid joints' rotors and motors) + spring + gravitational energy (J)."""
+        n, x = N_JOINTS, self._x
+        total = self.kinetic_energy(x[:n], x[n:2 * n]) + self.potential_energy(x[:n])
+        if self._motor is not None:
+            d, m = self.drive, self._motor
+            for i in range(n):
+                if d.elastic[i]:
+                    twist = x[m + i] - x[i]
+                    total += 0.5 * self._motor_inertia[i] * x[m + n + i] ** 2 + 0.5 * d.gear_stiffness[i] * twist * twist
+        return total
 
     def tool_position(self) -> tuple[float, float, float]:
         """Tool point (x, y, z) in the base frame (m) at the current state."""
@@ -153,8 +212,9 @@ class Elfin3Arm:
         dict
             ``{"t": float, "q": list, "dq": list, "tau_applied": list}``.
         """
-        return {"t": self._t, "q": list(self._x[:N_JOINTS]), "dq": list(self._x[N_JOINTS:]),
-                "tau_applied": list(self._tau_applied)}
+        return {"t": self._t, "q": list(self._x[:N_JOINTS]), "dq": list(self._x[N_JOINTS:2 * N_JOINTS]),
+                "tau_applied": list(self._tau_applied), "drive_x": list(self._x[2 * N_JOINTS:]),
+                "measurement": self._channel.get_state()}
 
     def set_state(self, data: Mapping[str, Any]) -> None:
         """Restore a state from :meth:`get_state`; continuation is bit-identical.
@@ -171,10 +231,17 @@ class Elfin3Arm:
         q = _vector("state q", data["q"], N_JOINTS)
         dq = _vector("state dq", data["dq"], N_JOINTS)
         tau = _vector("state tau_applied", data["tau_applied"], N_JOINTS)
+        extra = [float(v) for v in data.get("drive_x", ())]
+        if len(extra) != len(self._x) - 2 * N_JOINTS:
+            raise ValueError(f"state drive_x: expected {len(self._x) - 2 * N_JOINTS} values, got {len(extra)}")
         self._t = t
-        self._x = list(q) + list(dq)
+        self._x = list(q) + list(dq) + extra
         self._tau_applied = list(tau)
         self._select_payload(t)
+        if "measurement" in data:
+            self._channel.set_state(data["measurement"])
+        else:
+            self._channel.reset(*self._sensed())
 
     # -- stepping -------------------------------------------------------------
     def step(self, tau: Sequence[float], dt: float, tau_ext: Sequence[float] | None = None) -> None:
@@ -210,6 +277,8 @@ class Elfin3Arm:
             total = [a + e for a, e in zip(applied, _vector("tau_ext", tau_ext, N_JOINTS))]
         self._tau_applied = applied
         self._tau_total = total
+        self._tau_ext = list(_ZERO_VECTOR) if tau_ext is None else list(_vector("tau_ext", tau_ext, N_JOINTS))
+        derivative = self._derivative_drive if self.drive.dynamics else self._derivative
         t0, x = self._t, self._x
         t_end = t0 + dt
         t_split = self.params.payload_step_time
@@ -217,11 +286,11 @@ class Elfin3Arm:
         method = self.params.integrator
         try:
             if t_split is not None and t0 + PAYLOAD_TIME_TOL < t_split < t_end - PAYLOAD_TIME_TOL:
-                x = integrate(self._derivative, t0, x, t_split - t0, max_substep, method)
+                x = integrate(derivative, t0, x, t_split - t0, max_substep, method)
                 self._select_payload(t_split)
-                x = integrate(self._derivative, t_split, x, t_end - t_split, max_substep, method)
+                x = integrate(derivative, t_split, x, t_end - t_split, max_substep, method)
             else:
-                x = integrate(self._derivative, t0, x, dt, max_substep, method)
+                x = integrate(derivative, t0, x, dt, max_substep, method)
             diverged = not math.isfinite(sum(x))
         except ValueError:      # cos(inf), or a NaN pivot, from a state that blew up
             diverged = True
@@ -233,6 +302,7 @@ class Elfin3Arm:
         self._x = x
         self._t = t_end
         self._select_payload(t_end)
+        self._channel.sample(*self._sensed())
 
     def _derivative(self, t: float, x: Sequence[float]) -> list[float]:
         """State derivative (dq, ddq) under the held torque and the true friction."""
@@ -248,6 +318,48 @@ class Elfin3Arm:
             rhs[i] -= bias[i]
         ddq = solve_spd(crba(*self._chain, rotations), rhs)
         return dq + ddq
+
+    def _derivative_drive(self, t: float, x: Sequence[float]) -> list[float]:
+        """State derivative with the drive imperfections (:mod:`plant_models.drive`)."""
+        n, d = N_JOINTS, self.drive
+        q, dq = x[:n], x[n:2 * n]
+        motor, memory, law, ripple = self._motor, self._memory, d.friction_law, d.ripple
+        dx = [0.0] * len(x)
+        rhs = []
+        for i in range(n):
+            elastic = d.elastic[i]
+            if elastic:
+                th, v = x[motor + i], x[motor + n + i]
+            else:
+                th, v = q[i], dq[i]
+            if law == 0:
+                s, a, b, c, k, dv = self._friction[i]
+                fric = s * (math.tanh(a * v) - math.tanh(b * v)) + c * math.tanh(k * v) + dv * v
+            else:
+                lag = d.friction_lag[i]
+                vf = x[memory + i] if lag > 0.0 else v
+                fric = stribeck_torque(v, vf, *d.stribeck(i))
+                if lag > 0.0:
+                    dx[memory + i] = (v - vf) / lag
+            drive = self._tau_applied[i]
+            if ripple:
+                drive = drive + ripple_torque(th, d.ripple_amplitude[i], d.ripple_order[i], d.ripple_phase[i])
+            if elastic:
+                spring = d.gear_stiffness[i] * (th - q[i]) + d.gear_damping[i] * (v - dq[i])
+                rhs.append(spring + self._tau_ext[i])
+                dx[motor + i] = v
+                dx[motor + n + i] = (drive - fric - spring) / self._motor_inertia[i]
+            else:
+                rhs.append(drive + self._tau_ext[i] - fric)
+        rotations = link_rotations(self._R0, q)
+        bias = rnea(*self._chain, rotations, dq, _ZERO_VECTOR, self.params.gravity)
+        for i in range(n):
+            rhs[i] -= bias[i]
+        ddq = solve_spd(crba(*self._chain, rotations), rhs)
+        for i in range(n):
+            dx[i] = dq[i]
+            dx[n + i] = ddq[i]
+        return dx
 
     # -- dynamics (public) ------------------------------------------------------
     def mass_matrix(self, q: Sequence[float]) -> list[list[float]]:

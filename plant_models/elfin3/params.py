@@ -39,6 +39,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Any
 
+from ..drive import DriveParams, stribeck_defaults
 from ..friction import JointFriction
 from ..integrators import METHODS
 
@@ -282,6 +283,11 @@ class Elfin3Params:
         Largest integration substep (s), > 0.
     integrator : str, default "rk4"
         A key of :data:`plant_models.integrators.METHODS` ("rk4" or "heun").
+    drive : DriveParams, optional
+        The drive imperfections (:mod:`plant_models.drive`); default: none.  An
+        elastic joint's motor inertia is the reflected rotor inertia
+        ``gear_ratio**2 * rotor_inertia`` (then on the motor side, no longer in
+        ``M``); ``drive.motor_inertia`` is not used.
     """
 
     joint_names: tuple[str, ...]
@@ -303,6 +309,7 @@ class Elfin3Params:
     quantise_encoder: bool = False
     max_substep: float = DEFAULT_MAX_SUBSTEP
     integrator: str = "rk4"
+    drive: DriveParams | None = None
 
     def __post_init__(self):
         n = N_JOINTS
@@ -343,6 +350,14 @@ class Elfin3Params:
         put(self, "max_substep", _check_real("max_substep", self.max_substep, ">0"))
         if self.integrator not in METHODS:
             raise ValueError(f"integrator = {self.integrator!r}: must be one of {sorted(METHODS)}")
+        if self.drive is None:
+            put(self, "drive", DriveParams(n, **stribeck_defaults(self.friction)))
+        if not isinstance(self.drive, DriveParams) or self.drive.n != n:
+            raise ValueError(f"drive: expected DriveParams for {n} joints, got {self.drive!r}")
+        for i, elastic in enumerate(self.drive.elastic):
+            if elastic and not self.rotor_inertia[i] > 0.0:
+                raise ValueError(f"gear_stiffness[{i + 1}] = {self.drive.gear_stiffness[i]!r}: an elastic joint needs "
+                                 f"rotor_inertia[{i + 1}] > 0 (got {self.rotor_inertia[i]!r})")
 
     # -- derived figures ----------------------------------------------------
     @property

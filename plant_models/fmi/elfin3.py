@@ -2,9 +2,13 @@
 
 Inputs: ``tau[i]`` (commanded torque, clipped at ``effort_limit[i]``) and
 ``tau_ext[i]`` (external torque), held over a communication step.
-Outputs at the end of each step: ``q[i]`` (as the encoders report it:
-quantised when ``quantise_encoder`` is 1), ``dq[i]``, and the tool point
-``x``, ``y``, ``z`` in the base frame (from the true positions).
+Outputs at the end of each step: ``q[i]`` (as the encoders report it: the
+angle at the encoder, plus the encoder noise, then quantised when
+``quantise_encoder`` is 1, ``measurement_latency`` steps old), ``dq[i]`` (encoder
+side and latency), the tool point ``x``, ``y``, ``z`` in the base frame and
+``q_link[i]``, both from the true link positions.  The drive parameters
+(:mod:`.drive_params`; an elastic joint's motor inertia is the reflected
+``rotor_inertia``) are registered after the other variables.
 """
 from __future__ import annotations
 
@@ -16,6 +20,7 @@ from ..elfin3.arm import Elfin3Arm
 from ..elfin3.params import N_JOINTS, Elfin3Params
 from ..friction import JointFriction
 from .base import PlantSlave
+from .drive_params import drive_from, drive_parameters, drive_values
 from .units import ELFIN3_UNITS
 
 __all__ = ["Elfin3Slave", "DEFAULT_Q0"]
@@ -45,6 +50,7 @@ _PER_JOINT = (("q0", "rad", "initial joint position, joint {i}", ""),
 #: name -> (unit, description, rule) of every parameter.
 _PARAMETERS = {**{n: (u, d, r) for n, u, d, r in _SCALARS},
                **{f"{n}[{i}]": (u, d.format(i=i), r) for n, u, d, r in _PER_JOINT for i in range(1, N_JOINTS + 1)}}
+_DRIVE_PARAMETERS = drive_parameters(N_JOINTS, motor_inertia=False)
 #: Start pose of the FMU: the arm's Cartesian-test pose (upper arm 15 deg forward, forearm level, tool down).
 DEFAULT_Q0 = (0.0, -math.pi / 12, 5 * math.pi / 12, 0.0, math.pi / 2, 0.0)
 
@@ -72,8 +78,8 @@ class Elfin3Slave(PlantSlave):
             for i in range(N_JOINTS):
                 self.p[f"{name}[{i + 1}]"] = float(per_joint[name][i])
         self.u = {"tau": [0.0] * N_JOINTS, "tau_ext": [0.0] * N_JOINTS}
-        self.y = {"q": list(DEFAULT_Q0), "dq": [0.0] * N_JOINTS, "tool": [0.0, 0.0, 0.0]}
-        if set(self.p) != set(_PARAMETERS):
+        self.y = {"q": list(DEFAULT_Q0), "dq": [0.0] * N_JOINTS, "tool": [0.0, 0.0, 0.0], "q_link": list(DEFAULT_Q0)}
+        if set(self.p) != set(_PARAMETERS) or set(_PARAMETERS) & set(_DRIVE_PARAMETERS):
             raise ValueError(f"parameters without a unit and description: {sorted(set(self.p) ^ set(_PARAMETERS))}")
         for key in self.p:
             self._add_parameter(key, *_PARAMETERS[key])
@@ -86,7 +92,10 @@ class Elfin3Slave(PlantSlave):
         for name, unit, desc in (("q", "rad", "measured joint position (quantised if quantise_encoder = 1)"),
                                  ("dq", "rad/s", "joint velocity")):
             for i in range(N_JOINTS):
-                init = [f"q0[{i + 1}]", "quantise_encoder"] if name == "q" else [f"dq0[{i + 1}]"]
+                init = ([f"q0[{i + 1}]", "quantise_encoder"] + [f"q0[{j + 1}]" for j in range(N_JOINTS) if j != i]
+                        + ["gravity", "payload_mass", f"gear_stiffness[{i + 1}]", "encoder_side",
+                           f"encoder_noise[{i + 1}]", "noise_seed", "measurement_latency"]
+                        if name == "q" else [f"dq0[{i + 1}]", "measurement_latency"])
                 self._add(f"{name}[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, unit,
                           f"{desc}, joint {i + 1}", getter=(lambda s=self.y[name], i=i: s[i]), deps=[],
                           init_deps=init)
@@ -94,6 +103,13 @@ class Elfin3Slave(PlantSlave):
             self._add(axis, Fmi2Causality.output, Fmi2Variability.continuous, "m",
                       f"tool point {axis} in the base frame", getter=(lambda k=k: self.y["tool"][k]), deps=[],
                       init_deps=[f"q0[{i + 1}]" for i in range(N_JOINTS)])
+        for i in range(N_JOINTS):
+            self._add(f"q_link[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, "rad",
+                      f"true link position (no encoder noise, quantisation, latency or motor side), joint {i + 1}",
+                      getter=(lambda i=i: self.y["q_link"][i]), deps=[], init_deps=[f"q0[{i + 1}]"])
+        for key, value in drive_values(d.drive, motor_inertia=False).items():
+            self.p[key] = value
+            self._add_parameter(key, *_DRIVE_PARAMETERS[key])
 
     def _joint(self, name):
         return [self.p[f"{name}[{i + 1}]"] for i in range(N_JOINTS)]
@@ -110,12 +126,14 @@ class Elfin3Slave(PlantSlave):
                                       payload_mass_after=p["payload_mass_after"] if step is not None else None,
                                       gravity=p["gravity"], quantise_encoder=flag == 1.0,
                                       max_substep=p["max_substep"], effort_limit=self._joint("effort_limit"),
-                                      rotor_inertia=self._joint("rotor_inertia"), friction=friction)
+                                      rotor_inertia=self._joint("rotor_inertia"), friction=friction,
+                                      drive=drive_from(p, N_JOINTS, motor_inertia=False))
 
     def _make_arm(self):
         return Elfin3Arm(self._params(), q0=self._joint("q0"), dq0=self._joint("dq0"), t0=self.t0)
 
     def _publish(self):
         self.y["q"][:] = self.arm.measured_q()
-        self.y["dq"][:] = self.arm.dq
+        self.y["dq"][:] = self.arm.measured_dq()
         self.y["tool"][:] = self.arm.tool_position()
+        self.y["q_link"][:] = self.arm.q

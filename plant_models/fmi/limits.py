@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["Limit", "LIMITS", "check_parameters"]
+__all__ = ["Limit", "LIMITS", "INFINITE_OK", "check_parameters"]
 
 
 @dataclass(frozen=True)
@@ -21,15 +21,17 @@ class Limit:
     lo: float
     hi: float
     lo_open: bool = False
+    integer: bool = False       # a whole number (a count, a seed, a switch)
 
     def ok(self, v: float) -> bool:
-        return not math.isnan(v) and (v > self.lo if self.lo_open else v >= self.lo) and v <= self.hi
+        return (not math.isnan(v) and (v > self.lo if self.lo_open else v >= self.lo) and v <= self.hi
+                and (not self.integer or v == math.floor(v)))
 
     @property
     def rule(self) -> str:
         if math.isinf(self.lo) and math.isinf(self.hi):
             return "must be a number"
-        low = f"must be {'>' if self.lo_open else '>='} {self.lo:g}"
+        low = f"must be {'a whole number ' if self.integer else ''}{'>' if self.lo_open else '>='} {self.lo:g}"
         return low if math.isinf(self.hi) else f"{low} and <= {self.hi:g}"
 
     @property
@@ -54,7 +56,18 @@ LIMITS = {
     "disturbance_amplitude": Limit(-1e4, 1e4), "disturbance_frequency": Limit(-1e6, 1e6),
     "friction_stiction": _AMPLITUDE, "friction_coulomb": _AMPLITUDE, "friction_viscous": _AMPLITUDE,
     "friction_stribeck_fast": _RATE, "friction_stribeck_slow": _RATE, "friction_coulomb_rate": _RATE,
+    # the drive imperfections (plant_models.drive), all off at their defaults
+    "encoder_noise": Limit(0.0, 1.0), "noise_seed": Limit(0.0, float(2 ** 53 - 1), integer=True),
+    "measurement_latency": Limit(0.0, 8.0, integer=True),
+    "ripple_amplitude": _AMPLITUDE, "ripple_order": Limit(0.0, 1e4), "ripple_phase": Limit(-100.0, 100.0),
+    "gear_stiffness": Limit(0.0, math.inf, True), "gear_damping": Limit(0.0, 1e5), "motor_inertia": Limit(0.0, 1e3),
+    "encoder_side": Limit(0.0, 1.0, integer=True), "friction_law": Limit(0.0, 1.0, integer=True),
+    "stribeck_static": _AMPLITUDE, "stribeck_coulomb": _AMPLITUDE, "stribeck_viscous": _AMPLITUDE,
+    "stribeck_velocity": Limit(0.0, 1e3, True), "stribeck_smoothing": Limit(0.0, 1e3, True),
+    "friction_lag": Limit(0.0, 10.0),
 }
+#: Parameters whose value may be +inf (no limit, a rigid gear).
+INFINITE_OK = ("torque_limit", "effort_limit", "gear_stiffness")
 
 
 def check_parameters(values: dict) -> None:
@@ -65,5 +78,5 @@ def check_parameters(values: dict) -> None:
             continue
         if key.startswith("payload_step_time") and value == math.inf:
             continue
-        if not limit.ok(value) or (math.isinf(value) and not key.startswith(("torque_limit", "effort_limit"))):
+        if not limit.ok(value) or (math.isinf(value) and not key.startswith(INFINITE_OK)):
             raise ValueError(f"{key} = {value}: {limit.rule}")

@@ -2,9 +2,12 @@
 
 Inputs: ``tau[i]`` (commanded torque, saturated inside the plant) and
 ``tau_ext[i]`` (extra external torque), both held over a communication step.
-Outputs: ``q[i]``, ``dq[i]`` at the end of the step, and ``ddq[i]``, the
-acceleration at the current time with the current inputs (direct
-feedthrough from ``tau``: read it after setting ``tau``).
+Outputs: ``q[i]``, ``dq[i]`` at the end of the step (as measured: with the drive
+parameters, the encoder noise, latency and side apply), ``ddq[i]``, the true
+link acceleration at the current time with the current inputs (direct
+feedthrough from ``tau``: read it after setting ``tau``), and ``q_link[i]``, the
+true link position.  The drive parameters (:mod:`.drive_params`) are registered
+after the other variables.
 """
 from __future__ import annotations
 
@@ -13,6 +16,7 @@ from pythonfmu import Fmi2Causality, Fmi2Variability
 from ..friction import JointFriction
 from ..two_link import TwoLinkArm, TwoLinkParams
 from .base import PlantSlave, ordinal
+from .drive_params import drive_from, drive_parameters, drive_values
 from .units import TWO_LINK_UNITS
 
 __all__ = ["TwoLinkSlave"]
@@ -63,6 +67,13 @@ def _parameter_table():
 
 
 _PARAMETERS = _parameter_table()
+_DRIVE_PARAMETERS = drive_parameters(2)
+
+
+def _q_init_deps(i):
+    """What the measured q[i] depends on at initialisation besides q0[i] (the deflected motor angle, the noise)."""
+    return [f"q0[{3 - i}]", "gravity", f"gear_stiffness[{i}]", "encoder_side", f"encoder_noise[{i}]", "noise_seed",
+            "measurement_latency"]
 
 
 class TwoLinkSlave(PlantSlave):
@@ -91,11 +102,12 @@ class TwoLinkSlave(PlantSlave):
             self.p[f"q0[{i + 1}]"] = v
             self.p[f"dq0[{i + 1}]"] = 0.0
         self.u = {"tau": [0.0, 0.0], "tau_ext": [0.0, 0.0]}
-        self.y = {"q": [0.5, 0.5], "dq": [0.0, 0.0]}
+        self.y = {"q": [0.5, 0.5], "dq": [0.0, 0.0], "q_link": [0.5, 0.5]}
         if set(self.p) != set(_PARAMETERS):
             raise ValueError(f"parameters without a unit and description: {sorted(set(self.p) ^ set(_PARAMETERS))}")
         for key in self.p:
             self._add_parameter(key, *_PARAMETERS[key])
+        drive = drive_values(d.drive)
         for name, desc in (("tau", "commanded joint torque (saturated at torque_limit)"),
                            ("tau_ext", "external disturbance torque")):
             for i in range(2):
@@ -106,13 +118,21 @@ class TwoLinkSlave(PlantSlave):
             for i in range(2):
                 self._add(f"{name}[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, unit,
                           f"{desc}, joint {i + 1}", getter=(lambda s=self.y[name], i=i: s[i]), deps=[],
-                          init_deps=[f"{'q0' if name == 'q' else 'dq0'}[{i + 1}]"])
+                          init_deps=[f"{'q0' if name == 'q' else 'dq0'}[{i + 1}]"]
+                          + (_q_init_deps(i + 1) if name == "q" else ["measurement_latency"]))
         for i in range(2):
             self._add(f"ddq[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, "rad/s2",
                       f"joint acceleration at the current time with the current inputs, joint {i + 1}",
                       getter=(lambda i=i: self._acceleration()[i]),
                       deps=["tau[1]", "tau[2]", "tau_ext[1]", "tau_ext[2]"],
                       init_deps=["q0[1]", "q0[2]", "dq0[1]", "dq0[2]", "tau[1]", "tau[2]", "tau_ext[1]", "tau_ext[2]"])
+        for i in range(2):
+            self._add(f"q_link[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, "rad",
+                      f"true link position (no encoder noise, latency or motor side), joint {i + 1}",
+                      getter=(lambda i=i: self.y["q_link"][i]), deps=[], init_deps=[f"q0[{i + 1}]"])
+        for key, value in drive.items():
+            self.p[key] = value
+            self._add_parameter(key, *_DRIVE_PARAMETERS[key])
 
     def _params(self) -> TwoLinkParams:
         p = self.p
@@ -120,7 +140,8 @@ class TwoLinkSlave(PlantSlave):
         dist = tuple(tuple((p[f"disturbance_amplitude[{i},{k}]"], p[f"disturbance_frequency[{i},{k}]"])
                            for k in (1, 2)) for i in (1, 2))
         return TwoLinkParams(**{n: p[n] for n, _, _, _ in _SCALARS}, friction=friction,
-                             torque_limit=(p["torque_limit[1]"], p["torque_limit[2]"]), disturbance=dist)
+                             torque_limit=(p["torque_limit[1]"], p["torque_limit[2]"]), disturbance=dist,
+                             drive=drive_from(p, 2))
 
     def _acceleration(self):
         if self.arm is None:
@@ -132,5 +153,6 @@ class TwoLinkSlave(PlantSlave):
                           dq0=(self.p["dq0[1]"], self.p["dq0[2]"]), t0=self.t0)
 
     def _publish(self):
-        self.y["q"][:] = self.arm.x[:2]
-        self.y["dq"][:] = self.arm.x[2:]
+        self.y["q"][:] = self.arm.measured_q()
+        self.y["dq"][:] = self.arm.measured_dq()
+        self.y["q_link"][:] = self.arm.x[:2]

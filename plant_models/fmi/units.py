@@ -10,8 +10,9 @@ __all__ = ["TWO_LINK_UNITS", "ELFIN3_UNITS"]
 TWO_LINK_UNITS = {"rad": dict(rad=1), "rad/s": dict(rad=1, s=-1), "rad/s2": dict(rad=1, s=-2),
                   "N.m": dict(kg=1, m=2, s=-2), "kg": dict(kg=1), "m": dict(m=1), "kg.m2": dict(kg=1, m=2),
                   "m/s2": dict(m=1, s=-2), "s": dict(s=1), "s/rad": dict(s=1, rad=-1),
-                  "N.m.s/rad": dict(kg=1, m=2, s=-1, rad=-1)}
+                  "N.m.s/rad": dict(kg=1, m=2, s=-1, rad=-1), "N.m/rad": dict(kg=1, m=2, s=-2, rad=-1), "1": {}}
 
 ELFIN3_UNITS = {"rad": dict(rad=1), "rad/s": dict(rad=1, s=-1), "N.m": dict(kg=1, m=2, s=-2), "kg": dict(kg=1),
                 "m": dict(m=1), "m/s2": dict(m=1, s=-2), "s": dict(s=1), "s/rad": dict(s=1, rad=-1),
-                "N.m.s/rad": dict(kg=1, m=2, s=-1, rad=-1), "kg.m2": dict(kg=1, m=2), "1": {}}
+                "N.m.s/rad": dict(kg=1, m=2, s=-1, rad=-1), "kg.m2": dict(kg=1, m=2), "1": {},
+                "N.m/rad": dict(kg=1, m=2, s=-2, rad=-1)}

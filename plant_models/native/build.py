@@ -4,7 +4,7 @@
 of the pythonfmu FMU ``TwoLinkArm`` (same variables, rules and results) that runs with no Python.  The FMU
 holds ``modelDescription.xml``, ``binaries/<platform>/<model identifier>.so``, the C sources it was compiled
 from (``sources/``, the generated ``plant_config.h`` included), ``documentation/index.html`` and the
-caller's ``resources``.
+caller's ``resources`` besides ``resources/drive_presets.json`` (:mod:`plant_models.drive_presets`).
 
 The compiler is ``$CC``, else the first of ``cc``, ``gcc``, ``clang``; the flags keep the C arithmetic equal
 to Python's (:data:`CFLAGS`: C99, ``-O2`` with ``-ffp-contract=off`` and no fast-math, hidden symbols except
@@ -35,8 +35,8 @@ PLANT_DIR = NATIVE_DIR.parent
 CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-fvisibility=hidden",
           "-Wall", "-Wextra")
 #: The framework's sources, shared by every plant (plant_models/native/).
-FRAMEWORK_SOURCES = ("plant_core.c", "plant_rk4.c")
-FRAMEWORK_HEADERS = ("plant.h", "plant_core.h", "plant_rk4.h")
+FRAMEWORK_SOURCES = ("plant_core.c", "plant_rk4.c", "plant_drive.c")
+FRAMEWORK_HEADERS = ("plant.h", "plant_core.h", "plant_rk4.h", "plant_drive.h")
 #: FMI version -> the framework's entry-point source, and the FMI header it needs.
 ENTRY_POINTS = {2: "plant_fmi2.c", 3: "plant_fmi3.c"}
 FMI_HEADERS = {2: "fmi2Functions.h", 3: "fmi3Functions.h"}
@@ -222,7 +222,10 @@ def build_native_plant(name: str, out_dir, resources: dict | None = None, fmi_ve
         for f in sorted(src.iterdir()):
             files[f"sources/{f.name}"] = f.read_bytes()
         files["documentation/index.html"] = generate.documentation_html(table, identifier, fmi_version).encode("utf-8")
-    for rel, content in (resources or {}).items():
+    from ..drive_presets import FILE_NAME, presets_json
+
+    resources = {FILE_NAME: presets_json(name), **(resources or {})}
+    for rel, content in resources.items():
         rel = str(rel)
         if rel.startswith(("/", "\\")) or ".." in Path(rel).parts:
             raise ValueError(f"resources: {rel!r} is not a file name inside resources/")

@@ -7,6 +7,8 @@
  * acceleration by a Cholesky solve; a payload point mass at the tool that may step once; q reported as the
  * encoders see it when quantise_encoder = 1; the tool point by a homogeneous-transform chain.
  * The parameter rules are those of Elfin3Slave._params and Elfin3Params beyond the generic limits.
+ * The drive imperfections (plant_models.drive) follow Elfin3Arm._derivative_drive and the measurement
+ * channel (true angle -> noise -> quantisation -> latency), operation for operation.
  */
 #include <math.h>
 #include <stdio.h>
@@ -315,6 +317,7 @@ typedef struct {
     const plant_model *m;
     const double *links[N];
     double tau_total[N];
+    double applied[N], ext[N];      /* Elfin3Arm._tau_applied, _tau_ext */
     int failed;             /* a pivot was not > 0 (the Python raises ValueError) */
 } elfin3_rhs_ctx;
 
@@ -340,6 +343,70 @@ static void elfin3_rhs(const void *context, double t, const double *x, double *d
     crba(ctx->links, m->rotor, rot, mass);
     if (solve_spd(mass, rhs, dx + N)) ctx->failed = 1;
     for (i = 0; i < N; i++) dx[i] = dq[i];
+}
+
+/* Elfin3Arm._derivative_drive(t, x) */
+static void elfin3_rhs_drive(const void *context, double t, const double *x, double *dx)
+{
+    elfin3_rhs_ctx *ctx = (elfin3_rhs_ctx *)context;
+    const plant_model *m = ctx->m;
+    const plant_drive *d = &m->drive;
+    static const double zero[N] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    const double *q = x, *dq = x + N;
+    double rhs[N], bias[N], rot[N][9], mass[N][N], ddq[N];
+    int i;
+
+    (void)t;
+    for (i = 0; i < m->nx; i++) dx[i] = 0.0;
+    for (i = 0; i < N; i++) {
+        double th, v, fric, drive;
+        if (d->elastic[i]) {
+            th = x[m->motor + i];
+            v = x[m->motor + N + i];
+        } else {
+            th = q[i];
+            v = dq[i];
+        }
+        if (d->law == 0) {
+            const double *f = m->friction[i];
+            fric = f[0] * (tanh(f[1] * v) - tanh(f[2] * v)) + f[3] * tanh(f[4] * v) + f[5] * v;
+        } else {
+            double lag = d->lag[i];
+            double vf = lag > 0.0 ? x[m->memory + i] : v;
+            fric = plant_stribeck_torque(v, vf, d->fs[i], d->fc[i], d->vs[i], d->sigma2[i], d->eps[i]);
+            if (lag > 0.0) dx[m->memory + i] = (v - vf) / lag;
+        }
+        drive = ctx->applied[i];
+        if (d->ripple) drive = drive + d->ripple_a[i] * sin(d->ripple_order[i] * th + d->ripple_phase[i]);
+        if (d->elastic[i]) {
+            double spring = d->k[i] * (th - q[i]) + d->d[i] * (v - dq[i]);
+            rhs[i] = spring + ctx->ext[i];
+            dx[m->motor + i] = v;
+            dx[m->motor + N + i] = (drive - fric - spring) / m->motor_inertia[i];
+        } else {
+            rhs[i] = drive + ctx->ext[i] - fric;
+        }
+    }
+    link_rotations(q, rot);
+    rnea(ctx->links, m->rotor, rot, dq, zero, m->gravity, bias);
+    for (i = 0; i < N; i++) rhs[i] = rhs[i] - bias[i];
+    crba(ctx->links, m->rotor, rot, mass);
+    if (solve_spd(mass, rhs, ddq)) ctx->failed = 1;
+    for (i = 0; i < N; i++) {
+        dx[i] = dq[i];
+        dx[N + i] = ddq[i];
+    }
+}
+
+/* Elfin3Arm._sensed */
+static void sensed(const plant_model *m, double *angle, double *velocity)
+{
+    int i, motor = m->motor >= 0 && m->drive.encoder_side == 1;
+    for (i = 0; i < N; i++) {
+        int e = motor && m->drive.elastic[i];
+        angle[i] = e ? m->x[m->motor + i] : m->x[i];
+        velocity[i] = e ? m->x[m->motor + N + i] : m->x[N + i];
+    }
 }
 
 int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size_t size)
@@ -399,6 +466,67 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
     }
     m->t = t0;
     m->after = payload_after_at(m, t0);
+    {
+        static const int noise[N] = PLANT_P_ENCODER_NOISE, ra[N] = PLANT_P_RIPPLE_AMPLITUDE,
+                         ro[N] = PLANT_P_RIPPLE_ORDER, rp[N] = PLANT_P_RIPPLE_PHASE, k[N] = PLANT_P_GEAR_STIFFNESS,
+                         dmp[N] = PLANT_P_GEAR_DAMPING, fs[N] = PLANT_P_STRIBECK_STATIC,
+                         fc[N] = PLANT_P_STRIBECK_COULOMB, vs[N] = PLANT_P_STRIBECK_VELOCITY,
+                         s2[N] = PLANT_P_STRIBECK_VISCOUS, eps[N] = PLANT_P_STRIBECK_SMOOTHING,
+                         lag[N] = PLANT_P_FRICTION_LAG;
+        plant_drive_index ix = {noise, ra, ro, rp, k, dmp, NULL, fs, fc, vs, s2, eps, lag,
+                                P_NOISE_SEED, P_MEASUREMENT_LATENCY, P_ENCODER_SIDE, P_FRICTION_LAW};
+        plant_drive_init(&m->drive, N, p, &ix);
+    }
+    /* Elfin3Params.__post_init__: an elastic joint needs a rotor inertia */
+    for (i = 0; i < N; i++) {
+        if (m->drive.elastic[i] && !(p[rotor[i]] > 0.0)) {
+            snprintf(msg, size, "gear_stiffness[%d] = %s: an elastic joint needs rotor_inertia[%d] > 0 (got %s)", i + 1,
+                     plant_repr(m->drive.k[i], a, sizeof a), i + 1, plant_repr(p[rotor[i]], b, sizeof b));
+            return 1;
+        }
+    }
+    /* Elfin3Arm.__init__: the rotor of an elastic joint leaves M for the motor side */
+    for (i = 0; i < N; i++) {
+        m->motor_inertia[i] = m->rotor[i];
+        if (m->drive.elastic[i]) m->rotor[i] = 0.0;
+    }
+    m->motor = m->drive.any_elastic ? 2 * N : -1;
+    m->memory = m->drive.memory ? (m->drive.any_elastic ? 4 * N : 2 * N) : -1;
+    m->nx = m->memory >= 0 ? m->memory + N : m->motor >= 0 ? 4 * N : 2 * N;
+    if (m->motor >= 0) {        /* theta0 = q0 + G(q0) / K (Elfin3Arm.gravity_torque) */
+        static const double zero[N] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+        const double *links[N];
+        double rot[N][9], g[N];
+        chain_links(m, links);
+        link_rotations(m->x, rot);
+        rnea(links, m->rotor, rot, zero, zero, m->gravity, g);
+        for (i = 0; i < N; i++) {
+            m->x[2 * N + i] = m->drive.elastic[i] ? m->x[i] + g[i] / m->drive.k[i] : m->x[i];
+            m->x[3 * N + i] = m->x[N + i];
+        }
+    }
+    if (m->memory >= 0)
+        for (i = 0; i < N; i++) m->x[m->memory + i] = m->motor < 0 ? m->x[N + i] : m->x[3 * N + i];
+    {
+        double angle[N], velocity[N];
+        sensed(m, angle, velocity);
+        plant_channel_reset(&m->channel, &m->drive, angle, velocity, m->quantise ? RESOLUTION : NULL);
+    }
+    if (m->drive.any_elastic || m->drive.law == 1) {   /* Elfin3Arm._inverse_mass_diagonal, substep_problem */
+        const double *links[N];
+        double rot[N][9], mass[N][N], minv[N];
+        chain_links(m, links);
+        link_rotations(m->x, rot);
+        crba(links, m->rotor, rot, mass);
+        for (i = 0; i < N; i++) {
+            double e[N], col[N];
+            int j;
+            for (j = 0; j < N; j++) e[j] = j == i ? 1.0 : 0.0;
+            solve_spd(mass, e, col);
+            minv[i] = col[i];
+        }
+        if (plant_substep_problem(&m->drive, m->max_substep, minv, m->motor_inertia, msg, size)) return 1;
+    }
     return 0;
 }
 
@@ -446,14 +574,15 @@ static void tool_position(const double *q, double *p)
 /* Elfin3Slave._publish: q as the encoders report it (Elfin3Arm.measured_q), dq, the tool point. */
 void plant_model_publish(const plant_model *m, double *y)
 {
-    static const int yq[N] = PLANT_Y_Q, ydq[N] = PLANT_Y_DQ;
+    static const int yq[N] = PLANT_Y_Q, ydq[N] = PLANT_Y_DQ, ylink[N] = PLANT_Y_Q_LINK;
+    const plant_channel *ch = &m->channel;
     double tool[3];
     int i;
 
     for (i = 0; i < N; i++) {
-        double q = m->x[i];
-        y[yq[i]] = m->quantise ? nearbyint(q / RESOLUTION[i]) * RESOLUTION[i] : q;
-        y[ydq[i]] = m->x[N + i];
+        y[yq[i]] = ch->angle[ch->head][i];
+        y[ydq[i]] = ch->velocity[ch->head][i];
+        y[ylink[i]] = m->x[i];
     }
     tool_position(m->x, tool);
     y[Y_X] = tool[0];
@@ -466,7 +595,8 @@ int plant_model_step(plant_model *m, const double *u, double dt, char *msg, size
 {
     static const int tau[N] = PLANT_U_TAU, tau_ext[N] = PLANT_U_TAU_EXT;
     elfin3_rhs_ctx ctx;
-    double x[ELFIN3_STATES], t0 = m->t, t_end = t0 + dt, t_split = m->step_time, total;
+    plant_rhs rhs = m->drive.dynamics ? elfin3_rhs_drive : elfin3_rhs;
+    double x[ELFIN3_MAX_STATES], t0 = m->t, t_end = t0 + dt, t_split = m->step_time, total;
     char a[40], b[40], c[40];
     int i, diverged;
 
@@ -476,22 +606,24 @@ int plant_model_step(plant_model *m, const double *u, double dt, char *msg, size
         if (lim < v) v = lim;
         m->tau_applied[i] = v;
         ctx.tau_total[i] = v + u[tau_ext[i]];
+        ctx.applied[i] = v;
+        ctx.ext[i] = u[tau_ext[i]];
     }
     ctx.m = m;
     ctx.failed = 0;
     memcpy(x, m->x, sizeof x);
     if (m->has_step && t0 + ELFIN3_PAYLOAD_TIME_TOL < t_split && t_split < t_end - ELFIN3_PAYLOAD_TIME_TOL) {
         chain_links(m, ctx.links);
-        plant_rk4_integrate(elfin3_rhs, &ctx, t0, x, ELFIN3_STATES, t_split - t0, m->max_substep);
+        plant_rk4_integrate(rhs, &ctx, t0, x, m->nx, t_split - t0, m->max_substep);
         m->after = payload_after_at(m, t_split);
         chain_links(m, ctx.links);
-        plant_rk4_integrate(elfin3_rhs, &ctx, t_split, x, ELFIN3_STATES, t_end - t_split, m->max_substep);
+        plant_rk4_integrate(rhs, &ctx, t_split, x, m->nx, t_end - t_split, m->max_substep);
     } else {
         chain_links(m, ctx.links);
-        plant_rk4_integrate(elfin3_rhs, &ctx, t0, x, ELFIN3_STATES, dt, m->max_substep);
+        plant_rk4_integrate(rhs, &ctx, t0, x, m->nx, dt, m->max_substep);
     }
     total = 0.0;
-    for (i = 0; i < ELFIN3_STATES; i++) total = total + x[i];
+    for (i = 0; i < m->nx; i++) total = total + x[i];
     diverged = ctx.failed || !isfinite(total);
     if (diverged) {
         m->after = payload_after_at(m, t0);
@@ -503,6 +635,11 @@ int plant_model_step(plant_model *m, const double *u, double dt, char *msg, size
     memcpy(m->x, x, sizeof x);
     m->t = t_end;
     m->after = payload_after_at(m, t_end);
+    {
+        double angle[N], velocity[N];
+        sensed(m, angle, velocity);
+        plant_channel_sample(&m->channel, &m->drive, angle, velocity, m->quantise ? RESOLUTION : NULL);
+    }
     return 0;
 }
 

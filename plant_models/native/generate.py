@@ -272,9 +272,10 @@ def _limit_entry(key: str) -> str:
 
     limit = LIMITS.get(key.partition("[")[0])
     if limit is None:
-        return '{0, 0.0, 0.0, 0, 0, 0, ""}'
+        return '{0, 0.0, 0.0, 0, 0, 0, 0, ""}'
     return (f"{{1, {_c_float(limit.lo)}, {_c_float(limit.hi)}, {int(limit.lo_open)}, "
-            f"{int(_accepts(key, math.inf))}, {int(_accepts(key, -math.inf))}, {_c_string(limit.rule)}}}")
+            f"{int(_accepts(key, math.inf))}, {int(_accepts(key, -math.inf))}, {int(limit.integer)}, "
+            f"{_c_string(limit.rule)}}}")
 
 
 def _families(prefix: str, variables) -> list[str]:
@@ -327,6 +328,15 @@ def _elfin3_constants() -> list[str]:
             "#define ELFIN3_ENCODER_RESOLUTION {" + ", ".join(_c_float(r) for r in p.encoder_resolution) + "}",
             f"#define ELFIN3_TOOL_OFFSET_Z {_c_float(p.tool_offset_z)}",
             f"#define ELFIN3_PAYLOAD_TIME_TOL {_c_float(PAYLOAD_TIME_TOL)}"]
+
+
+def _drive_constants() -> list[str]:
+    from ..drive import RK4_STIFFNESS_LIMIT, TWO_PI, UNIT_53
+
+    return ["/* plant_models.drive */",
+            f"#define DRIVE_UNIT_53 {_c_float(UNIT_53)}",
+            f"#define DRIVE_TWO_PI {_c_float(TWO_PI)}",
+            f"#define DRIVE_RK4_STIFFNESS_LIMIT {_c_float(RK4_STIFFNESS_LIMIT)}"]
 
 
 _MODEL_CONSTANTS = {"two_link": _two_link_constants, "elfin3": _elfin3_constants}
@@ -391,7 +401,7 @@ def config_header(table: PlantTable, model_identifier: str, guid: str, fmi_versi
               "#define PLANT_OUTPUT_FEEDTHROUGH " + _c_list((str(int(bool(v.deps))) for v in outputs), per_line=16),
               "/* plant_models.fmi.limits: {has limit, lo, hi, lo open, +inf accepted, -inf accepted, rule} */",
               "#define PLANT_PARAM_LIMITS " + _c_list((_limit_entry(v.name) for v in params), per_line=1), ""]
-    lines += _MODEL_CONSTANTS[table.name]()
+    lines += _MODEL_CONSTANTS[table.name]() + _drive_constants()
     lines += ["", f'#include "{NATIVE_MODELS[table.name].header}"', "", "#endif", ""]
     return "\n".join(lines)
 
@@ -405,7 +415,13 @@ def _unit_definitions(parent: ET.Element, units: dict, used: set) -> None:
 
 
 def _xml_float(v: float) -> str:
-    return repr(float(v))
+    """xs:double: repr, with INF / -INF / NaN for the non-finite values."""
+    v = float(v)
+    if math.isnan(v):
+        return "NaN"
+    if math.isinf(v):
+        return "INF" if v > 0 else "-INF"
+    return repr(v)
 
 
 def model_description(table: PlantTable, model_identifier: str, guid: str, source_files) -> bytes:

@@ -30,12 +30,13 @@ typedef struct {
 } plant_variable;
 
 /* A parameter's range, as plant_models.fmi.limits.check_parameters applies it: finite values must satisfy
- * lo < v (lo_open) or lo <= v, and v <= hi; an infinite value is accepted only where the Python accepts it. */
+ * lo < v (lo_open) or lo <= v, and v <= hi (and be whole numbers where `integer`); an infinite value is accepted only where the Python accepts it. */
 typedef struct {
     int has_limit;
     double lo, hi;
     int lo_open;
     int pos_inf_ok, neg_inf_ok;
+    int integer;            /* a whole number */
     const char *rule;
 } plant_limit;
 

@@ -198,7 +198,7 @@ static int check_limits(const double *p)
         int ok;
         if (!l->has_limit) continue;
         if (isinf(v)) ok = v > 0 ? l->pos_inf_ok : l->neg_inf_ok;
-        else ok = !isnan(v) && (l->lo_open ? v > l->lo : v >= l->lo) && v <= l->hi;
+        else ok = !isnan(v) && (l->lo_open ? v > l->lo : v >= l->lo) && v <= l->hi && (!l->integer || v == floor(v));
         if (!ok) return k;
     }
     return -1;

@@ -4,7 +4,7 @@
 #ifndef PLANT_RK4_H
 #define PLANT_RK4_H
 
-#define PLANT_RK4_MAX_STATES 12
+#define PLANT_RK4_MAX_STATES 30
 
 /* A derivative f(t, x) -> dx for held inputs; ctx carries the model and the inputs. */
 typedef void (*plant_rhs)(const void *ctx, double t, const double *x, double *dx);
