@@ -922,3 +922,64 @@ def test_fmi3_twin_keeps_the_rules(native3):
     assert not fmu.fmi3InstantiateModelExchange(b"x", md.guid.encode(), b"", False, False, None, logger)
     assert "co-simulation FMU only" in messages[-1][1]
     fmu.freeLibrary()
+
+
+# ------------------------------------------------------------------------------------ drive imperfections
+def _drive_presets(path):
+    import json
+
+    with zipfile.ZipFile(path) as zf:
+        return json.loads(zf.read("resources/drive_presets.json"))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_both_fmu_kinds_carry_the_drive_presets_and_document_them(name, native, python_fmus):
+    from plant_models.drive_presets import PRESETS
+
+    for path in (native[name], python_fmus[name]):
+        presets = _drive_presets(path)
+        assert presets == PRESETS[name] and presets["ideal"] == {}
+        names = {v.name for v in read_model_description(str(path)).modelVariables}
+        assert set(presets["real"]) <= names
+        with zipfile.ZipFile(path) as zf:
+            doc = zf.read("documentation/index.html").decode()
+        assert "drive_presets.json" in doc and "gear_stiffness[1]" in doc
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_native_and_python_fmus_agree_bit_for_bit_under_the_real_drive_preset(name, native, python_fmus):
+    """Ten seconds with every imperfection on (the FMU's own preset): every output equal, bit for bit."""
+    presets = _drive_presets(native[name])["real"]
+    outputs = [v.name for v in read_model_description(str(native[name])).modelVariables if v.causality == "output"]
+    runs = [simulate_fmu(str(path), start_time=0.0, stop_time=DURATION, output_interval=STEP,
+                         input=torque_signal(name), start_values=presets, output=outputs)
+            for path in (native[name], python_fmus[name])]
+    nat, py = runs
+    assert all(np.array_equal(nat[k], py[k]) for k in nat.dtype.names)
+    n = n_joints(name)
+    assert max(np.ptp(py[f"q_link[{i + 1}]"]) for i in range(n)) > 0.5           # the arm really moves
+    twist = max(np.max(np.abs(py[f"q[{i + 1}]"] - py[f"q_link[{i + 1}]"])) for i in range(n))
+    assert twist > 1e-4                       # q is the motor angle, one step late: it differs from the link's
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_fmu_state_rolls_back_the_noise_generator_and_the_latency_ring(name, unzipped, python_fmus, tmp_path):
+    presets = _drive_presets(python_fmus[name])["real"]
+    signal = torque_signal(name, duration=0.5)
+    outputs = [f"q[{i + 1}]" for i in range(n_joints(name))]
+    python_folder = extract(str(python_fmus[name]), unzipdir=str(tmp_path / "py"))
+    seen = []
+    for folder, md in (unzipped[name], (python_folder, read_model_description(str(python_fmus[name])))):
+        h = Host(folder, md).init(presets)
+        h.run(signal, range(0, 100), outputs)
+        state = h.fmu.getFMUstate()
+        first = h.run(signal, range(100, 300), outputs)
+        h.fmu.setFMUstate(state)
+        h.t = 100 * STEP
+        again = h.run(signal, range(100, 300), outputs)
+        assert np.array_equal(first, again)
+        seen.append(first)
+        h.fmu.freeFMUstate(state)
+        if folder == unzipped[name][0]:
+            h.free()
+    assert np.array_equal(seen[0], seen[1])
