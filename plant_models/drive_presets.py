@@ -69,8 +69,8 @@ Soom, "Friction at a lubricated line contact operating at oscillating sliding
 velocities", J. Tribology 112(1), 1990.
 
 Resonance.  The two-mass mode of joint i, ``f = sqrt(K (1/J + (M^-1)_ii)) / 2 pi``
-at the FMUs' start pose, is 36 and 38 Hz on the two-link arm and 77, 79, 71,
-140, 118, 551 Hz on the Elfin3 (its wrist links are light): above 15 Hz
+at the FMUs' start pose, is 36 and 38 Hz on the two-link arm and 79, 81, 91,
+140, 119, 551 Hz on the Elfin3 (its wrist links are light): above 15 Hz
 everywhere, so a joint controller of a few Hz of bandwidth still controls the
 arm.  The encoder is on the motor side under the ``real`` preset because that is
 where the Elfin3's encoder is (its counts are per motor revolution) and because
