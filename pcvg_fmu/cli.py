@@ -117,6 +117,8 @@ def cmd_reproduce(args) -> int:
             raise InputError(f"--native with --engine {args.engine}: choose one")
         args.engine = "native"
     if args.study == "saturation":
+        if args.drive != "ideal":
+            raise InputError(f"--drive {args.drive}: only the Elfin3 studies have a drive preset")
         if args.engine not in (None, "python"):
             raise InputError(f"saturation with --engine {args.engine}: this study runs the pure-Python loop (the "
                              "PPC-VGFESO-AS FMUs are tested equal to it)")
@@ -132,10 +134,14 @@ def cmd_reproduce(args) -> int:
         engine = args.engine or "fmu"
         if engine in ("fmu", "native"):
             _ensure_study_fmus(args.fmu_dir, (6,), ("elfin3",), engine == "native")
-        metrics, written, table = reproduce_elfin(args.study, args.out, engine, args.fmu_dir, _progress(args))
+        metrics, written, table = reproduce_elfin(args.study, args.out, engine, args.fmu_dir, _progress(args),
+                                                  drive=args.drive)
         print(table)
         _wrote(written)
         return 0
+    if args.drive != "ideal":
+        raise InputError(f"--drive {args.drive}: only the Elfin3 studies have a drive preset (elfin-joint, "
+                         "elfin-cartesian)")
     args.engine = args.engine or "python"
     if args.engine in ("fmu", "native"):
         _ensure_study_fmus(args.fmu_dir, (2,), ("two_link",), args.engine == "native")
@@ -638,6 +644,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="pure-Python closed loop, the FMUs co-simulated by fmpy, or their native twins (default: "
                         "python for paper-2link, fmu for the Elfin3 studies)")
     p.add_argument("--native", **native)
+    p.add_argument("--drive", choices=["ideal", "real"], default="ideal",
+                   help="Elfin3 studies: real = also run with the plant FMU's real-drive preset (encoder noise and "
+                        "latency, torque ripple, joint elasticity, Stribeck friction with memory) and the gains tuned "
+                        "under it; Table 4 shows both beside the paper's")
     p.add_argument("--out", help="output folder (default results/<study>)")
     p.add_argument("--fmu-dir", **fmu_dir)
     p.add_argument("--quiet", action="store_true", help="no progress bar")

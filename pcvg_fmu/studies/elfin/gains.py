@@ -80,7 +80,7 @@ from ...core.friction import FrictionModel
 from ...core.params import PAPER_SAMPLE_PERIOD
 from .cases import HOME_POSE, N_JOINTS
 
-__all__ = ["ELFIN_B0", "GAINS_FILE", "elfin_controller_params", "tuned_values", "plant_inertia_b0", "nominal_friction_model",
+__all__ = ["ELFIN_B0", "GAINS_FILE", "GAINS_FILES", "gains_file", "elfin_controller_params", "tuned_values", "plant_inertia_b0", "nominal_friction_model",
            "plant_torque_limits"]
 
 
@@ -124,14 +124,26 @@ ELFIN_B0 = (1.978, 1.354, 2.732, 15.52, 17.14, 19.51)
 
 #: The gains file: one pcvg tune result per controller (written by :mod:`pcvg_fmu.studies.elfin.retune`).
 GAINS_FILE = Path(__file__).resolve().parents[2] / "data" / "elfin3_gains.json"
+#: The gains file per drive preset of the plant (``pcvg reproduce elfin-cartesian --drive real``): the ideal
+#: drive's is :data:`GAINS_FILE`; the real drive's was tuned the same way with the plant's "real" preset on.
+GAINS_FILES = {"ideal": GAINS_FILE, "real": GAINS_FILE.with_name("elfin3_gains_real.json")}
 
 
-def tuned_values(kind: str) -> dict:
-    """The ``controller`` section pcvg tune wrote for ``kind`` into :data:`GAINS_FILE`."""
-    data = _gains_file(str(GAINS_FILE))
+def gains_file(drive: str = "ideal") -> Path:
+    """The gains file of a drive preset; ValueError names the known ones."""
+    try:
+        return GAINS_FILES[drive]
+    except KeyError:
+        raise ValueError(f"drive {drive!r}: choose from {sorted(GAINS_FILES)}") from None
+
+
+def tuned_values(kind: str, drive: str = "ideal") -> dict:
+    """The ``controller`` section pcvg tune wrote for ``kind`` into the gains file of ``drive``."""
+    path = gains_file(drive)
+    data = _gains_file(str(path)) if path.is_file() else {}
     if kind not in data:
-        raise KeyError(f"{GAINS_FILE} holds no gains for {kind!r}: run python -m pcvg_fmu.studies.elfin.retune "
-                       f"--kinds {kind}")
+        raise KeyError(f"{path} holds no gains for {kind!r}: run python -m pcvg_fmu.studies.elfin.retune "
+                       f"--kinds {kind}" + (f" --drive {drive}" if drive != "ideal" else ""))
     return dict(data[kind]["controller"])
 
 
@@ -141,13 +153,15 @@ def _gains_file(path: str) -> dict:
         return json.load(fh)
 
 
-def elfin_controller_params(sample_period: float = PAPER_SAMPLE_PERIOD) -> dict:
+def elfin_controller_params(sample_period: float = PAPER_SAMPLE_PERIOD, drive: str = "ideal") -> dict:
     """The fixed gains of every Elfin3 case: ``{"ppc_vgfeso": PPCParams, "adrc": ADRCParams, "pid": PIDParams}``.
 
     Parameters
     ----------
     sample_period : float
         Control period (s).
+    drive : str
+        The plant's drive preset the gains were tuned for (:data:`GAINS_FILES`).
 
     Returns
     -------
@@ -157,5 +171,5 @@ def elfin_controller_params(sample_period: float = PAPER_SAMPLE_PERIOD) -> dict:
     """
     from ...core.controllers.registry import params_from_flat
 
-    return {kind: params_from_flat(kind, N_JOINTS, {**tuned_values(kind), "sample_period": sample_period})
+    return {kind: params_from_flat(kind, N_JOINTS, {**tuned_values(kind, drive), "sample_period": sample_period})
             for kind in ("ppc_vgfeso", "adrc", "pid")}

@@ -1,7 +1,14 @@
 """The Elfin3 gains, derived with ``pcvg tune`` (:func:`pcvg_fmu.tuning.tune`), and written where the study
 reads them (:data:`GAINS_FILE`).
 
-``python -m pcvg_fmu.studies.elfin.retune [--budget 400] [--workers N] [--fmu-dir dist/fmus] [--out FILE]``
+``python -m pcvg_fmu.studies.elfin.retune [--drive ideal|real] [--budget 400] [--workers N] [--fmu-dir dist/fmus]
+[--out FILE]``
+
+``--drive real``: the same, with the plant FMU's "real" drive preset (:mod:`pcvg_fmu.fmi.drive`: encoder noise
+and latency, torque ripple, joint elasticity, Stribeck friction with memory) on in every run, into the real
+drive's gains file (:data:`~.gains.GAINS_FILES`).  The fixed parts stay the ideal drive's: b0 and the friction
+model are what an engineer would take from the data sheet, not from the imperfections; the drive's
+measurement latency is known, so every law gets it as its ``loop_delay``.
 
 For each controller, one ``pcvg tune`` run on the native Elfin3 plant FMU (absolute angles, its effort limits
 as torque limits), on Case 1's joint trajectory (``elfin-case-1``) for :data:`DURATION` seconds, admissible
@@ -30,7 +37,7 @@ from pathlib import Path
 
 __all__ = ["GAINS_FILE", "DURATION", "PAYLOAD_KG", "BUDGET", "SEED", "fixed_values", "retune", "main"]
 
-from .gains import GAINS_FILE  # noqa: E402  (re-exported: where this module writes)
+from .gains import GAINS_FILE, GAINS_FILES  # noqa: E402  (re-exported: where this module writes)
 #: Run length (s) of every tuning run, on Case 1's trajectory.
 DURATION = 4.0
 #: The Elfin3's rated payload (kg): the second scenario of every candidate.
@@ -71,7 +78,7 @@ def case1_plant() -> dict:
 
 
 def retune(kinds=KINDS, budget: int = BUDGET, workers=None, fmu_dir=None, seed: int = SEED, log=None,
-           progress=None) -> dict:
+           progress=None, drive: str = "ideal") -> dict:
     """Tune every kind of ``kinds`` (see the module docstring); ``{kind: {"controller": {...}, "report": {...}}}``."""
     from ...fmi.build import ensure_fmus, native_available
     from ...fmi.loops import DEFAULT_FMU_DIR, plant_path
@@ -83,15 +90,23 @@ def retune(kinds=KINDS, budget: int = BUDGET, workers=None, fmu_dir=None, seed: 
     native = native_available()
     ensure_fmus(fmu_dir, kinds=(), joints=(6,), plants=("elfin3",), native=native, log=log)
     plant = plant_path(fmu_dir, "elfin3", native)
+    from ...fmi.drive import drive_preset
+
+    preset = drive_preset(plant, drive)
+    plant_values = {**case1_plant(), **preset}
+    # a drive's measurement latency is known (one EtherCAT cycle): every law is told it (loop_delay)
+    latency = float(preset.get("measurement_latency", 0.0))
     funnel = [ELFIN_FUNNEL[k] for k in ("mu0", "mu_inf", "l", "rho1", "rho2")]
     out = {}
     with Executor(workers=workers) as executor:
         for kind in kinds:
             values = fixed_values(kind)
+            if latency:
+                values["loop_delay"] = latency
             t0 = time.perf_counter()
             res = tune(kind, plant, "elfin-case-1", payloads=(PAYLOAD_KG,), budget=budget, executor=executor,
                        seed=seed, funnel=funnel, friction=nominal_friction_model() if kind == "ppc_vgfeso" else None,
-                       duration=DURATION, fmu_dir=fmu_dir, controller_values=values, plant_values=case1_plant(),
+                       duration=DURATION, fmu_dir=fmu_dir, controller_values=values, plant_values=plant_values,
                        bisect=False, progress=progress, log=log)
             seconds = time.perf_counter() - t0
             rep = res.report
@@ -104,7 +119,7 @@ def retune(kinds=KINDS, budget: int = BUDGET, workers=None, fmu_dir=None, seed: 
                                           "objective_rad": r["objective_rad"]} for r in rep["winner"]["runs"]],
                            "evaluations": rep["search"]["evaluations"], "seed": seed, "budget": budget,
                            "reference": "elfin-case-1", "duration_s": DURATION, "payload_kg": PAYLOAD_KG,
-                           "wall_time_s": round(seconds, 1), "executor": rep["executor"]}}
+                           "wall_time_s": round(seconds, 1), "executor": rep["executor"], "drive": drive}}
     return out
 
 
@@ -115,8 +130,11 @@ def main(argv=None) -> int:
     p.add_argument("--workers", type=int, help="processes (default all cores)")
     p.add_argument("--seed", type=int, default=SEED)
     p.add_argument("--fmu-dir", default="dist/fmus")
-    p.add_argument("--out", default=str(GAINS_FILE), help="the gains file to write (default: the study's)")
+    p.add_argument("--drive", default="ideal", choices=sorted(GAINS_FILES),
+                   help="the plant's drive preset during the tuning (default ideal)")
+    p.add_argument("--out", help="the gains file to write (default: the study's for that drive)")
     a = p.parse_args(argv)
+    a.out = a.out or str(GAINS_FILES[a.drive])
     from ...io import write_json
     from ...progress import ProgressBar
 
@@ -125,10 +143,12 @@ def main(argv=None) -> int:
     if Path(a.out).exists():
         old = json.loads(Path(a.out).read_text(encoding="utf-8"))
     new = retune(kinds, a.budget, a.workers, a.fmu_dir, a.seed,
-                 log=lambda m: print(m, file=sys.stderr, flush=True), progress=ProgressBar)
+                 log=lambda m: print(m, file=sys.stderr, flush=True), progress=ProgressBar, drive=a.drive)
     data = {**{k: v for k, v in old.items() if k in KINDS}, **new}
-    data = {"about": "The Elfin3 study's gains, written by python -m pcvg_fmu.studies.elfin.retune (pcvg tune on "
-                     "Case 1, see pcvg_fmu/studies/elfin/retune.py)", **{k: data[k] for k in KINDS if k in data}}
+    data = {"about": "The Elfin3 study's gains, written by python -m pcvg_fmu.studies.elfin.retune"
+                     + (f" --drive {a.drive}" if a.drive != "ideal" else "")
+                     + " (pcvg tune on Case 1, see pcvg_fmu/studies/elfin/retune.py)",
+            **{k: data[k] for k in KINDS if k in data}}
     write_json(data, a.out)
     for k in kinds:
         r = new[k]["report"]

@@ -37,18 +37,23 @@ TRANSIENT_WINDOW = 1.0
 
 
 def cosimulate_elfin_case(case, kind: str, params=None, fmu_dir=DEFAULT_FMU_DIR, progress=None,
-                          native: bool = False) -> ClosedLoopResult:
+                          native: bool = False, drive: str = "ideal") -> ClosedLoopResult:
     """One case for controller ``kind`` through the 6-joint controller FMU and the Elfin3 plant FMU
-    (``native``: their C twins)."""
+    (``native``: their C twins), with the plant FMU's drive preset ``drive`` (:mod:`pcvg_fmu.fmi.drive`)."""
+    from ...fmi.drive import drive_preset
+
     fmu_dir = Path(fmu_dir)
     ensure_fmus(fmu_dir, kinds=(kind,), joints=(6,), plants=("elfin3",), native=native)
-    params = params or elfin_controller_params(case.sample_period)[kind]
+    params = params or elfin_controller_params(case.sample_period, drive)[kind]
     offset = [-float(o) for o in case.joint_offset]
-    config = LoopConfig(fmu_path(fmu_dir, kind, 6, native), plant_path(fmu_dir, "elfin3", native),
+    plant = plant_path(fmu_dir, "elfin3", native)
+    drive_values = drive_preset(plant, drive)
+    config = LoopConfig(fmu_path(fmu_dir, kind, 6, native), plant,
                         case.controller_reference(),
                         case.duration, case.sample_period, controller_params=flat_params(params),
-                        plant_params=case.plant_params(), controller_name=kind,
-                        label=f"elfin case {case.number} {kind} (fmu)", q_offset=offset)
+                        plant_params={**case.plant_params(), **drive_values}, controller_name=kind,
+                        label=f"elfin case {case.number} {kind} (fmu{', ' + drive + ' drive' if drive != 'ideal' else ''})",
+                        q_offset=offset)
     res = cosimulate_closed_loop(config, progress=progress)
     data = res.data.copy()
     for base in _POSITION_COLUMNS[1:]:          # the plant's q is absolute already
@@ -56,7 +61,8 @@ def cosimulate_elfin_case(case, kind: str, params=None, fmu_dir=DEFAULT_FMU_DIR,
             for j, off in enumerate(case.joint_offset):
                 data[f"{base}[{j + 1}]"] += off
     res = ClosedLoopResult(data, kind, res.n_joints, res.sample_period,
-                           dict(res.meta, case=case.number, payload_mass=case.payload_mass))
+                           dict(res.meta, case=case.number, payload_mass=case.payload_mass, drive=drive,
+                                drive_values=drive_values))
     if case.cartesian:
         p_d = case.desired_points(res.data["time"])
         res = with_columns(res, {"x_d": p_d[:, 0], "y_d": p_d[:, 1], "z_d": p_d[:, 2]})
@@ -64,9 +70,13 @@ def cosimulate_elfin_case(case, kind: str, params=None, fmu_dir=DEFAULT_FMU_DIR,
 
 
 def run_elfin_cases(numbers, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progress=None,
-                    controllers=CONTROLLER_ORDER) -> dict:
-    """``{case: {controller: ClosedLoopResult}}`` with the fixed gains."""
-    params = elfin_controller_params()
+                    controllers=CONTROLLER_ORDER, drive: str = "ideal") -> dict:
+    """``{case: {controller: ClosedLoopResult}}`` with the fixed gains (of the plant's drive preset ``drive``)."""
+    from ...io import InputError
+
+    if drive != "ideal" and engine == "python":
+        raise InputError(f"--drive {drive}: the drive presets are the plant FMU's; use --engine fmu or native")
+    params = elfin_controller_params(drive=drive)
     out = {}
     for n in numbers:
         case = elfin_case(n)
@@ -74,7 +84,7 @@ def run_elfin_cases(numbers, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progr
         for name in controllers:
             if engine in ("fmu", "native"):
                 out[n][name] = cosimulate_elfin_case(case, name, params[name], fmu_dir, progress,
-                                                     native=engine == "native")
+                                                     native=engine == "native", drive=drive)
             elif engine == "python":
                 out[n][name] = run_case_python(case, name, params[name], progress)
             else:
@@ -82,44 +92,59 @@ def run_elfin_cases(numbers, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progr
     return out
 
 
-def table4_markdown(cartesian: dict) -> str:
-    """A markdown table laid out like the paper's Table 4, with the paper's values and the ratios."""
+def table4_markdown(cartesian: dict, real: dict | None = None) -> str:
+    """A markdown table laid out like the paper's Table 4, with the paper's values and the ratios; ``real``: the
+    same metrics under the plant's real-drive preset, in rows of their own beside the ideal drive's."""
     cases = sorted(int(k[4:]) for k in cartesian)
     head = "| | " + " | ".join(f"Case {n}: {name}" for n in cases for name in ("PID", "ADRC", "PPC-VGFESO")) + " |"
     sep = "|---" * (1 + 3 * len(cases)) + "|"
     rows = [head, sep]
-    for metric, key, idx in (("Me (mm), this simulation", "Me_mm", None), ("Ae (mm), this simulation", "Ae_mm", None),
-                             ("Me (mm), paper", None, 0), ("Ae (mm), paper", None, 1)):
+    sources = [("this simulation" if real is None else "ideal drive", cartesian)]
+    if real is not None:
+        sources.append(("real drive", real))
+    lines = [(f"{m} (mm), {label}", data, key) for m, key in (("Me", "Me_mm"), ("Ae", "Ae_mm"))
+             for label, data in sources]
+    lines += [("Me (mm), paper", None, 0), ("Ae (mm), paper", None, 1)]
+    for metric, data, key in lines:
         cells = []
         for n in cases:
             for name in ("pid", "adrc", "ppc_vgfeso"):
-                if key is not None:
-                    cells.append(f"{cartesian[f'case{n}'][name][key]:.4g}")
+                if data is not None:
+                    cells.append(f"{data[f'case{n}'][name][key]:.4g}")
                 else:
-                    cells.append(f"{PAPER_TABLE4_MM[n][name][idx]:.4f}")
+                    cells.append(f"{PAPER_TABLE4_MM[n][name][key]:.4f}")
         rows.append(f"| {metric} | " + " | ".join(cells) + " |")
     rows.append("")
     rows.append("| PPC-VGFESO / PID | " + " | ".join(f"Case {n}" for n in cases) + " |")
     rows.append("|---" * (1 + len(cases)) + "|")
     for key, idx in (("Me_mm", 0), ("Ae_mm", 1)):
-        ours = [cartesian[f"case{n}"]["ppc_vgfeso"][key] / cartesian[f"case{n}"]["pid"][key] for n in cases]
         paper = [PAPER_TABLE4_MM[n]["ppc_vgfeso"][idx] / PAPER_TABLE4_MM[n]["pid"][idx] for n in cases]
-        rows.append(f"| {key[:2]}: this simulation (paper) | " +
-                    " | ".join(f"{a:.3f} ({b:.2f})" for a, b in zip(ours, paper)) + " |")
+        for label, data in sources:
+            ours = [data[f"case{n}"]["ppc_vgfeso"][key] / data[f"case{n}"]["pid"][key] for n in cases]
+            rows.append(f"| {key[:2]}: {label} (paper) | " +
+                        " | ".join(f"{a:.3f} ({b:.2f})" for a, b in zip(ours, paper)) + " |")
     return "\n".join(rows) + "\n"
 
 
-def reproduce_elfin(study: str, out_dir=None, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progress=None):
+def reproduce_elfin(study: str, out_dir=None, engine: str = "fmu", fmu_dir=DEFAULT_FMU_DIR, progress=None,
+                    drive: str = "ideal"):
     """Run, score and write one Section 5 study (``report.html`` included; for the Cartesian study also the GIF
-    of :data:`ANIMATED_RUN` it shows); returns (metrics, written paths, table)."""
-    from ...io import result_folder
+    of :data:`ANIMATED_RUN` it shows); returns (metrics, written paths, table).
+
+    ``drive="real"``: the cases also run with the plant FMU's real-drive preset and the gains tuned under it
+    (:data:`~.gains.GAINS_FILES`); Table 4 then has the real drive's rows beside the ideal drive's and the paper's.
+    """
+    from ...io import InputError, result_folder
 
     if study not in STUDIES:
         raise ValueError(f"study {study!r}: choose from {sorted(STUDIES)}")
+    if drive != "ideal" and engine == "python":
+        raise InputError(f"--drive {drive}: the drive presets are the plant FMU's; use --engine fmu or native")
     numbers = STUDIES[study]
     with result_folder(out_dir or f"results/{study}") as folder:   # checked writable before the runs
         results = run_elfin_cases(numbers, engine, fmu_dir, progress)
-        metrics, written, table = _write_elfin(study, numbers, results, engine, folder.path)
+        real = run_elfin_cases(numbers, engine, fmu_dir, progress, drive=drive) if drive != "ideal" else None
+        metrics, written, table = _write_elfin(study, numbers, results, engine, folder.path, real, drive)
         written += _write_elfin_report(study, results, metrics, written, folder)
         written = folder.final(written)
     return metrics, written, table
@@ -151,8 +176,9 @@ def _write_elfin_report(study, results, metrics, written, folder) -> list[Path]:
     return paths
 
 
-def _write_elfin(study, numbers, results, engine, out: Path):
-    """metrics.json, the time series, the figures and tables of one study into ``out``."""
+def _write_elfin(study, numbers, results, engine, out: Path, real=None, drive: str = "ideal"):
+    """metrics.json, the time series, the figures and tables of one study into ``out`` (``real``: the runs under
+    the plant's ``drive`` preset, written beside the ideal ones with ``_<drive>`` in their names)."""
     from ...analysis.metrics import metrics_table
     from ...plots import plot_cartesian_errors, plot_joint_errors
     from ...io import atomic_open, write_json
@@ -160,6 +186,11 @@ def _write_elfin(study, numbers, results, engine, out: Path):
     params = elfin_controller_params()
     metrics = {"scenario": study, "engine": engine,
                "gains": {name: p.to_dict() for name, p in params.items()}, "cases": {}}
+    if real is not None:
+        first = next(iter(next(iter(real.values())).values()))
+        metrics["drive"] = {"preset": drive, "plant_values": dict(first.meta.get("drive_values", {})),
+                            "gains": {name: p.to_dict() for name, p in elfin_controller_params(drive=drive).items()},
+                            "cases": {}}
     written = []
     for n in numbers:
         case = elfin_case(n)
@@ -169,16 +200,31 @@ def _write_elfin(study, numbers, results, engine, out: Path):
             path = out / f"timeseries_case{n}_{name}.csv"
             write_csv(res.data, path)
             written.append(path)
+        if real is not None:
+            metrics["drive"]["cases"][f"case{n}"] = score_case(real[n], case)
+            for name, res in real[n].items():
+                path = out / f"timeseries_case{n}_{name}_{drive}.csv"
+                write_csv(res.data, path)
+                written.append(path)
+
+    def cartesian(cases):
+        return {f"case{n}": {name: {"Me_mm": c["Me_mm"], "Ae_mm": c["Ae_mm"]}
+                             for name, c in cases[f"case{n}"]["controllers"].items()} for n in numbers}
+
     if study == "elfin-cartesian":
-        metrics["cartesian"] = {f"case{n}": {name: {"Me_mm": c["Me_mm"], "Ae_mm": c["Ae_mm"]}
-                                             for name, c in metrics["cases"][f"case{n}"]["controllers"].items()}
-                                for n in numbers}
+        metrics["cartesian"] = cartesian(metrics["cases"])
+        if real is not None:
+            metrics["drive"]["cartesian"] = cartesian(metrics["drive"]["cases"])
     path = out / "metrics.json"
     write_json(metrics, path)
     written.append(path)
     tables = []
     for n in numbers:
         tables.append(f"Case {n}: {elfin_case(n).title}\n" + metrics_table(metrics["cases"][f"case{n}"]))
+    if real is not None:
+        for n in numbers:
+            tables.append(f"Case {n}: {elfin_case(n).title}, {drive} drive (joint errors as the encoders measure "
+                          "them)\n" + metrics_table(metrics["drive"]["cases"][f"case{n}"]))
     if study == "elfin-joint":
         fig = 7
         for n in numbers:
@@ -193,7 +239,11 @@ def _write_elfin(study, numbers, results, engine, out: Path):
         path = out / "fig11_cartesian_errors.png"
         plot_cartesian_errors(results, {n: elfin_case(n).score_window for n in numbers}, path)
         written.append(path)
-        md = table4_markdown(metrics["cartesian"])
+        if real is not None:
+            path = out / f"fig11_cartesian_errors_{drive}_drive.png"
+            plot_cartesian_errors(real, {n: elfin_case(n).score_window for n in numbers}, path)
+            written.append(path)
+        md = table4_markdown(metrics["cartesian"], metrics["drive"]["cartesian"] if real is not None else None)
         with atomic_open(out / "table4.md") as fh:
             fh.write(md)
         written.append(out / "table4.md")
