@@ -202,37 +202,36 @@ class ControllerKind:
                            "(pcvg_fmu.core.controllers.registry.PARAMETERS)") from None
 
 
+#: Outputs the PPC-VGFESO family shares.
+_VGFESO_OUTPUTS = (Signal("x1_hat", "rad", "VGFESO estimate of the joint position"),
+                   Signal("x2_hat", "rad/s", "VGFESO estimate of the joint velocity"),
+                   Signal("x3_hat", "rad/s2", "VGFESO estimate of the lumped uncertainty f (eq. 3)"))
+_OMEGA_OUTPUT = Signal("omega", "rad/s", "current observer bandwidth omega(t) (eq. 14)")
+_SATURATED_OUTPUT = Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True)
+
 KINDS: dict[str, ControllerKind] = {k.key: k for k in (
     ControllerKind(
         key="ppc_vgfeso", title="PPC-VGFESO", fmu_id="PpcVgfeso", controller=PPCVGFESO, params=PPCParams,
         paper_defaults=paper_ppc_params, equations=_EQ_PPC, color="tab:red",
-        outputs=(Signal("tau", "N.m", "joint torque command, saturated (eq. 26)"),
-                 Signal("x1_hat", "rad", "VGFESO estimate of the joint position"),
-                 Signal("x2_hat", "rad/s", "VGFESO estimate of the joint velocity"),
-                 Signal("x3_hat", "rad/s2", "VGFESO estimate of the lumped uncertainty f (eq. 3)"),
+        outputs=(Signal("tau", "N.m", "joint torque command, saturated (eq. 26)"), *_VGFESO_OUTPUTS,
                  Signal("e_upper", "rad", "upper prescribed bound rho2 mu(t) (eqs. 4-5)"),
                  Signal("e_lower", "rad", "lower prescribed bound -rho1 mu(t) (eqs. 4-5)"),
-                 Signal("z", "1", "transformed error (eq. 8)"),
-                 Signal("omega", "rad/s", "current observer bandwidth omega(t) (eq. 14)"),
+                 Signal("z", "1", "transformed error (eq. 8)"), _OMEGA_OUTPUT,
                  Signal("inside", "", "true if the error is inside the prescribed bounds", boolean=True),
-                 Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True))),
+                 _SATURATED_OUTPUT)),
     ControllerKind(
         key="ppc_vgfeso_as", title="PPC-VGFESO-AS", fmu_id="PpcVgfesoAs", controller=PPCVGFESOAS, params=PPCASParams,
         paper_defaults=paper_ppc_as_params, equations=_EQ_PPC_AS, color="tab:purple", parent="ppc_vgfeso",
-        outputs=(Signal("tau", "N.m", "joint torque command, saturated (eq. 26')"),
-                 Signal("x1_hat", "rad", "VGFESO estimate of the joint position"),
-                 Signal("x2_hat", "rad/s", "VGFESO estimate of the joint velocity"),
-                 Signal("x3_hat", "rad/s2", "VGFESO estimate of the lumped uncertainty f (eq. 3)"),
+        outputs=(Signal("tau", "N.m", "joint torque command, saturated (eq. 26')"), *_VGFESO_OUTPUTS,
                  Signal("e_upper", "rad", "upper prescribed bound rho2 mu(t) of the paper's funnel (eqs. 4-5)"),
                  Signal("e_lower", "rad", "lower prescribed bound -rho1 mu(t) of the paper's funnel (eqs. 4-5)"),
                  Signal("e_upper_relaxed", "rad", "upper bound of the relaxed funnel, rho2 mu(t) + chi1"),
                  Signal("e_lower_relaxed", "rad", "lower bound of the relaxed funnel, -rho1 mu(t) + chi1"),
                  Signal("relaxation", "rad", "the funnel's shift chi1 by the anti-saturation auxiliary system"),
-                 Signal("z", "1", "transformed modified error (eq. 8 of e - chi1)"),
-                 Signal("omega", "rad/s", "current observer bandwidth omega(t) (eq. 14)"),
+                 Signal("z", "1", "transformed modified error (eq. 8 of e - chi1)"), _OMEGA_OUTPUT,
                  Signal("inside", "", "true if the error is inside the paper's prescribed bounds", boolean=True),
                  Signal("inside_relaxed", "", "true if the error is inside the relaxed bounds", boolean=True),
-                 Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True))),
+                 _SATURATED_OUTPUT)),
     ControllerKind(
         key="adrc", title="ADRC", fmu_id="Adrc", controller=ADRC, params=ADRCParams,
         paper_defaults=paper_adrc_params, equations=_EQ_ADRC, color="tab:blue",
@@ -243,7 +242,7 @@ KINDS: dict[str, ControllerKind] = {k.key: k for k in (
                  Signal("x2_hat", "rad/s", "LESO estimate of the joint velocity"),
                  Signal("x3_hat", "rad/s2", "LESO estimate of the lumped uncertainty"),
                  Signal("omega", "rad/s", "current observer bandwidth"),
-                 Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True))),
+                 _SATURATED_OUTPUT)),
     ControllerKind(
         key="pid", title="PID", fmu_id="Pid", controller=PID, params=PIDParams,
         paper_defaults=paper_pid_params, equations=_EQ_PID, color="tab:green",
@@ -252,7 +251,7 @@ KINDS: dict[str, ControllerKind] = {k.key: k for k in (
                              "kd": ("N.m.s/rad", "PID derivative gain"),
                              "derivative_filter": ("s", "PID derivative low-pass time constant (0: none)")},
         outputs=(Signal("tau", "N.m", "joint torque command, saturated"),
-                 Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True))),
+                 _SATURATED_OUTPUT)),
 )}
 
 #: The order in which the paper's studies, tables and figures list the controllers: the paper's three.
