@@ -62,6 +62,18 @@ def test_recovery_bound_is_the_first_time_the_relaxation_is_below_the_room():
     assert S.recovery_bound(1e-5, 0.0, 50.0, 1e-4) == 0.0
     assert S.recovery_bound(0.02, 0.0, 50.0, 0.0) == math.inf
     assert S.recovery_bound(0.02, 0.0, 100.0, 1e-4) < S.recovery_bound(0.02, 0.0, 50.0, 1e-4)
+    # a chi2 that first drives |chi1| up: the first crossing after the peak, not s = 0
+    s = S.recovery_bound(0.002, 2.0, 50.0, 1e-3)
+    assert s > 0.019 and math.exp(-50.0 * s) * (0.002 + s * 2.0) == pytest.approx(1e-3, rel=1e-9)
+    # c1 != c2: beyond the bound the exact chi1(s) stays within the room, and the bound is the first such time
+    c1, c2, x1, x2, room = 30.0, 70.0, 0.02, -0.8, 5e-4
+    s = S.recovery_bound(x1, x2, c1, room, c2)
+
+    def chi1(t):
+        return x1 * math.exp(-c1 * t) + x2 * (math.exp(-c2 * t) - math.exp(-c1 * t)) / (c1 - c2)
+
+    assert all(abs(chi1(s + k * 1e-3)) <= room * (1 + 1e-9) for k in range(2000))
+    assert S.recovery_bound(x1, x2, c1, room, c1) != s
 
 
 def test_the_auxiliary_state_is_saved_and_restored():
@@ -100,11 +112,13 @@ def test_fmus_give_the_python_loops_torques(fmu_dir, native):
     plant = Path(fmu_dir) / f"TwoLinkArm{suffix}.fmu"
     if not ctrl.exists():
         pytest.skip("no native FMUs (no C compiler when they were built)")
+    from pcvg_fmu.core.params import flat_params
+
     case = _short("cosine-80-50-zero", 0.5)
-    values = {"torque_limit[1]": 80.0, "torque_limit[2]": 50.0}
-    ctrl_values = {**values, "observer_start": 0.0, "zr_weight": 0.1, "k1[1]": 0.002, "k1[2]": 0.002}
-    run = run_loop(LoopSpec(str(ctrl), str(plant), 2, 1e-3, "gauss-seidel"), case.reference, ctrl_values, values,
-                   case.duration)
+    ctrl_values = flat_params(case.params("ppc_vgfeso_as"))        # every value of the case, not a copy of some
+    plant_values = {f"torque_limit[{i + 1}]": v for i, v in enumerate(case.torque_limit)}
+    run = run_loop(LoopSpec(str(ctrl), str(plant), 2, 1e-3, "gauss-seidel"), case.reference, ctrl_values,
+                   plant_values, case.duration)
     python = S.run_case(case, "ppc_vgfeso_as")
     tau = np.column_stack([python.data["tau[1]"], python.data["tau[2]"]])
     assert run.error is None and len(run.t) == len(tau)

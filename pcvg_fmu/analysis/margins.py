@@ -85,9 +85,9 @@ class JointMargins:
 def _family(kind: str) -> str:
     """The kind whose law ``kind`` is when its extension is idle (PPC-VGFESO-AS: PPC-VGFESO; at the operating
     point nothing saturates, so its auxiliary system stays at zero)."""
-    from ..core.controllers.registry import get_kind
+    from ..core.controllers.registry import family
 
-    return get_kind(kind).parent or kind
+    return family(kind)
 
 
 def _paths(state: dict, kind: str):

@@ -280,8 +280,9 @@ class PPCParams(_JointParams):
                               self.friction, self.sample_period, self.torque_limit, self.observer_start)
 
 
-#: Default rates c1 = c2 (1/s) of the anti-saturation auxiliary system of PPC-VGFESO-AS: the relaxation
-#: decays as (1 + c s) exp(-c s) once the drive no longer saturates (0.1 s: 4 %, 0.2 s: 5e-4 of its value).
+#: Default rates c1 = c2 (1/s) of the anti-saturation auxiliary system of PPC-VGFESO-AS: once the drive no
+#: longer saturates the relaxation is chi1(s) = exp(-c s) (chi1 + s chi2) (from chi2 = 0: 0.1 s: 0.7 %, 0.2 s:
+#: 5e-5 of its value).
 #: Faster is not better: on the two-link arm at 80 / 50 N m (``pcvg reproduce saturation``) c = 40..80 hold
 #: the relaxed funnel and c = 90 or more do not (the auxiliary loop itself goes unstable while saturated).
 AUX_RATE = 50.0
@@ -298,9 +299,7 @@ class PPCASParams(PPCParams):
     _per_joint_fields = PPCParams._per_joint_fields + ("aux_c1", "aux_c2")
 
     def __post_init__(self):
-        super().__post_init__()
-        _positive("aux_c1", self.aux_c1)
-        _positive("aux_c2", self.aux_c2)
+        super().__post_init__()         # aux_c1, aux_c2: their range (> 0, <= 1e4) is checked there
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..core.controllers.registry import BUILD_ORDER, KIND_ORDER, get_kind
+from ..core.controllers.registry import BUILD_ORDER, KIND_ORDER, get_kind, family as kind_family
 from . import packaging
 from .compat import ENTRY_NAMESPACE_FIX
 from .margins import margins_section
@@ -254,7 +254,7 @@ def default_start_values(kind: str, n_joints: int, friction=None, friction_joint
     studies pass their own ``observer_start = 0``.
     """
     values = {}
-    family = get_kind(kind).parent or kind              # PPC-VGFESO-AS starts from PPC-VGFESO's gains
+    family = kind_family(kind)                          # PPC-VGFESO-AS starts from PPC-VGFESO's gains
     if n_joints == ELFIN_JOINTS:
         from ..core.params import flat_params
         from ..studies.elfin.gains import elfin_controller_params

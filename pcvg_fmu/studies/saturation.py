@@ -77,13 +77,15 @@ def run_case(case: SaturationCase, law: str, progress=None):
                            case.duration, progress=progress, label=f"{case.name}: {law}")
 
 
-def recovery_bound(chi1: float, chi2: float, rate: float, room: float) -> float:
-    """The time after saturation ends within which |chi1| <= ``room`` (c1 = c2 = ``rate``): with no more
-    saturation chi1(s) = exp(-c s) (chi1 + s chi2), so the first s with exp(-c s)(|chi1| + s |chi2|) <= room.
+def recovery_bound(chi1: float, chi2: float, c1: float, room: float, c2: float | None = None) -> float:
+    """The time after saturation ends within which |chi1| <= ``room``, from chi1, chi2 when it ended.
 
-    Once |chi1| is below the room e_m leaves inside the paper's funnel, e = e_m + chi1 is inside it.  0 if
-    already; inf if room <= 0.
+    With no more saturation chi2(s) = chi2 exp(-c2 s) and chi1(s) = chi1 exp(-c1 s) + chi2 (exp(-c2 s) -
+    exp(-c1 s)) / (c1 - c2) (-> exp(-c s)(chi1 + s chi2) for c1 = c2 = c); the bound is the first s at which
+    |chi1| exp(-c1 s) + |chi2| |that second term's factor| <= room.  Once |chi1| is below the room e_m leaves
+    inside the paper's funnel, e = e_m + chi1 is inside it.  0 if already; inf if room <= 0.
     """
+    c2 = c1 if c2 is None else c2
     a, b = abs(chi1), abs(chi2)
     if a <= room:
         return 0.0
@@ -91,13 +93,16 @@ def recovery_bound(chi1: float, chi2: float, rate: float, room: float) -> float:
         return math.inf
 
     def g(s):
-        return math.exp(-rate * s) * (a + s * b) - room
+        factor = s * math.exp(-c1 * s) if c1 == c2 else abs(math.exp(-c2 * s) - math.exp(-c1 * s)) / abs(c1 - c2)
+        return a * math.exp(-c1 * s) + b * factor - room
 
-    hi = 1.0 / rate
+    step = 0.05 / max(c1, c2)                  # scan for the first crossing (g may rise first), then bisect
+    lo, hi = 0.0, step
     while g(hi) > 0:
-        hi *= 2.0
-    lo = 0.0
-    for _ in range(80):
+        lo, hi = hi, hi + step
+        if hi > 1e3 / min(c1, c2):
+            return math.inf
+    for _ in range(60):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if g(mid) > 0 else (lo, mid)
     return hi
@@ -124,9 +129,9 @@ def joint_summary(res, case: SaturationCase, j: int) -> dict:
         back = last_sat + (int(outside_after[-1]) + 1 if outside_after.size else 0)
         out["saturation_ends_s"] = float(t[last_sat])
         out["recovery_s"] = float(max(0.0, (min(back, len(t) - 1) - last_sat) * ts)) if back < len(t) else None
-    else:
+    else:                                   # never saturated, or saturated to the end (no recovery)
         out["saturation_ends_s"] = None if last_sat is None else float(t[last_sat])
-        out["recovery_s"] = None if last_sat is not None else 0.0
+        out["recovery_s"] = None
     name = f"relaxation[{j}]"
     if name in d.dtype.names:
         chi = d[name]
@@ -144,7 +149,7 @@ def joint_summary(res, case: SaturationCase, j: int) -> dict:
             room = (1.0 - lam) * min(p.rho1[i], p.rho2[i]) * p.mu_inf[i]
             out["relaxation_at_end_rad"] = chi1
             out["em_fill"] = lam
-            out["recovery_bound_s"] = recovery_bound(chi1, chi2, pa.aux_c1[i], room)
+            out["recovery_bound_s"] = recovery_bound(chi1, chi2, pa.aux_c1[i], room, pa.aux_c2[i])
     return out
 
 
@@ -167,6 +172,13 @@ def run_study(cases=tuple(CASES), laws=LAWS, progress=None, keep=None) -> dict:
     return out
 
 
+def _recovery(m) -> str:
+    """The recovery cell: '-' without saturation, 'never' if the error did not come back for good."""
+    if m["saturated"] == 0.0:
+        return "-"
+    return "never" if m.get("recovery_s") is None else _fmt(m["recovery_s"])
+
+
 def _fmt(v, spec="{:.3g}"):
     if v is None:
         return "-"
@@ -186,7 +198,7 @@ def format_table(metrics: dict) -> str:
                 lines.append(f"{case:<22} {law:<14} {j:>1} {m['inside'] * 100:6.2f}% {m['time_outside_s']:9.3f} "
                              f"{m['saturated'] * 100:6.2f} {_fmt(m.get('peak_relaxation_rad')):>9} "
                              f"{_fmt(m.get('inside_relaxed') and m['inside_relaxed'] * 100, '{:.2f}%'):>10} "
-                             f"{_fmt(m.get('recovery_s')):>10} {_fmt(m.get('recovery_bound_s')):>8} "
+                             f"{_recovery(m):>10} {_fmt(m.get('recovery_bound_s')):>8} "
                              f"{m['rms_e_after_1s']:12.3g}")
         if "identical_torques" in laws:
             lines.append(f"{'':<22} torques of the two laws identical bit for bit: {laws['identical_torques']}")

@@ -75,7 +75,7 @@ class PPCVGFESO(Controller):
         c1, c2 = self._aux_rates[i]
         chi1, chi2 = self.chi1[i], self.chi2[i]
         lam = e / mu
-        s["inside"][i] = float(-rho1 < lam < rho2)
+        s["inside"][i] = float(-rho1 < lam < rho2)      # the paper's funnel (the step wrote e_m's: inside_relaxed)
         s["relaxation"][i] = chi1
         s["e_upper_relaxed"][i], s["e_lower_relaxed"][i] = rho2 * mu + chi1, -rho1 * mu + chi1
         self.chi1[i] = chi1 + ts * (-c1 * chi1 + chi2)
@@ -93,8 +93,8 @@ class PPCVGFESO(Controller):
         alpha = [0.0] * self.n_joints
         zr_terms = []
         chi1, chi2 = self.chi1, self.chi2
-        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (c1, c2) in zip(self._joints,
-                                                                                            self._aux_rates):
+        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (c1, _) in zip(self._joints,
+                                                                                           self._aux_rates):
             decay = (mu0 - mu_inf) * math.exp(-l * t)
             mu, dmu = decay + mu_inf, -l * decay
             e = q[i] - q_ref[i]
@@ -214,8 +214,8 @@ class PPCVGFESOAS(PPCVGFESO):
     (V = z^2/2 + eps^2/(2 gamma) decreases): e_m stays inside the paper's funnel, i.e. e stays inside the
     relaxed funnel (-rho1 mu + chi1, rho2 mu + chi1).  When nothing saturates, Delta tau = 0, chi stays 0 and
     the law is PPC-VGFESO exactly (bit for bit: every chi term is a +-0.0).  Once the drive stops saturating,
-    chi decays as (1 + c s) exp(-c s) (c1 = c2 = c), and e is back in the paper's funnel as soon as |chi1| is
-    below the room e_m leaves inside it.
+    chi1(s) = exp(-c s) (chi1 + s chi2) s seconds later (c1 = c2 = c, chi taken when it stopped), and e is back in
+    the paper's funnel as soon as |chi1| is below the room e_m leaves inside it.
 
     Extra signals: ``relaxation`` (chi1, rad), ``e_upper_relaxed``, ``e_lower_relaxed`` (the relaxed funnel),
     ``inside_relaxed`` (e_m inside the funnel); ``inside`` is e inside the paper's funnel, and z, r are those

@@ -120,9 +120,9 @@ Automatica 47(3), 2011), driven by the torque the drive could not give, Delta ta
 In the nominal joint eps = x2h - alpha1 - chi2 then obeys eps' = -gamma z r - k2 eps whatever the saturation:
 e_m stays inside the paper's funnel, so e stays inside the relaxed funnel
   -rho1 mu + chi1 < e < rho2 mu + chi1        (outputs e_lower_relaxed, e_upper_relaxed; relaxation = chi1)
-When nothing saturates chi stays 0 and the law is PPC-VGFESO exactly.  After saturation ends chi decays as
-(1 + c t) exp(-c t) (c1 = c2 = c): the error is back in the paper's funnel (output inside) once |chi1| is
-below the room e_m leaves in it.  loop_delay and zr_weight act as in PPC-VGFESO:
+When nothing saturates chi stays 0 and the law is PPC-VGFESO exactly.  s seconds after saturation ends
+(c1 = c2 = c) chi1 = exp(-c s) (chi1 + s chi2), both taken when it ended: the error is back in the paper's
+funnel (output inside) once |chi1| is below the room e_m leaves in it.  loop_delay and zr_weight act as in PPC-VGFESO:
 """ + _EQ_PPC
 
 _EQ_ADRC = """Per joint, sampled every sample_period (zero-order hold):
