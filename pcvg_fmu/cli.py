@@ -551,6 +551,7 @@ def cmd_margin(args) -> int:
     from .core.controllers.registry import get_kind
     from .fmi.loops import load_start_values
     from .fmi.margins import controller_values, kind_of_fmu, margins_of
+    from .tuning.cli import set_values
     from .io import InputError, parse_numbers, write_json
 
     fmu = None
@@ -569,13 +570,7 @@ def cmd_margin(args) -> int:
     values = {}
     if args.start_values:
         values.update(load_start_values(args.start_values).get("controller", {}))
-    for item in args.set or ():
-        key, sep, value = item.partition("=")
-        key = key.strip()
-        key = key[len("controller."):] if key.startswith("controller.") else key
-        if not sep or not key:
-            raise InputError(f"--set {item!r}: expected NAME=VALUE (a controller parameter)")
-        values[key] = parse_numbers("--set", value)[0]
+    set_values(args.set, {"controller": values}, default="controller")
     plant_b0 = parse_numbers("--plant-b0", args.plant_b0) if args.plant_b0 else None
     if fmu is None:
         from .fmi.build import default_start_values

@@ -44,6 +44,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..core.controllers.registry import family  # PPC-VGFESO-AS is linearised as PPC-VGFESO: nothing saturates there
+
 __all__ = ["OPERATING_VELOCITY", "JointMargins", "linearise", "closed_loop", "margins", "delay_margin",
            "gain_margins", "check_against_simulation", "simulated_delay_limit", "format_margins", "paper_gain_sets", "parallel_master_warning", "TD_GAINS", "study_margins"]
 
@@ -82,18 +84,10 @@ class JointMargins:
 
 
 # ------------------------------------------------------------------------------------------ the law, linearised
-def _family(kind: str) -> str:
-    """The kind whose law ``kind`` is when its extension is idle (PPC-VGFESO-AS: PPC-VGFESO; at the operating
-    point nothing saturates, so its auxiliary system stays at zero)."""
-    from ..core.controllers.registry import family
-
-    return family(kind)
-
-
 def _paths(state: dict, kind: str):
     """(key path, length) of the dynamic state entries of a controller's get_state()."""
     out = []
-    kind = _family(kind)
+    kind = family(kind)
     if kind == "ppc_vgfeso":
         out += [(("observer", k), None) for k in ("x1", "x2", "x3")] + [(("td", k), None) for k in ("r1", "r2")]
     elif kind == "adrc":
@@ -122,7 +116,7 @@ def _set_vector(state, paths, x, n):
 def _operating_state(ctrl, kind, n, v0, tau0):
     """The controller's state at the operating point (see the module docstring), started."""
     st = ctrl.get_state()
-    kind = _family(kind)
+    kind = family(kind)
     if kind in ("ppc_vgfeso", "adrc"):
         st["observer"].update(x1=[0.0] * n, x2=[v0] * n, x3=[0.0] * n, started=True)
         st["observer"]["omega"] = [float(w) for w in ctrl.params.omegaT]
@@ -168,7 +162,7 @@ def linearise(kind: str, params, v0: float = OPERATING_VELOCITY, td_gain: float 
 
     n = params.n_joints
     ctrl = make_controller(kind, params)
-    if _family(kind) == "ppc_vgfeso" and td_gain != 1.0:
+    if family(kind) == "ppc_vgfeso" and td_gain != 1.0:
         ctrl.td = _ScaledTD(ctrl.td, td_gain)
     tau0 = _steady_torque(params, kind, n, v0)
     base = _operating_state(ctrl, kind, n, v0, tau0)
@@ -333,7 +327,7 @@ def margins(kind: str, params, v0: float = OPERATING_VELOCITY, plant_b0=None) ->
     plant_b0 = [float(b) for b in plant_b0]
     if len(plant_b0) != n:
         raise ValueError(f"plant_b0: {len(plant_b0)} values for {n} joints")
-    gains = TD_GAINS if _family(kind) == "ppc_vgfeso" else (1.0,)
+    gains = TD_GAINS if family(kind) == "ppc_vgfeso" else (1.0,)
     models = {g: linearise(kind, params, v0, g) for g in gains}
     d_law = int(getattr(params, "loop_delay", 0)) * h
     out = []

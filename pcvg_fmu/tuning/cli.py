@@ -68,16 +68,20 @@ def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def set_values(items, sections: dict) -> dict:
+def set_values(items, sections: dict, default: str | None = None) -> dict:
     """``--set controller.NAME=VALUE`` / ``plant.NAME=VALUE`` items into ``sections`` (``{"controller": {}, ...}``,
-    updated and returned); :class:`~pcvg_fmu.io.InputError` names a malformed item."""
+    updated and returned); with ``default``, a bare ``NAME=VALUE`` goes to that section.
+    :class:`~pcvg_fmu.io.InputError` names a malformed item."""
     from ..io import InputError
 
     for item in items or ():
         key, sep, value = item.partition("=")
-        fmu, _, var = key.strip().partition(".")
+        fmu, dot, var = key.strip().partition(".")
+        if default is not None and not dot:
+            fmu, var = default, fmu
         if not sep or fmu not in sections or not var:
-            raise InputError(f"--set {item!r}: expected controller.NAME=VALUE or plant.NAME=VALUE")
+            expected = " or ".join(f"{name}.NAME=VALUE" for name in sections)
+            raise InputError(f"--set {item!r}: expected {expected}" + (" or NAME=VALUE" if default else ""))
         try:
             sections[fmu][var] = float(value)
         except ValueError:

@@ -51,11 +51,12 @@ class PPCVGFESO(Controller):
         self.observer = ExtendedStateObserver(params.observer_params())
         self.td = TrackingDifferentiator(params.R, params.sample_period)
         p = params
+        #: Per joint: its parameters, friction row and, last, the auxiliary system's rates c1, c2 (PPC-VGFESO-AS;
+        #: 0 in the paper's law, whose chi stays 0, so that every chi term is an exact - 0.0).
+        zeros = (0.0,) * p.n_joints
         self._joints = list(zip(range(p.n_joints), p.mu0, p.mu_inf, p.l, p.rho1, p.rho2, p.k1, p.k2,
-                                p.b0, p.torque_limit, p.omega0, p.omegaT, p.tL, self.observer.friction_rows))
-        #: The auxiliary system's rates (c1, c2) per joint; zero and never advanced in the paper's law.
-        self._aux_rates = list(zip(getattr(p, "aux_c1", (0.0,) * p.n_joints),
-                                   getattr(p, "aux_c2", (0.0,) * p.n_joints)))
+                                p.b0, p.torque_limit, p.omega0, p.omegaT, p.tL, self.observer.friction_rows,
+                                getattr(p, "aux_c1", zeros), getattr(p, "aux_c2", zeros)))
         super().__init__(params)
 
     #: The law has the anti-saturation auxiliary system (PPCVGFESOAS).
@@ -72,7 +73,7 @@ class PPCVGFESO(Controller):
     def _relax(self, i, e, mu, rho1, rho2, b0, tau, u):
         """PPC-VGFESO-AS: the aux signals of joint i, then the auxiliary system advanced over one sample."""
         s, ts = self.signals, self.params.sample_period
-        c1, c2 = self._aux_rates[i]
+        c1, c2 = self._joints[i][-2:]
         chi1, chi2 = self.chi1[i], self.chi2[i]
         lam = e / mu
         s["inside"][i] = float(-rho1 < lam < rho2)      # the paper's funnel (the step wrote e_m's: inside_relaxed)
@@ -93,8 +94,7 @@ class PPCVGFESO(Controller):
         alpha = [0.0] * self.n_joints
         zr_terms = []
         chi1, chi2 = self.chi1, self.chi2
-        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (c1, _) in zip(self._joints,
-                                                                                           self._aux_rates):
+        for i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2 in self._joints:
             decay = (mu0 - mu_inf) * math.exp(-l * t)
             mu, dmu = decay + mu_inf, -l * decay
             e = q[i] - q_ref[i]
@@ -103,12 +103,11 @@ class PPCVGFESO(Controller):
             alpha[i] = -k1 * z * r + dq_ref[i] - c1 * chi1[i] + em * dmu / mu
             zr_terms.append((z, r, e, mu, inside))
         a1dot = td.update(alpha)
-        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (z, r, e, mu, inside) in zip(
+        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2), (z, r, e, mu, inside) in zip(
                 self._joints, zr_terms):
             x2h = x2[i]
             fr, dfr = friction_and_slope(x2h, g)
             zr = z * r
-            c2 = self._aux_rates[i][1]
             u = (-x3[i] + a1dot[i] - c2 * chi2[i] - gamma * zr - k2 * (x2h - alpha[i] - chi2[i])) / b0 + fr
             tau = clip(u, lim)
             w = bandwidth(t, w0, wT, tL)
@@ -138,7 +137,7 @@ class PPCVGFESO(Controller):
         tp = t + horizon
         alpha = [0.0] * self.n_joints
         terms = []
-        for i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g in self._joints:
+        for i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2 in self._joints:
             w = bandwidth(t, w0, wT, tL)
             fr, dfr = friction_and_slope(x2[i], g)
             s["x1_hat"][i], s["x2_hat"][i], s["x3_hat"][i] = x1[i], x2[i], x3[i]
@@ -155,16 +154,15 @@ class PPCVGFESO(Controller):
             decay = (mu0 - mu_inf) * math.exp(-l * tp)
             mu, dmu = decay + mu_inf, -l * decay
             e = (q[i] + ts * travel) - qr
-            c1 = self._aux_rates[i][0]
             em = e - self.chi1[i]
             z, r, inside = transform_scalar(em, mu, rho1, rho2)
             alpha[i] = -(k1 * scale) * z * r + dqr - c1 * self.chi1[i] + em * dmu / mu
             terms.append((z, r, e, mu, inside, p2, p3))
         a1dot = td.update(alpha)
-        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g), (z, r, e, mu, inside, p2, p3) in zip(
+        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2), (z, r, e, mu, inside, p2, p3) in zip(
                 self._joints, terms):
             fr, _ = friction_and_slope(p2, g)
-            c2, chi2 = self._aux_rates[i][1], self.chi2[i]
+            chi2 = self.chi2[i]
             u = (-p3 + a1dot[i] - c2 * chi2 - weight * (z * r) - k2 * (p2 - alpha[i] - chi2)) / b0 + fr
             tau = clip(u, lim)
             s["tau"][i], s["tau_command"][i], s["saturated"][i] = tau, u, float(tau != u)
