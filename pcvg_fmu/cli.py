@@ -154,12 +154,12 @@ def cmd_reproduce(args) -> int:
 def cmd_build(args) -> int:
     from .fmi.build import build_all
 
-    from .core.controllers.registry import KIND_ORDER
+    from .core.controllers.registry import BUILD_ORDER
     from .io import InputError
 
     if args.friction:
         _friction_model(args.friction)
-    values, kinds = None, KIND_ORDER
+    values, kinds = None, BUILD_ORDER
     if args.start_values:
         from .fmi.loops import load_start_values
 
@@ -332,6 +332,7 @@ def _print_errors(data, n, out) -> None:
 def _simulate_engine(args) -> int:
     """`pcvg simulate --engine E` on an SSP (--ssp) or on FMUs with libcosim or Ecos: pcvg_fmu.fmi.engines.run."""
     from .fmi import engines
+    from .fmi.joints import loop_joints
     from .io import InputError, check_input_file, check_writable_folder
 
     order = args.order or ("gauss-seidel" if args.engine == "pcvg" else "jacobi")
@@ -355,7 +356,7 @@ def _simulate_engine(args) -> int:
         _check_fmu(args.plant)
         if args.reference:
             _check_fmu(args.reference)
-        n = sum(1 for v in md.modelVariables if v.causality == "output" and v.name.startswith("tau["))
+        n = loop_joints(args.controller, args.plant, args.reference, models={"controller": md})
         source = {"controller": args.controller, "plant": args.plant, "reference": args.reference}
     for option, value in (("--stop-time", args.stop_time), ("--step", args.step)):
         if value is not None:
@@ -364,8 +365,8 @@ def _simulate_engine(args) -> int:
         _check_steps(args)
     targets = _start_value_targets(args, n)
     check_writable_folder(Path(args.out).parent)
-    if order == "jacobi" and isinstance(source, dict):
-        _warn_parallel_master(source["controller"], targets["controller"], args.step or 1e-3)
+    if isinstance(source, dict):
+        _explain_step(source["controller"], targets["controller"], args.step or 1e-3, order)
     run = engines.run(args.engine, source, args.stop_time, args.step, order,
                       {k: v for k, v in targets.items() if v}, args.out, progress=_progress(args))
     _print_errors(run.data, sum(1 for c in run.columns() if c.startswith("q_ref[")), args.out)
@@ -375,6 +376,20 @@ def _simulate_engine(args) -> int:
     for note in run.notes:
         print(f"note: {note}")
     return 0
+
+
+def _explain_step(controller_fmu, controller_values: dict, step: float, order: str) -> None:
+    """Before the run: what the communication step means for the controller (samples per step, the extra loop
+    delay against the delay margin: :func:`pcvg_fmu.fmi.margins.step_report`), and the parallel master's warning."""
+    from .fmi.margins import step_report
+
+    notes, warnings = step_report(controller_fmu, controller_values, step, order)
+    for note in notes:
+        print(f"pcvg: note: {note}", file=sys.stderr)
+    for warn in warnings:
+        print(f"pcvg: {warn}", file=sys.stderr)
+    if order == "jacobi" and not warnings:
+        _warn_parallel_master(controller_fmu, controller_values, step)
 
 
 def _warn_parallel_master(controller_fmu, controller_values: dict, step: float) -> None:
@@ -397,6 +412,7 @@ def _warn_parallel_master(controller_fmu, controller_values: dict, step: float) 
 
 
 def cmd_simulate(args) -> int:
+    from .fmi.joints import loop_joints
     from .fmi.loops import simulate
     from .io import InputError, check_writable_folder
 
@@ -414,27 +430,22 @@ def cmd_simulate(args) -> int:
     ref_fmu = args.reference if args.reference and args.reference.endswith(".fmu") else None
     if ref_fmu:
         _check_fmu(ref_fmu)
-    n = sum(1 for v in md.modelVariables if v.causality == "output" and v.name.startswith("tau["))
-    if n == 0:
-        raise ValueError(f"{args.controller}: no outputs tau[i]: not a controller FMU of this contract")
+    n = loop_joints(args.controller, args.plant, ref_fmu, models={"controller": md})
     targets = _start_value_targets(args, n)
     cvals, pvals, rvals = targets["controller"], targets["plant"], targets["reference"]
     reference = None if ref_fmu else _reference(args, n)
     check_writable_folder(Path(args.out).parent)
-    if args.order == "jacobi":
-        _warn_parallel_master(args.controller, cvals, args.step)
+    _explain_step(args.controller, cvals, args.step, args.order or "gauss-seidel")
     result = simulate(args.controller, args.plant, reference, args.stop_time,
                       args.step, controller_values=cvals, plant_values=pvals, order=args.order or "gauss-seidel",
                       out=args.out, progress=_progress(args), reference_fmu=ref_fmu, reference_values=rvals,
-                      n_joints=n)
-    e = result.column("q") - result.column("q_ref")
-    for j in range(n):
-        print(f"joint {j + 1}: max |e| = {abs(e[:, j]).max():.4g} rad, final e = {e[-1, j]:.3g} rad")
-    print(f"wrote {args.out}")
+                      reference_label=f"--reference {args.reference}")
+    _print_errors(result.data, n, args.out)
     return 0
 
 
 def cmd_export_ssp(args) -> int:
+    from .fmi.joints import loop_joints
     from .fmi.ssp import export_ssp, validate_ssp
     from .io import check_writable_folder
 
@@ -444,8 +455,10 @@ def cmd_export_ssp(args) -> int:
     for path in (args.controller, args.plant, args.reference):
         if path:
             _check_fmu(path)
+    loop_joints(args.controller, args.plant, args.reference)
     targets = _start_value_targets(args)
     check_writable_folder(Path(args.out).parent)
+    _explain_step(args.controller, targets["controller"], args.step, "jacobi")
     out = export_ssp(args.controller, args.plant, args.out, args.reference, {k: v for k, v in targets.items() if v},
                      args.step, args.stop_time)
     problems = validate_ssp(out)
@@ -507,6 +520,7 @@ def cmd_experiment(args) -> int:
 
 
 def cmd_identify_inertia(args) -> int:
+    from .fmi.joints import check_joints, count_part, fmu_part
     from .io import InputError, check_writable_folder, parse_numbers, write_json
     from .studies.inertia_experiment import identify_inertia
 
@@ -514,6 +528,10 @@ def cmd_identify_inertia(args) -> int:
     check_writable_folder(Path(args.out).parent)
     pose = parse_numbers("--pose", args.pose, "joint angles (rad)") if args.pose else None
     pulse = parse_numbers("--pulse", args.pulse, "amplitudes (N m)") if args.pulse else None
+    check_joints(fmu_part(args.plant, "plant"),
+                 count_part(len(pose), "pose", "--pose", f"{len(pose)} angles") if pose else None,
+                 count_part(len(pulse), "pulse", "--pulse", f"{len(pulse)} amplitudes")
+                 if pulse and len(pulse) > 1 else None)
     _positive_finite("--duration", args.duration)
     try:
         est = identify_inertia(args.plant, pose, pulse if pulse is None or len(pulse) > 1 else pulse[0],
@@ -550,6 +568,7 @@ def cmd_margin(args) -> int:
     from .analysis.margins import check_against_simulation, format_margins, paper_gain_sets, parallel_master_warning
     from .core.controllers.registry import get_kind
     from .fmi.loops import load_start_values
+    from .fmi.joints import check_joints, count_part, fmu_part, values_part
     from .fmi.margins import controller_values, kind_of_fmu, margins_of
     from .tuning.cli import set_values
     from .io import InputError, parse_numbers, write_json
@@ -572,6 +591,9 @@ def cmd_margin(args) -> int:
         values.update(load_start_values(args.start_values).get("controller", {}))
     set_values(args.set, {"controller": values}, default="controller")
     plant_b0 = parse_numbers("--plant-b0", args.plant_b0) if args.plant_b0 else None
+    check_joints(fmu_part(fmu, "controller") if fmu else count_part(n, "controller", kind, f"--joints {n}"),
+                 count_part(len(plant_b0), "plant", "--plant-b0", f"{len(plant_b0)} values") if plant_b0 else None,
+                 within=(values_part(values, "controller", args.start_values or "--set"),))
     if fmu is None:
         from .fmi.build import default_start_values
 
@@ -789,12 +811,22 @@ def main(argv=None) -> int:
     """Exit codes: 0 success; 1 the simulation failed (an FMU error); 2 usage or input error (bad
     option value, missing or corrupt input file, output folder not writable); 130 interrupted."""
     args = build_parser().parse_args(argv)
+    from .fmi.ccompiler import CompileError, CompilerMissing
     from .fmi.engines import EngineError, EngineUnavailable
     from .fmi.master import CosimError
     from .io import InputError
+    from plant_models.native.build import NativeBuildUnavailable, NativeCompileError
 
     try:
         return args.func(args)
+    except (CompilerMissing, NativeBuildUnavailable) as exc:
+        print(f"pcvg: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except (CompileError, NativeCompileError) as exc:
+        first = str(exc).strip().splitlines()
+        print(f"pcvg: error: the C compiler failed: {' '.join(first[-1].split()) if first else type(exc).__name__} "
+              f"(command: {' '.join(first[0].split()[:1]) if first else '?'} ...)", file=sys.stderr)
+        return 1
     except CosimError as exc:
         print(f"pcvg: FMU error: {exc}", file=sys.stderr)
         return 1

@@ -75,6 +75,6 @@ def test_cli_writes_b0_as_start_values_and_refuses_a_bad_pose(fmu_dir, tmp_path)
     truth = _true_two_link(data["pose"])
     assert data["controller"]["b0[1]"] == pytest.approx(1 / truth[0, 0], rel=0.01)
     bad = subprocess.run(cmd + ["--pose", "0.5,0.5,0.5"], capture_output=True, text=True)
-    assert bad.returncode == 2 and "--pose has 3 angles; the plant has 2 joints" in bad.stderr
+    assert bad.returncode == 2 and "has 2 joints" in bad.stderr and "--pose has 3 (3 angles)" in bad.stderr
     bad = subprocess.run(cmd + ["--pulse", "-3"], capture_output=True, text=True)
     assert bad.returncode == 2 and "--pulse" in bad.stderr

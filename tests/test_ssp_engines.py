@@ -110,12 +110,36 @@ def test_exported_ssp_of_the_two_link_loop_validates(loops, fmu_dir):
 
 
 def test_exported_ssp_with_the_reference_fmu_validates(fmu_dir, tmp_path):
-    ctrl, plant = _native(fmu_dir, "adrc")
-    path = export_ssp(ctrl, plant, tmp_path / "ref.ssp", reference_fmu=Path(fmu_dir) / "PcvgElfinReference.fmu",
-                      start_values={**_paper_values("adrc"), "reference": {"trajectory": 1.0}})
+    from pcvg_fmu.fmi.joints import JointCountError
+
+    ctrl, plant = Path(fmu_dir) / "PcvgAdrc6_fmi2.fmu", Path(fmu_dir) / "Elfin3Arm_fmi2.fmu"
+    reference = Path(fmu_dir) / "PcvgElfinReference.fmu"
+    path = export_ssp(ctrl, plant, tmp_path / "ref.ssp", reference_fmu=reference,
+                      start_values={"reference": {"trajectory": 1.0}})
     assert validate_ssp(path) == []
     loop = read_ssp(path, tmp_path / "x")
-    assert len(loop.connections) == 4 + 6 and set(loop.fmus) == {"controller", "plant", "reference"}
+    assert len(loop.connections) == 12 + 18 and set(loop.fmus) == {"controller", "plant", "reference"}
+    # a reference FMU with fewer joints than the loop is refused (issue 19: joint counts compared before anything
+    # runs); one with more feeds the loop from its first joints (test_engines_agree_with_the_reference_fmu_in_the_loop)
+    two_ref = tmp_path / "TwoJointReference.fmu"
+    _drop_outputs(reference, two_ref, keep=2)
+    with pytest.raises(JointCountError, match=r"has 6 joints .* reference .* has 2 .*joints 3..6 would get no"):
+        export_ssp(ctrl, plant, tmp_path / "bad.ssp", reference_fmu=two_ref)
+    assert not (tmp_path / "bad.ssp").exists()
+
+
+def _drop_outputs(src, dst, keep: int) -> None:
+    """A copy of the reference FMU ``src`` whose outputs past its first ``keep`` joints are renamed away."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                for base in ("q_ref", "dq_ref", "ddq_ref"):
+                    for i in range(keep + 1, 7):
+                        text = text.replace(f'name="{base}[{i}]"', f'name="spare_{base}_{i}"')
+                data = text.encode()
+            zout.writestr(item, data)
 
 
 def test_validate_ssp_reports_every_problem(loops, tmp_path):
@@ -155,7 +179,8 @@ def test_export_refuses_what_is_not_the_loop(fmu_dir, tmp_path):
         export_ssp(ctrl, plant, tmp_path / "a.ssp", start_values={"controller": {"tau[1]": 1.0}})
     with pytest.raises(ValueError, match="start values for 'reference', but the loop has no reference FMU"):
         export_ssp(ctrl, plant, tmp_path / "a.ssp", start_values={"reference": {"trajectory": 1.0}})
-    with pytest.raises(ValueError, match=r"needs an output 'q\[1\]' for the connection plant.q\[1\]"):
+    with pytest.raises(ValueError, match=r"the plant FMU has no inputs tau\[i\] \(a plant of this contract has "
+                                         r"inputs tau\[1..n\] and outputs q\[1..n\]\)"):
         export_ssp(ctrl, ctrl, tmp_path / "a.ssp")
     assert not (tmp_path / "a.ssp").exists()
 

@@ -187,8 +187,13 @@ def native_available() -> bool:
     return find_compiler() is not None
 
 
-NO_COMPILER_NOTE = ("no C compiler found ($CC, cc, gcc or clang): building the Python (pythonfmu) FMUs only; "
-                    "install one (e.g. apt install gcc) for the native FMUs")
+def no_compiler_note() -> str:
+    """What ``pcvg build`` says when it cannot build the native FMUs (the ``$CC`` value tried, if any)."""
+    from .ccompiler import compiler_problem
+
+    why = compiler_problem() or "fmpy's FMI headers are missing"
+    return (f"{why}: building the Python (pythonfmu) FMUs only; install a C compiler (e.g. apt install gcc) or fix CC "
+            "for the native FMUs")
 
 
 @dataclass(frozen=True)
@@ -322,9 +327,11 @@ def ensure_fmus(fmu_dir=DEFAULT_OUT, kinds=KIND_ORDER, joints=(2,), plants=("two
     """
     fmu_dir = Path(fmu_dir)
     if native and not native_available():
-        from .ccompiler import CompilerMissing
+        from .ccompiler import CompilerMissing, compiler_problem
 
-        raise CompilerMissing(NO_COMPILER_NOTE.split(":")[0] + ": the native FMUs cannot be built")
+        raise CompilerMissing(f"{compiler_problem() or 'fmpy FMI headers missing'}: the native FMUs cannot be built "
+                              "(install a C compiler, e.g. apt install gcc, or fix CC; without --native the pythonfmu "
+                              "FMUs need none)")
     specs = fmu_specs(joints, kinds, plants, reference, python=not native, native=(2,) if native else ())
     todo = [s for s in specs if not _is_current(s, fmu_dir)]
     built = []
@@ -349,7 +356,7 @@ def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=BUILD_ORDER, plants=True, pr
     if native is None:
         native = native_available()
         if not native and note:
-            note(NO_COMPILER_NOTE)
+            note(no_compiler_note())
     if start_values and not any(start_values_for(k, n, start_values) for k in kinds for n in joints):
         raise ValueError(f"the start values ({', '.join(sorted(start_values)[:4])}, ...) fit no controller of "
                          f"{', '.join(kinds)} for {', '.join(map(str, joints))} joints")

@@ -12,7 +12,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
-__all__ = ["CompilerMissing", "CompileError", "find_compiler", "compile_shared", "compile_program", "fmi_headers",
+__all__ = ["CompilerMissing", "CompileError", "find_compiler", "compiler_problem", "compile_shared", "compile_program", "fmi_headers",
            "CFLAGS"]
 
 CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-fvisibility=hidden",
@@ -27,16 +27,52 @@ class CompileError(RuntimeError):
     """The compiler refused the sources; the message holds its output."""
 
 
-def find_compiler() -> str | None:
-    """Path of the C compiler: ``$CC`` if set, else the first of cc, gcc, clang on PATH; None if there is none."""
+def _runs(path: str) -> str | None:
+    """None if ``path --version`` runs and exits 0, else what happened (one line)."""
+    try:
+        proc = subprocess.run([path, "--version"], capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return f"{path} --version failed: {' '.join(str(exc).split())}"
+    if proc.returncode != 0:
+        return f"{path} --version exited {proc.returncode}"
+    return None
+
+
+def _probe() -> tuple[str | None, str | None]:
+    """(compiler path, None) or (None, why there is none), for the current ``$CC`` and PATH."""
     env = os.environ.get("CC")
     if env:
-        return shutil.which(env)
+        path = shutil.which(env)
+        if path is None:
+            return None, f"CC = {env!r}: no such program on this machine"
+        why = _runs(path)
+        return (path, None) if why is None else (None, f"CC = {env!r} does not run as a C compiler ({why})")
     for name in ("cc", "gcc", "clang"):
         path = shutil.which(name)
-        if path:
-            return path
-    return None
+        if path and _runs(path) is None:
+            return path, None
+    return None, "no C compiler found (CC is not set; none of cc, gcc, clang on PATH runs)"
+
+
+_PROBED: dict = {}
+
+
+def _probed() -> tuple[str | None, str | None]:
+    key = (os.environ.get("CC"), os.environ.get("PATH"))
+    if key not in _PROBED:
+        _PROBED[key] = _probe()
+    return _PROBED[key]
+
+
+def find_compiler() -> str | None:
+    """Path of the C compiler: ``$CC`` if set, else the first of cc, gcc, clang on PATH that runs
+    (``--version`` exits 0); None if there is none (:func:`compiler_problem` says why)."""
+    return _probed()[0]
+
+
+def compiler_problem() -> str | None:
+    """Why there is no usable C compiler, naming the ``$CC`` value tried; None if there is one."""
+    return _probed()[1]
 
 
 def fmi_headers() -> Path:
@@ -58,7 +94,8 @@ def _run(cmd) -> None:
 def _compiler() -> str:
     cc = find_compiler()
     if cc is None:
-        raise CompilerMissing("no C compiler found (set CC, or install cc, gcc or clang): native FMUs need one")
+        raise CompilerMissing(f"{compiler_problem()}: the native FMUs need a C compiler (set CC, or install cc, gcc "
+                              "or clang)")
     return cc
 
 

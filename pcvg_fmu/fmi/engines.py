@@ -54,6 +54,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .joints import JointCountError
 from .ssp import COMPONENTS, REFERENCE_SIGNALS, export_ssp, read_ssp
 
 __all__ = ["ENGINES", "ORDERS", "run", "EngineRun", "EngineError", "EngineUnavailable", "OrderNotSupported",
@@ -162,8 +163,10 @@ def _constant_reference(models, loop, n) -> ConstantReference:
 
 def _check_loop(loop, models) -> int:
     """The loop's connections must be those export_ssp writes; returns n."""
+    from .joints import loop_joints
     from .ssp import _connections
 
+    loop_joints(loop.fmus["controller"], loop.fmus["plant"], loop.fmus.get("reference"), models=models)
     n = loop.n_joints
     want = _connections(n, "reference" in loop.fmus)
     if n == 0 or sorted(loop.connections) != sorted(want):
@@ -286,7 +289,10 @@ def run(engine: str, ssp_or_fmus, stop_time: float | None = None, step_size: flo
         if h > stop:
             raise ValueError(f"step size {h:g} s is longer than the stop time {stop:g} s")
         models = _models(loop)
-        n = _check_loop(loop, models)
+        try:
+            n = _check_loop(loop, models)
+        except JointCountError as exc:
+            raise JointCountError(f"{ssp_or_fmus if fmus is None else 'the loop'}: {exc}") from None
         steps = int(round(stop / h))
         if engine == "pcvg":
             data, stepping = _run_pcvg(loop, models, n, stop, h, order, out_csv, progress)

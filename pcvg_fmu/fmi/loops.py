@@ -163,8 +163,12 @@ def load_start_values(path) -> dict:
 def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: float = 1e-3, *,
              controller_values: dict | None = None, plant_values: dict | None = None, order: str = "gauss-seidel",
              out=None, progress=None, reference_fmu=None, reference_values: dict | None = None,
-             n_joints: int | None = None) -> ClosedLoopResult:
+             n_joints: int | None = None, reference_label: str | None = None) -> ClosedLoopResult:
     """`pcvg simulate`: any controller FMU on any plant FMU; writes ``out`` (CSV) when given.
+
+    Before anything runs, the joint counts of controller, plant and reference (FMU or Python reference, named
+    ``reference_label`` in a message) are compared (:func:`pcvg_fmu.fmi.joints.loop_joints`):
+    :class:`~pcvg_fmu.fmi.joints.JointCountError` names the parts that differ.
 
     Before the run, ``out``'s folder is checked writable (:class:`pcvg_fmu.io.InputError`
     otherwise) and an older ``out`` and ``<out>.incomplete.csv`` are removed,
@@ -184,6 +188,21 @@ def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: 
             raise InputError(f"{what} = {value!r}: must be a finite number > 0")
     if step_size > stop_time:
         raise InputError(f"step size {step_size:g} s is longer than the stop time {stop_time:g} s")
+    from fmpy import read_model_description
+
+    from .joints import loop_joints
+    from .start_values import check_start_values
+
+    paths = {"controller": controller_fmu, "plant": plant_fmu}
+    if reference_fmu is not None:
+        paths["reference"] = reference_fmu
+    models = {comp: read_model_description(str(p)) for comp, p in paths.items()}
+    n = loop_joints(controller_fmu, plant_fmu, reference_fmu if reference is None else reference,
+                    reference_label=reference_label, models=models)
+    check_start_values({"controller": controller_values, "plant": plant_values, "reference": reference_values},
+                       models, paths)
+    if n_joints is not None and n_joints != n:
+        raise InputError(f"n_joints = {n_joints}: the loop's FMUs have {n} joints")
     incomplete = None
     if out is not None:
         out = Path(out)
@@ -197,7 +216,7 @@ def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: 
         config = LoopConfig(controller_fmu, plant_fmu, reference, stop_time, step_size,
                             controller_params=controller_values, plant_params=plant_values, order=order,
                             label="simulate", reference_fmu=reference_fmu, reference_params=reference_values,
-                            n_joints=n_joints)
+                            n_joints=n)
         result = cosimulate_closed_loop(config, progress)
     except CosimError as exc:
         if incomplete is not None and exc.partial is not None and len(exc.partial):

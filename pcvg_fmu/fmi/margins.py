@@ -8,7 +8,7 @@ import functools
 import re
 from pathlib import Path
 
-__all__ = ["controller_values", "kind_of_fmu", "margins_of", "margins_text", "margins_section"]
+__all__ = ["controller_values", "kind_of_fmu", "margins_of", "margins_text", "margins_section", "step_report"]
 
 _IDENT = re.compile(r"^Pcvg([A-Za-z]+?)(\d+)(_fmi[23])?$")
 
@@ -93,3 +93,73 @@ def _margins_section(kind: str, n_joints: int, start_values: tuple) -> str:
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:      # documentation only: never fail a build
         text = f"not computed: {exc}"
     return "\n\nStability margins of the start values (pcvg margin):\n" + text
+
+
+def _sample_period(fmu, values: dict) -> float | None:
+    from fmpy import read_model_description
+
+    if "sample_period" in (values or {}):
+        return float(values["sample_period"])
+    md = read_model_description(str(fmu))
+    var = next((v for v in md.modelVariables if v.name == "sample_period"), None)
+    return float(var.start) if var is not None and var.start is not None else None
+
+
+def step_report(controller_fmu, values: dict | None, step: float,
+                order: str = "gauss-seidel") -> tuple[list[str], list[str]]:
+    """What the communication ``step`` means for ``controller_fmu``: ``(notes, warnings)``, printed before a run.
+
+    A controller FMU with a ``sample_period`` samples its inputs at each tick of it and holds ``tau``; with a
+    step of m sample periods the m samples of a step all see the measurement set before it and the plant gets
+    the last one's torque for the whole step, so the last sample acts on a measurement (m - 1) samples old.
+    That staleness, plus in a parallel (Jacobi) master one step of torque delay, is the loop's extra delay;
+    for our controller FMUs it is compared with the delay margin of :func:`margins_of` (the loop linearised
+    at the funnel's end), and a warning is given when it exceeds the margin.  A step that divides the sample
+    period gives the same torques as a step at the sample period (no note).
+    """
+    notes, warnings = [], []
+    values = dict(values or {})
+    ts = _sample_period(controller_fmu, values)
+    if ts is None or not ts > 0:
+        return notes, warnings
+    ratio = step / ts
+    m = round(ratio)
+    integer = abs(ratio - m) <= 1e-9 * max(1.0, ratio)
+    k = round(1.0 / ratio) if ratio < 1 else 1
+    divides = ratio < 1 and abs(1.0 / ratio - k) <= 1e-9 * k
+    stale = 0.0
+    if integer and m > 1:
+        stale = (m - 1) * ts
+        notes.append(f"communication step {step * 1e3:g} ms = {m} controller samples of {ts * 1e3:g} ms: the {m} "
+                     f"samples of each step see the measurement set before it and the plant gets the last one's torque "
+                     f"for the whole step, so the loop runs on measurements up to {stale * 1e3:g} ms old")
+    elif not integer and not divides:
+        lo, hi = int(ratio), int(ratio) + 1
+        stale = max(hi - 1, 0) * ts
+        notes.append(f"communication step {step * 1e3:g} ms is {ratio:.4g} controller samples of {ts * 1e3:g} ms, "
+                     f"neither a multiple nor a divisor: each step runs {lo} or {hi} samples, on the measurement set "
+                     "before it; the torques differ from those at the sample period")
+    if stale <= 0:          # at the sample period, or a divisor of it: the designed loop (a parallel master's
+        return notes, warnings    # one-step delay there is parallel_master_warning's)
+    delay = stale + (step if order == "jacobi" else 0.0)
+    found = kind_of_fmu(controller_fmu)
+    if found is None:
+        return notes, warnings
+    kind, n = found
+    try:
+        params, rows = margins_of(kind, n, controller_values(kind, n, controller_fmu, values))
+    except (ValueError, ArithmeticError, OSError):       # advice, not the run: a failure to compute stays silent
+        return notes, warnings
+    worst = min(rows, key=lambda r: r.delay_margin_s)
+    what = (f"measurements {stale * 1e3:g} ms old" if stale else "") + (
+        (" and " if stale else "") + f"the parallel master's one-step torque delay ({step * 1e3:g} ms)"
+        if order == "jacobi" else "")
+    if worst.delay_margin_s < delay:
+        warnings.append(f"warning: {what} exceed the loop's delay margin ({worst.delay_margin_s * 1e3:.3g} ms on "
+                        f"joint {worst.joint}, pcvg margin --controller {controller_fmu}): expect the loop to lose its "
+                        f"funnel; step at the sample period ({ts * 1e3:g} ms)"
+                        + (" in Gauss-Seidel order" if order == "jacobi" else ""))
+    else:
+        notes.append(f"{what}: within the loop's delay margin ({worst.delay_margin_s * 1e3:.3g} ms on joint "
+                     f"{worst.joint})")
+    return notes, warnings

@@ -110,13 +110,6 @@ def _variables(md) -> dict:
     return {v.name: v for v in md.modelVariables}
 
 
-def _joints(md, path) -> int:
-    n = sum(1 for v in md.modelVariables if v.causality == "output" and v.name.startswith("tau["))
-    if n == 0:
-        raise ValueError(f"{path}: no outputs tau[i]: not a controller FMU of this contract")
-    return n
-
-
 def _connections(n: int, with_reference: bool) -> list[tuple[str, str, str, str]]:
     """(start component, start variable, end component, end variable) of the loop of n joints."""
     out = []
@@ -142,34 +135,11 @@ def _check_connections(connections, models, paths) -> None:
 
 
 def _check_start_values(start_values, models, paths) -> dict:
-    """``{component: {name: float}}`` checked against the FMUs: known section, known and settable variable, finite."""
-    values = {}
-    for comp, section in dict(start_values or {}).items():
-        if comp not in COMPONENTS:
-            raise ValueError(f"start values: unknown section {comp!r}: expected 'controller', 'plant' or 'reference'")
-        if not section:
-            continue
-        if comp not in models:
-            raise ValueError(f"start values for {comp!r}, but the loop has no {comp} FMU")
-        variables = _variables(models[comp])
-        checked = {}
-        for name, value in dict(section).items():
-            v = variables.get(name)
-            if v is None:
-                close = [k for k in variables if k.partition("[")[0] == name.partition("[")[0]][:6]
-                hint = f" (did you mean {', '.join(close)}?)" if close else ""
-                raise ValueError(f"start values: {paths[comp]} has no variable {name!r}{hint}")
-            if v.causality not in ("parameter", "input") or v.variability == "constant":
-                raise ValueError(f"start values: {comp}.{name} is {v.causality}/{v.variability}: only parameters "
-                                 "and inputs take a start value")
-            if v.type != "Real":
-                raise ValueError(f"start values: {comp}.{name} is a {v.type}; the start values are Reals")
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"start values: {comp}.{name} = {value!r}: must be a finite number")
-            checked[name] = float(value)
-        if checked:
-            values[comp] = checked
-    return values
+    """``{component: {name: float}}`` checked against the FMUs (:func:`pcvg_fmu.fmi.start_values.check_start_values`;
+    an SSP's ``.ssv`` holds Reals)."""
+    from .start_values import check_start_values
+
+    return check_start_values(start_values, models, paths, reals_only=True)
 
 
 # ------------------------------------------------------------------ writing
@@ -267,6 +237,7 @@ def export_ssp(controller_fmu, plant_fmu, out, reference_fmu=None, start_values=
     PosixPath('loop.ssp')
     """
     from ..io import atomic_path
+    from .joints import loop_joints
 
     for what, value in (("step_size", step_size), ("stop_time", stop_time)):
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
@@ -277,7 +248,7 @@ def export_ssp(controller_fmu, plant_fmu, out, reference_fmu=None, start_values=
     if reference_fmu is not None:
         paths["reference"] = Path(reference_fmu)
     models = {comp: _model(p, comp) for comp, p in paths.items()}
-    n = _joints(models["controller"], paths["controller"])
+    n = loop_joints(paths["controller"], paths["plant"], paths.get("reference"), models=models)
     connections = _connections(n, reference_fmu is not None)
     _check_connections(connections, models, paths)
     values = _check_start_values(start_values, models, paths)

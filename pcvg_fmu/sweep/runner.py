@@ -145,7 +145,7 @@ def plan_sweep(controllers, axes, *, samples: int, design: str = "lhs", seed: in
     plant_values = {k: float(v) for k, v in (plant_values or {}).items()}
     plant = inspect_plant(plant_fmu, plant_values)
     n = plant.n_joints
-    ref = make_reference(reference, n)
+    ref = make_reference(reference, n, plant_fmu)
     step = float(step_size) if step_size is not None else None
     duration = float(duration if duration is not None else getattr(ref, "t_end", None) or DEFAULT_DURATION)
     if not (math.isfinite(duration) and duration > 0):

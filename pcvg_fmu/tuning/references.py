@@ -20,8 +20,9 @@ __all__ = ["make_reference", "reference_duration"]
 _ELFIN = re.compile(r"^elfin-case-(\d)$")
 
 
-def make_reference(text: str, n_joints: int):
-    """The reference named by ``text`` for ``n_joints`` joints; ValueError says what is wrong."""
+def make_reference(text: str, n_joints: int, plant=None):
+    """The reference named by ``text`` for ``n_joints`` joints (those of the ``plant`` FMU, named in a message);
+    ValueError says what is wrong (:class:`pcvg_fmu.fmi.joints.JointCountError` for a count that differs)."""
     from ..references.trajectories import ExpressionReference, PaperTwoLinkReference, TableReference
 
     text = text.strip()
@@ -44,8 +45,10 @@ def make_reference(text: str, n_joints: int):
     else:
         exprs = [e.strip() for e in text.split(";")]
         ref = ExpressionReference(exprs * n_joints if len(exprs) == 1 else exprs)
-    if ref.n_joints != n_joints:
-        raise ValueError(f"--reference {text}: {ref.n_joints} joints; the plant has {n_joints}")
+    from ..fmi.joints import check_joints, count_part, reference_part
+
+    check_joints(count_part(n_joints, "plant", str(plant) if plant is not None else "FMU"),
+                 reference_part(ref, f"--reference {text}"))
     return ref
 
 

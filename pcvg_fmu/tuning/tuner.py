@@ -362,7 +362,7 @@ def prepare(kind: str, plant_fmu, reference="paper", *, executor: Executor, orde
         raise InputError(f"{plant.path}: --payload needs the plant parameter {payload_parameter!r}; it has none "
                          "(name the plant's payload parameter with --payload-parameter)")
     ref_text = reference if isinstance(reference, str) else None
-    ref = make_reference(reference, n) if ref_text is not None else reference
+    ref = make_reference(reference, n, plant_fmu) if ref_text is not None else reference
     if getattr(ref, "n_joints", None) != n:
         raise InputError(f"reference: {getattr(ref, 'n_joints', None)} joints; the plant has {n}")
 

@@ -1,0 +1,93 @@
+"""Start values checked against the FMUs they are for, before anything runs.
+
+A start value the FMU would refuse (an unknown name, an output, a value outside the variable's declared
+``min``/``max``, or for our controller FMUs a value the law's parameter rules refuse, such as ``b0[1] = 0``)
+is an input error: :class:`pcvg_fmu.io.InputError`, one line naming the FMU file, the variable, the value and
+the rule, so that the command line exits 2 before the run instead of 1 when the FMU refuses it in its
+initialisation.
+"""
+from __future__ import annotations
+
+import math
+
+from ..io import InputError
+
+__all__ = ["check_start_values"]
+
+COMPONENTS = ("controller", "plant", "reference")
+
+
+def _bound(text):
+    try:
+        return float(text) if text is not None else None
+    except (TypeError, ValueError):
+        return None
+
+
+def _controller_rules(path, values: dict, md) -> None:
+    """Our controller FMUs: the law's own parameter rules (:func:`pcvg_fmu.core.controllers.registry.params_from_flat`)."""
+    from .margins import kind_of_fmu
+
+    found = kind_of_fmu(path)
+    if found is None:
+        return
+    kind, n = found
+    from ..core.controllers.registry import params_from_flat
+
+    flat = {v.name: float(v.start) for v in md.modelVariables
+            if v.causality == "parameter" and v.type in ("Real", "Float64") and v.start is not None}
+    flat.update(values)
+    try:
+        params_from_flat(kind, n, flat)
+    except (ValueError, TypeError) as exc:
+        raise InputError(f"start values: {path}: {' '.join(str(exc).split())}") from None
+
+
+def check_start_values(start_values, models: dict, paths: dict, reals_only: bool = False) -> dict:
+    """``{component: {name: float}}`` checked against the FMUs; returns the sections that hold values.
+
+    ``models``: fmpy model descriptions by component; ``paths``: the FMU files by component (for messages).
+    Each name must be a parameter or an input of its FMU (not constant), the value a finite number (an
+    integer for an Integer or Boolean variable) within the variable's ``min`` .. ``max``; our controller FMUs'
+    values must also pass the law's parameter rules.  ``reals_only``: refuse non-Real variables (an SSP's
+    ``.ssv`` written by :mod:`pcvg_fmu.fmi.ssp` holds Reals).
+    """
+    values = {}
+    for comp, section in dict(start_values or {}).items():
+        if comp not in COMPONENTS:
+            raise InputError(f"start values: unknown section {comp!r}: expected 'controller', 'plant' or 'reference'")
+        if not section:
+            continue
+        if comp not in models:
+            raise InputError(f"start values for {comp!r}, but the loop has no {comp} FMU")
+        variables = {v.name: v for v in models[comp].modelVariables}
+        checked = {}
+        for name, value in dict(section).items():
+            v = variables.get(name)
+            if v is None:
+                close = [k for k in variables if k.partition("[")[0] == name.partition("[")[0]][:6]
+                hint = f" (did you mean {', '.join(close)}?)" if close else ""
+                raise InputError(f"start values: {paths[comp]} has no variable {name!r}{hint}")
+            if v.causality not in ("parameter", "input") or v.variability == "constant":
+                raise InputError(f"start values: {paths[comp]}: {comp}.{name} is {v.causality}/{v.variability}: only "
+                                 "parameters and inputs take a start value")
+            if reals_only and v.type not in ("Real", "Float64"):
+                raise InputError(f"start values: {paths[comp]}: {comp}.{name} is a {v.type}; the start values are Reals")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InputError(f"start values: {paths[comp]}: {comp}.{name} = {value!r}: must be a finite number")
+            if v.type in ("Integer", "Boolean", "Int32", "Int64", "UInt32", "UInt64") and value != int(value):
+                raise InputError(f"start values: {paths[comp]}: {comp}.{name} = {value!r}: {v.type} must be a whole number")
+            checked[name] = float(value)
+        if not checked:
+            continue
+        if comp == "controller":            # the law's own rule first: its message says why (b0 > 0, mu_inf < mu0)
+            _controller_rules(paths[comp], checked, models[comp])
+        for name, value in checked.items():
+            v = variables[name]
+            lo, hi = _bound(v.min), _bound(v.max)
+            if (lo is not None and value < lo) or (hi is not None and value > hi):
+                rng = f"{'' if lo is None else f'{lo:g}'} .. {'' if hi is None else f'{hi:g}'}"
+                raise InputError(f"start values: {paths[comp]}: {comp}.{name} = {value:g}: outside its declared range "
+                                 f"{rng}")
+        values[comp] = checked
+    return values
