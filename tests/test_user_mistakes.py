@@ -173,3 +173,21 @@ def test_pcvg_build_builds_the_saturation_aware_fmus_it_documents(tmp_path):
                  "PcvgPpcVgfeso2.fmu", "PcvgAdrc2.fmu", "PcvgPid2.fmu", "TwoLinkArm.fmu"):
         assert name in built, (name, sorted(built))
         assert (tmp_path / "fmus" / name).is_file()
+
+
+def test_an_ssp_archive_whose_fmus_differ_in_joints_is_refused(fmu_dir, tmp_path):
+    """An archive edited by hand (its plant swapped for the six-joint arm) is checked as the FMUs are."""
+    import zipfile
+
+    from pcvg_fmu.fmi.ssp import export_ssp
+
+    good = export_ssp(fmu_dir / "PcvgPid2_fmi2.fmu", fmu_dir / "TwoLinkArm_fmi2.fmu", tmp_path / "good.ssp")
+    bad = tmp_path / "swapped.ssp"
+    with zipfile.ZipFile(good) as zin, zipfile.ZipFile(bad, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item)
+            if item.filename == "resources/TwoLinkArm_fmi2.fmu":
+                data = (fmu_dir / "Elfin3Arm_fmi2.fmu").read_bytes()
+            zout.writestr(item, data)
+    r = _pcvg("simulate", "--ssp", bad, "--stop-time", 0.1, "--out", tmp_path / "x.csv", cwd=tmp_path)
+    _refused(r, f"{bad}: joint counts differ", "has 2 joints", "has 6")
