@@ -131,9 +131,9 @@ def test_a_run_stops_when_its_monitor_says_so(two_link):
     (["--funnel", "0.5,0.01,-4,1,1"], "l = -4: must be > 0"),
     (["--funnel", "0.5,x,4,1,1"], "expected numbers separated by commas"),
     (["--budget", "0"], "--budget 0: must be >= 1"),
-    (["--set", "plant.no_such_parameter=1"], "the plant has no parameter 'no_such_parameter'"),
+    (["--set", "plant.no_such_parameter=1"], "TwoLinkArm_fmi2.fmu has no variable 'no_such_parameter'"),
     (["--payload", "2"], "--payload needs the plant parameter 'payload_mass'"),
-    (["--reference", "0.1*sin(t);0.2*t;t"], "3 joints; the plant has 2"),
+    (["--reference", "0.1*sin(t);0.2*t;t"], "has 2 joints, reference --reference 0.1*sin(t);0.2*t;t has 3"),
     (["--duration", "0.5"], "the funnel settles at t_s = 0.749 s"),
 ])
 def test_bad_input_exits_2_with_one_line(argv, message, two_link, tmp_path, capsys):
@@ -150,7 +150,7 @@ def test_bad_input_exits_2_with_one_line(argv, message, two_link, tmp_path, caps
 def test_a_plant_without_tau_and_q_exits_2(fmu_dir, tmp_path, capsys):
     code = run(_args("--controller", "pid", "--plant", str(fmu_dir / "PcvgPid2_fmi2.fmu"), "--reference", "paper",
                      "--out", str(tmp_path / "t.json")))
-    assert code == 2 and "a plant FMU needs inputs tau[i] and outputs q[i], dq[i]" in capsys.readouterr().err
+    assert code == 2 and "PcvgPid2_fmi2.fmu: the plant FMU has no inputs tau[i]" in capsys.readouterr().err
 
 
 def test_an_error_outside_the_funnel_at_start_is_reported(two_link, tmp_path, capsys):

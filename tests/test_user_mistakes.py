@@ -191,3 +191,18 @@ def test_an_ssp_archive_whose_fmus_differ_in_joints_is_refused(fmu_dir, tmp_path
             zout.writestr(item, data)
     r = _pcvg("simulate", "--ssp", bad, "--stop-time", 0.1, "--out", tmp_path / "x.csv", cwd=tmp_path)
     _refused(r, f"{bad}: joint counts differ", "has 2 joints", "has 6")
+
+
+def test_tune_and_sweep_refuse_bad_start_values_before_any_run(fmu_dir, tmp_path):
+    plant = fmu_dir / "TwoLinkArm_fmi2.fmu"
+    r = _pcvg("tune", "--controller", "pid", "--plant", plant, "--reference", "paper", "--budget", 2, "--duration", 1,
+              "--set", "controller.kp[1]=-1", "--out", tmp_path / "t.json", cwd=tmp_path)
+    _refused(r, "kp[1] = -1.0: must be >= 0")
+    r = _pcvg("tune", "--controller", "pid", "--plant", plant, "--reference", "paper", "--budget", 2, "--duration", 1,
+              "--set", "plant.q0[1]=1e9", "--out", tmp_path / "t.json", cwd=tmp_path)
+    _refused(r, f"{plant}: plant.q0[1] = 1e+09: outside its declared range")
+    r = _pcvg("sweep", "--controllers", "pid", "--vary", "payload=0:1", "--samples", 2, "--plant", plant,
+              "--duration", 1, "--fmu-dir", fmu_dir, "--set", "controller.kp[1]=-1", "--out", tmp_path / "sw",
+              cwd=tmp_path)
+    _refused(r, "kp[1] = -1.0: must be >= 0")
+    assert not (tmp_path / "t.json").exists() and not (tmp_path / "sw" / "runs.csv").exists()

@@ -12,7 +12,7 @@ import math
 
 from ..io import InputError
 
-__all__ = ["check_start_values"]
+__all__ = ["check_start_values", "check_law_values", "check_fmu_values"]
 
 COMPONENTS = ("controller", "plant", "reference")
 
@@ -91,3 +91,26 @@ def check_start_values(start_values, models: dict, paths: dict, reals_only: bool
                                  f"{rng}")
         values[comp] = checked
     return values
+
+
+def check_law_values(kind: str, n_joints: int, values: dict | None, label: str) -> None:
+    """Controller values for a law of ``kind`` (``pcvg tune``, ``pcvg sweep``: the FMU is chosen later) checked by
+    the law's own rules over its defaults; :class:`~pcvg_fmu.io.InputError` naming ``label`` otherwise."""
+    from ..core.controllers.registry import default_params, params_from_flat
+    from ..core.params import flat_params
+
+    if not values:
+        return
+    try:
+        params_from_flat(kind, n_joints, {**flat_params(default_params(kind, n_joints)), **values})
+    except (ValueError, TypeError) as exc:
+        raise InputError(f"{label}: {kind}: {' '.join(str(exc).split())}") from None
+
+
+def check_fmu_values(path, section: str, values: dict | None) -> None:
+    """Start values for the one FMU at ``path`` (in the role ``section``), checked as :func:`check_start_values`."""
+    if not values:
+        return
+    from fmpy import read_model_description
+
+    check_start_values({section: values}, {section: read_model_description(str(path))}, {section: path})

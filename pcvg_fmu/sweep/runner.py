@@ -129,6 +129,7 @@ def plan_sweep(controllers, axes, *, samples: int, design: str = "lhs", seed: in
     from ..fmi.build import ensure_fmus, native_available
     from ..fmi.loops import DEFAULT_FMU_DIR, plant_path
     from ..tuning.plant import inspect_plant
+    from ..fmi.start_values import check_fmu_values
     from ..tuning.references import make_reference
     from ..tuning.tuner import _controller_start_values, parse_funnel, resolve_controller_fmu
 
@@ -157,6 +158,8 @@ def plan_sweep(controllers, axes, *, samples: int, design: str = "lhs", seed: in
         path = resolve_controller_fmu(kind, n, None, fmu_dir, log=log)
         cfmus.append(str(path))
         bases[kind] = _controller_start_values(path, kind, n)
+        check_fmu_values(path, "controller", given)          # the user's values, before any run
+    check_fmu_values(plant_fmu, "plant", plant_values)
     if funnel is None:
         ppc = bases.get("ppc_vgfeso")
         if ppc is None:

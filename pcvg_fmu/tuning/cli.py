@@ -143,6 +143,18 @@ def _summary(result) -> str:
     return "\n".join(lines)
 
 
+def _check_values(args, kind, controller_values, plant_values, experiment_values) -> None:
+    """The start values against the plant FMU and the law's rules, before anything runs (InputError)."""
+    from ..fmi.joints import fmu_part
+    from ..fmi.start_values import check_fmu_values, check_law_values
+    from ..io import check_fmu_file
+
+    check_fmu_file(args.plant)
+    check_fmu_values(args.plant, "plant", plant_values)
+    check_fmu_values(args.plant, "plant", experiment_values)
+    check_law_values(kind, fmu_part(args.plant, "plant").n, controller_values, "--set/--start-values")
+
+
 def run(args) -> int:
     """Run ``pcvg tune`` for parsed ``args``; returns the exit code (errors are printed, not raised)."""
     from concurrent.futures import BrokenExecutor
@@ -170,6 +182,7 @@ def run(args) -> int:
             parse_funnel(funnel, 1)                      # the rules, before anything runs
         check_writable_folder(Path(args.out).parent)
         controller_values, plant_values, experiment_values = _start_values(args)
+        _check_values(args, kind, controller_values, plant_values, experiment_values)
         friction = None if args.no_friction_model else (args.friction or "identify")
         result = tune(kind, args.plant, args.reference, order=args.order, payloads=args.payload,
                       payload_parameter=args.payload_parameter, budget=args.budget, workers=args.workers,
