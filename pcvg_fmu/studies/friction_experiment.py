@@ -5,7 +5,9 @@ position span, ramp down; the same span back at -v) under a PI velocity loop
 on the plant's measured velocity; the other joints hold their start
 positions under a PID position loop.  The applied torque and the measured
 position are logged as the CSV that :func:`pcvg_fmu.identification.identify_friction`
-reads (columns ``t``, ``q``, ``tau`` -- one joint).
+reads (columns ``t``, ``q``, ``tau`` -- one joint).  The plant is never rewound: each experiment is one
+continuous run on a fresh instance (experiments that do return a plant to its start use
+:mod:`pcvg_fmu.fmi.rewind`).
 """
 from __future__ import annotations
 

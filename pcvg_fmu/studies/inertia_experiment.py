@@ -3,8 +3,12 @@
 The plant is a black box with inputs ``tau[i]`` and outputs ``dq[i]`` (and parameters ``q0[i]``,
 ``dq0[i]`` for the pose, as the plants of this project have).  From the state at rest at the pose, each
 joint gets three pulses of each sign (amplitudes a, 2a, 3a) for ``duration`` seconds while the other joints
-get none; the FMU is rolled back to the rest state (setFMUstate) between pulses.  The estimation is
-:func:`pcvg_fmu.identification.inertia.inertia_from_pulses`.
+get none; every pulse starts from that rest state, returned to the way :mod:`pcvg_fmu.fmi.rewind` decides
+(setFMUstate where the FMU declares it and the first pulse repeated after it gives the same bits, else a
+fresh instance per pulse: ``rewind`` in the result says which).  The estimation is
+:func:`pcvg_fmu.identification.inertia.inertia_from_pulses`; where its pulses disagree with each other
+beyond :data:`~pcvg_fmu.identification.inertia.PULSE_SPREAD_TOLERANCE` (the +-1, 2, 3 x pulses are a
+linearity check), :class:`pcvg_fmu.io.InputError` refuses the estimate with the figures.
 
 The default amplitude per joint is 20 % of the plant's ``effort_limit[i]`` (or ``torque_limit[i]``) when
 it has one, else 20 N m: large against friction, so that its Coulomb part is the same in every pulse of a
@@ -15,9 +19,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..fmi.master import Cosimulation
-from ..identification.inertia import inertia_from_pulses
+from ..fmi.rewind import Rewind
+from ..identification.inertia import PULSE_SPREAD_TOLERANCE, inertia_from_pulses
+from ..io import InputError
 
-__all__ = ["identify_inertia", "DEFAULT_DURATION", "DEFAULT_STEP"]
+__all__ = ["identify_inertia", "check_pulse_agreement", "DEFAULT_DURATION", "DEFAULT_STEP"]
 
 DEFAULT_DURATION = 2e-3
 DEFAULT_STEP = 1e-4
@@ -34,11 +40,15 @@ def _plant_layout(md):
 
 
 def identify_inertia(plant_fmu, pose=None, pulse=None, duration: float = DEFAULT_DURATION,
-                     step: float = DEFAULT_STEP, plant_values: dict | None = None, progress=None) -> dict:
+                     step: float = DEFAULT_STEP, plant_values: dict | None = None, progress=None,
+                     check: bool = True) -> dict:
     """Estimate M(pose) of ``plant_fmu`` from torque pulses; returns the estimate and the experiment's figures.
 
     ``pose``: joint angles (default: the plant's ``q0`` start values); ``pulse``: base amplitude per joint
-    (N m; a number or n numbers; default 20 % of the effort limit, else 20).
+    (N m; a number or n numbers; default 20 % of the effort limit, else 20).  ``rewind`` in the result:
+    how the plant went back to rest between pulses (``"fmu-state"`` or ``"re-instantiate"``), and why.
+    With ``check`` (default), pulses that disagree beyond the tolerance raise :class:`~pcvg_fmu.io.InputError`
+    (:func:`check_pulse_agreement`).
     """
     from fmpy import read_model_description
 
@@ -68,26 +78,64 @@ def identify_inertia(plant_fmu, pose=None, pulse=None, duration: float = DEFAULT
     torque = [0.0] * n
     amplitudes = np.array([[m * base[j] for m in MULTIPLES] for j in range(n)])
     responses = np.empty((n, len(MULTIPLES), n))
-    with Cosimulation(step) as sim:
-        # the block first: in each macro step the plant then gets this step's torque (Gauss-Seidel order)
-        sim.add_block("pulse", lambda t, _: list(torque), inputs=[], outputs=[f"tau[{i}]" for i in range(1, n + 1)])
-        sim.add_fmu("plant", plant_fmu, values)
-        for i in range(1, n + 1):
-            sim.connect(f"pulse.tau[{i}]", f"plant.tau[{i}]")
-        sim.initialize()
-        rest = sim.get_state()
-        pose_used = sim.get("plant", [f"q[{i}]" for i in range(1, n + 1)])
-        total, done = n * len(MULTIPLES), 0
+    pose_used = []
+    q_names = [f"q[{i}]" for i in range(1, n + 1)]
+    dq_names = [f"dq[{i}]" for i in range(1, n + 1)]
+
+    def open_loop():
+        sim = Cosimulation(step)
+        try:
+            # the block first: in each macro step the plant then gets this step's torque (Gauss-Seidel order)
+            sim.add_block("pulse", lambda t, _: list(torque), inputs=[], outputs=[f"tau[{i}]" for i in range(1, n + 1)])
+            sim.add_fmu("plant", plant_fmu, values)
+            for i in range(1, n + 1):
+                sim.connect(f"pulse.tau[{i}]", f"plant.tau[{i}]")
+            sim.initialize()
+            if not pose_used:
+                pose_used.extend(sim.get("plant", q_names))
+        except BaseException:
+            sim.close()
+            raise
+        return sim
+
+    def pulse(sim):
+        sim.run(sim.time + duration)
+        return np.array(sim.get("plant", dq_names + q_names))
+
+    total, done = n * len(MULTIPLES), 0
+    with Rewind(open_loop) as rewind:
         for j in range(n):
             for m, amp in enumerate(amplitudes[j]):
-                sim.set_state(rest)
                 torque[:] = [0.0] * n
                 torque[j] = amp
-                sim.run(duration)
-                responses[j, m] = sim.get("plant", [f"dq[{i}]" for i in range(1, n + 1)])
+                responses[j, m] = rewind.run(pulse)[:n]
                 done += 1
                 if progress:
                     progress(done, total)
-        sim.free_state(rest)
-    est = inertia_from_pulses(amplitudes, responses, duration)
-    return {"pose": pose_used, "pulse": base, "duration": duration, "step": step, **est}
+    est = {"pose": pose_used, "pulse": base, "duration": duration, "step": step,
+           **inertia_from_pulses(amplitudes, responses, duration),
+           "rewind": rewind.mode, "rewind_reason": rewind.reason, "instances": rewind.loads,
+           "pulse_spread_tolerance": PULSE_SPREAD_TOLERANCE}
+    if check:
+        check_pulse_agreement(est, plant_fmu)
+    return est
+
+
+def check_pulse_agreement(est: dict, plant_fmu, tolerance: float = PULSE_SPREAD_TOLERANCE) -> None:
+    """:class:`~pcvg_fmu.io.InputError` naming ``plant_fmu``, the joint and the figures where the pulses of
+    :func:`identify_inertia`'s estimate ``est`` disagree beyond ``tolerance`` (their ``pulse_spread``)."""
+    spread = np.asarray(est["pulse_spread"], dtype=float)
+    bad = [j for j in range(len(spread)) if not spread[j] <= tolerance]
+    if not bad:
+        return
+    j = max(bad, key=lambda k: spread[k] if np.isfinite(spread[k]) else np.inf)
+    steps = ", ".join(f"{lab} {m:.4g}" for lab, m in zip(est["step_labels"][j], est["step_inertia"][j]))
+    others = f" (also joint{'s' if len(bad) > 2 else ''} {', '.join(str(k + 1) for k in bad if k != j)})" \
+        if len(bad) > 1 else ""
+    raise InputError(
+        f"the torque pulses on {plant_fmu}, joint {j + 1}, disagree: the apparent inertia 1/(M^-1)_{j + 1}{j + 1} "
+        f"of the steps between pulses (x pulse) is {steps} kg m^2, a spread of {spread[j]:.1%} around the fit "
+        f"M_{j + 1}{j + 1} = {est['M_diag'][j]:.4g} kg m^2 (+/- mismatch {est['sign_mismatch'][j]:.1%}), beyond "
+        f"the tolerance {tolerance:.0%} of a rigid body's linear response{others}; plant returned to rest by "
+        f"{est.get('rewind') or 'unknown'}: no b0 from this experiment (a non-linear drive, a joint held by "
+        "stiction, or a plant that does not return to rest: pulses of another size, or give b0 yourself)")

@@ -19,7 +19,10 @@ Two things live here, for ``pcvg tune`` and for the sweeps that will reuse them:
     :data:`RESET_PROBE_STEPS` steps after a rewind and must give the same rows bit for bit.  An FMU
     that cannot (no ``canGetAndSetFMUstate``, a pythonfmu FMU, whose restored state does not include
     its initialisation phase, or a failed probe) is freed and instantiated again for every run
-    instead.  :attr:`LoadedLoop.reset_mode` says which.
+    instead.  :attr:`LoadedLoop.reset_mode` says which.  The rules and the modes' names are those of
+    :mod:`pcvg_fmu.fmi.rewind` (:func:`~pcvg_fmu.fmi.rewind.may_take_state` for a state taken before
+    initialisation, :func:`~pcvg_fmu.fmi.rewind.same_bits` for the probe), the one way every experiment
+    on a user's plant returns it to its start.
 
 Example
 -------
@@ -38,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..fmi.master import Cosimulation, CosimError
+from ..fmi.rewind import FMU_STATE, NO_PHASE_IN_STATE, RE_INSTANTIATE, may_take_state, same_bits
 
 __all__ = ["Executor", "LoopSpec", "LoadedLoop", "LoopRun", "loaded_loop", "run_loop", "close_loops",
            "loop_statistics", "RESET_PROBE_STEPS"]
@@ -47,7 +51,7 @@ RESET_PROBE_STEPS = 50
 #: Loaded loops a process keeps (least recently used ones beyond this are closed).
 MAX_LOADED_SPECS = 4
 #: FMUs whose restored state does not include their initialisation phase (by ``generationTool``).
-_NO_PHASE_IN_STATE = ("PythonFMU",)
+_NO_PHASE_IN_STATE = NO_PHASE_IN_STATE
 
 
 # ------------------------------------------------------------------------------------------ the executor
@@ -217,11 +221,7 @@ class _ReusableCosimulation(Cosimulation):
 
 
 def _restores_phase(md) -> bool:
-    cs = md.coSimulation
-    if cs is None or not cs.canGetAndSetFMUstate:
-        return False
-    tool = md.generationTool or ""
-    return not any(tool.startswith(t) for t in _NO_PHASE_IN_STATE)
+    return may_take_state(md, before_initialisation=True)
 
 
 class LoadedLoop:
@@ -266,13 +266,13 @@ class LoadedLoop:
                           for name, inst in (("controller", ctrl), ("plant", plant))}
         self._sim, self._initial, self._fresh = sim, None, True
         self.loads += 1
-        if self.reset_mode != "re-instantiate" and all(_restores_phase(i.model_description) for i in (ctrl, plant)):
+        if self.reset_mode != RE_INSTANTIATE and all(_restores_phase(i.model_description) for i in (ctrl, plant)):
             try:
                 self._initial = sim.get_state()
             except CosimError:
                 self._initial = None
         if self._initial is None:
-            self.reset_mode = "re-instantiate"
+            self.reset_mode = RE_INSTANTIATE
 
     def _drop(self) -> None:
         sim, self._sim, self._initial = self._sim, None, None
@@ -357,20 +357,20 @@ class LoadedLoop:
     def _probe(self, reference, params, first: LoopRun) -> None:
         """Rewind, run the first :data:`RESET_PROBE_STEPS` steps again, compare bitwise; set :attr:`reset_mode`."""
         if self._initial is None:
-            self.reset_mode = "re-instantiate"
+            self.reset_mode = RE_INSTANTIATE
             return
         k = min(RESET_PROBE_STEPS, len(first.t))
         ok = False
         try:
             self._start(reference, params)
             rows = _columns(self._sim.run(k * self.spec.step_size), self.spec.n_joints)
-            ok = all(np.array_equal(a, b[:k]) for a, b in zip(rows, (first.t, first.q, first.q_ref, first.tau)))
+            ok = same_bits(list(rows), [b[:k] for b in (first.t, first.q, first.q_ref, first.tau)])
         except CosimError:
             ok = False
         if ok:
-            self.reset_mode = "fmu-state"
+            self.reset_mode = FMU_STATE
         else:
-            self.reset_mode = "re-instantiate"
+            self.reset_mode = RE_INSTANTIATE
             self._drop()
 
 

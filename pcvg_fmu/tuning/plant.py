@@ -7,7 +7,8 @@ The plant is a black box: any FMI 2.0 co-simulation FMU with inputs ``tau[i]`` a
 * torque limits: its ``torque_limit[i]`` or ``effort_limit[i]`` parameters (start values, or the
   user's plant values), else none (the controller FMU's start values then stay);
 * b0 = 1/M_ii at the start pose (:func:`pcvg_fmu.studies.inertia_experiment.identify_inertia`: torque
-  pulses from rest);
+  pulses from rest, the plant returned to rest as :mod:`pcvg_fmu.fmi.rewind` decides; pulses that disagree
+  beyond their tolerance stop the tuning with :class:`~pcvg_fmu.io.InputError` before any search);
 * the friction model (PPC-VGFESO only): the paper's Section 5.2 procedure joint by joint, the
   constant-velocity runs of :mod:`pcvg_fmu.studies.friction_experiment` (:func:`run_experiment`: its
   profile and loops, with a hold gain per joint) then :func:`pcvg_fmu.identification.identify_friction`,
@@ -104,6 +105,8 @@ def identify_b0(plant: PlantInfo, plant_values: dict) -> dict:
 
     try:
         est = identify_inertia(plant.path, None, plant_values=plant_values)
+    except InputError:
+        raise                         # the pulses disagree: the refusal names the plant, joint and figures
     except ValueError as exc:
         raise InputError(f"{plant.path}: inertia identification failed: {exc}") from None
     b0 = np.asarray(est["b0"], dtype=float)
@@ -111,7 +114,10 @@ def identify_b0(plant: PlantInfo, plant_values: dict) -> dict:
         raise InputError(f"{plant.path}: inertia identification gave b0 = {b0.tolist()} (not finite and > 0): "
                          "give b0 with --set controller.b0[i]=VALUE")
     return {"b0": b0.tolist(), "M_diag": np.asarray(est["M_diag"]).tolist(), "pose": list(est["pose"]),
-            "method": "identify_inertia: torque pulses from rest at the start pose"}
+            "method": "identify_inertia: torque pulses from rest at the start pose",
+            "rewind": est["rewind"], "rewind_reason": est["rewind_reason"],
+            "pulse_spread": np.asarray(est["pulse_spread"]).tolist(),
+            "pulse_spread_tolerance": est["pulse_spread_tolerance"]}
 
 
 def friction_experiment_for(joint: int, m_diag, base=None):
@@ -170,4 +176,5 @@ def identify_friction_model(plant: PlantInfo, plant_values: dict, m_diag, execut
         f["used"] = used
         gamma.append(f["gamma"] if used else [0.0] * 6)
     return {"source": "identified: pcvg experiment friction + identify-friction on each joint",
+            "rewind": "none: one continuous run per joint, each on a fresh instance of the plant",
             "speeds_rad_s": list(FRICTION_SPEEDS), "min_r2": MIN_FRICTION_R2, "joints": fits, "gamma": gamma}
