@@ -82,7 +82,7 @@ def test_identify_inertia_cli_gives_the_true_inertia_on_a_plant_that_cannot_rewi
 
 @pytest.mark.parametrize("flavour, mode, why", [
     ("no-state", RE_INSTANTIATE, "does not declare canGetAndSetFMUstate"),
-    ("false-state", RE_INSTANTIATE, "differs from it: the FMU does not restore its state"),
+    ("false-state", RE_INSTANTIATE, "differs from it: an FMU does not restore its state"),
     ("good", FMU_STATE, "gave the same bits"),
 ])
 def test_the_experiment_says_how_it_returned_the_plant_to_rest(plants, flavour, mode, why):
@@ -168,3 +168,28 @@ def test_tune_on_a_plant_without_fmu_state_uses_the_true_b0_and_says_how(plants,
     assert report["b0"]["b0"][0] == pytest.approx(1 / INERTIA, rel=0.01)
     assert report["b0"]["rewind"] == RE_INSTANTIATE and report["reset_between_runs"] == RE_INSTANTIATE
     assert report["b0"]["pulse_spread_tolerance"] == PULSE_SPREAD_TOLERANCE
+
+
+def test_a_failed_tuning_run_discards_the_rewound_pair_and_the_next_run_starts_clean(fmu_dir):
+    """The executor's loaded pair on :class:`~pcvg_fmu.fmi.rewind.Rewind`: a run that fails (a bad start value)
+    leaves no trace; the next run gets a new instance, its start state taken again, and the first run's bits."""
+    from pcvg_fmu.core.params import flat_params, paper_ppc_params
+    from pcvg_fmu.references.trajectories import PaperTwoLinkReference
+    from pcvg_fmu.tuning.executor import LoadedLoop, LoopSpec
+
+    ctrl, plant = fmu_dir / "PcvgPpcVgfeso2_fmi2.fmu", fmu_dir / "TwoLinkArm_fmi2.fmu"
+    if not ctrl.exists() or not plant.exists():
+        pytest.skip("native FMUs not built (no C compiler)")
+    values = dict(flat_params(paper_ppc_params()), observer_start=1.0)
+    ref = PaperTwoLinkReference()
+    loop = LoadedLoop(LoopSpec(str(ctrl), str(plant), 2))
+    try:
+        first = loop.run(ref, values, {}, 0.1)
+        assert loop.reset_mode == FMU_STATE and loop.loads == 1
+        bad = loop.run(ref, dict(values, sample_period=-1.0), {}, 0.1)
+        again = loop.run(ref, values, {}, 0.1)
+    finally:
+        loop.close()
+    assert bad.error and "sample_period" in bad.error and len(bad.t) == 0
+    assert again.error is None and loop.reset_mode == FMU_STATE and loop.loads == 2 and loop.runs == 3
+    assert same_bits([first.t, first.q, first.tau], [again.t, again.q, again.tau])

@@ -71,16 +71,21 @@ class Rewind:
     Parameters
     ----------
     open_loop : callable
-        ``open_loop() -> Cosimulation``: a new Cosimulation with the FMUs added, connected and initialised
-        at the experiment's start (the same start values every time).  Called once in ``"fmu-state"``
-        mode, once per run in ``"re-instantiate"`` mode.
+        ``open_loop() -> Cosimulation``: a new Cosimulation with the FMUs added and connected, at the
+        experiment's start (the same start values every time): initialised, or, with
+        ``before_initialisation``, not yet (each run then initialises it with its own start values).
+        Called once in ``"fmu-state"`` mode, once per run in ``"re-instantiate"`` mode.
+    before_initialisation : bool
+        The start is the instantiated, not yet initialised loop (:func:`may_take_state`).
 
     Use :meth:`run` for each run, as a context manager or with :meth:`close`.  :attr:`mode` is None until
-    the first run, then ``"fmu-state"`` or ``"re-instantiate"``; :attr:`reason` says why.
+    the first run, then ``"fmu-state"`` or ``"re-instantiate"``; :attr:`reason` says why; :attr:`loads`
+    counts the instances made.
     """
 
-    def __init__(self, open_loop):
+    def __init__(self, open_loop, before_initialisation: bool = False):
         self._open = open_loop
+        self.before_initialisation = before_initialisation
         self._sim: Cosimulation | None = None
         self._start = None
         self.mode: str | None = None
@@ -92,60 +97,104 @@ class Rewind:
         self.loads += 1
         return sim
 
-    def run(self, experiment):
-        """``experiment(sim)`` from the start; returns what it returns (compared by :func:`same_bits` in the
-        probe, so it should be the run's outputs: numbers or arrays)."""
+    def run(self, experiment, probe=None):
+        """``experiment(sim)`` from the start; returns what it returns.
+
+        ``probe(sim, first) -> bool``, on the first run only, after setFMUstate back to the start: whether
+        the FMUs came back (default: the experiment again, its result equal to ``first`` by
+        :func:`same_bits`; so ``experiment`` should return the run's outputs).  An exception in a run
+        discards that instance (the next run gets a fresh one) and is raised.
+        """
         if self.mode is None:
-            return self._first(experiment)
+            return self._first(experiment, probe)
         if self.mode == FMU_STATE:
-            self._sim.set_state(self._start)
-            return experiment(self._sim)
-        sim = self._load()
+            rewind = False
+            if self._sim is None:                  # discarded after a failure (or closed): a new instance
+                sim = self._load()
+                try:
+                    self._start = sim.get_state()
+                except CosimError:
+                    self.mode, self.reason = RE_INSTANTIATE, "getFMUstate failed on a new instance"
+                    return self._fresh_run(experiment, sim)
+                self._sim = sim
+            else:
+                rewind = True
+            try:
+                if rewind:
+                    self._sim.set_state(self._start)
+                return experiment(self._sim)
+            except BaseException:
+                self.discard()
+                raise
+        return self._fresh_run(experiment, self._load())
+
+    @staticmethod
+    def _fresh_run(experiment, sim):
         try:
             return experiment(sim)
         finally:
-            sim.close()
+            try:
+                sim.close()
+            except CosimError:
+                pass
 
-    def _first(self, experiment):
+    def _first(self, experiment, probe):
         sim = self._load()
-        fmus = list(sim.fmus.values())
-        declared = all(may_take_state(i.model_description) for i in fmus if hasattr(i, "model_description"))
+        fmus = [i for i in sim.fmus.values() if hasattr(i, "model_description")]
+        declared = all(may_take_state(i.model_description, self.before_initialisation) for i in fmus)
         start = None
         if declared:
             try:
                 start = sim.get_state()
             except CosimError as exc:
                 self.reason = f"getFMUstate failed ({' '.join(str(exc).split())})"
+        elif not all(declares_fmu_state(i.model_description) for i in fmus):
+            self.reason = "an FMU of the loop does not declare canGetAndSetFMUstate"
         else:
-            self.reason = "the plant FMU does not declare canGetAndSetFMUstate"
+            self.reason = ("a state taken before initialisation does not include the phase on "
+                           f"{', '.join(NO_PHASE_IN_STATE)} FMUs")
         try:
             first = experiment(sim)
             if start is not None:
                 try:
                     sim.set_state(start)
-                    again = experiment(sim)
+                    ok = probe(sim, first) if probe is not None else same_bits(first, experiment(sim))
                 except CosimError as exc:
-                    self.reason = f"setFMUstate failed ({' '.join(str(exc).split())})"
+                    ok, why = False, f"setFMUstate or the probe failed ({' '.join(str(exc).split())})"
                 else:
-                    if same_bits(first, again):
-                        self.mode, self.reason = FMU_STATE, ("declares canGetAndSetFMUstate; the first run "
-                                                             "repeated after setFMUstate gave the same bits")
-                        self._sim, self._start = sim, start
-                        return first
-                    self.reason = ("declares canGetAndSetFMUstate, but the first run repeated after setFMUstate "
-                                   "differs from it: the FMU does not restore its state")
+                    why = ("declares canGetAndSetFMUstate, but the first run repeated after setFMUstate differs "
+                           "from it: an FMU does not restore its state")
+                if ok:
+                    self.mode, self.reason = FMU_STATE, ("declares canGetAndSetFMUstate; the first run repeated "
+                                                         "after setFMUstate gave the same bits")
+                    self._sim, self._start = sim, start
+                    return first
+                self.reason = why
         except BaseException:
-            sim.close()
+            try:
+                sim.close()
+            except CosimError:
+                pass
             raise
         # the first run ran on a fresh instance: it stands; every later one gets its own
         self.mode = RE_INSTANTIATE
-        sim.close()
+        try:
+            sim.close()
+        except CosimError:
+            pass
         return first
 
-    def close(self) -> None:
+    def discard(self) -> None:
+        """Close the instance kept for setFMUstate (after a failure); the next run makes a new one."""
         sim, self._sim, self._start = self._sim, None, None
         if sim is not None:
-            sim.close()
+            try:
+                sim.close()
+            except CosimError:
+                pass
+
+    def close(self) -> None:
+        self.discard()
 
     def __enter__(self):
         return self

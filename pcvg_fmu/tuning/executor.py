@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..fmi.master import Cosimulation, CosimError
-from ..fmi.rewind import FMU_STATE, NO_PHASE_IN_STATE, RE_INSTANTIATE, may_take_state, same_bits
+from ..fmi.rewind import NO_PHASE_IN_STATE, Rewind, may_take_state, same_bits
 
 __all__ = ["Executor", "LoopSpec", "LoadedLoop", "LoopRun", "loaded_loop", "run_loop", "close_loops",
            "loop_statistics", "RESET_PROBE_STEPS"]
@@ -194,10 +194,11 @@ class LoopRun:
 
 
 class _ReusableCosimulation(Cosimulation):
-    """Our master with a rewind-and-initialise-again, which :class:`Cosimulation` does not (yet) offer.
+    """Our master, initialised again for every run with that run's start values.
 
-    The FMU state is taken before :meth:`initialize`, so that :meth:`reinitialize` can put the FMUs back
-    into their instantiated phase, set a new run's parameters and initialise them again.
+    Its FMU state is taken before :meth:`initialize` (by :class:`~pcvg_fmu.fmi.rewind.Rewind`), so that a
+    rewind puts the FMUs back into their instantiated phase; :meth:`set_parameters` then gives the new run's
+    start values and :meth:`initialize` initialises them again.
     """
 
     def __init__(self, *args, **kwargs):
@@ -212,13 +213,6 @@ class _ReusableCosimulation(Cosimulation):
                 inst.value_reference(key)
             self._pending_parameters[name] = dict(values)
 
-    def reinitialize(self, state, parameters: dict) -> None:
-        """Rewind to ``state`` (taken before initialisation) and initialise with ``parameters``."""
-        self.set_state(state)
-        self.set_parameters(parameters)
-        self._initialised = False
-        self.initialize()
-
 
 def _restores_phase(md) -> bool:
     return may_take_state(md, before_initialisation=True)
@@ -226,6 +220,9 @@ def _restores_phase(md) -> bool:
 
 class LoadedLoop:
     """One controller + plant pair of a :class:`LoopSpec`, loaded once and reset between runs.
+
+    The reset is :class:`pcvg_fmu.fmi.rewind.Rewind`'s, with the start before initialisation (each run
+    initialises the pair with its own start values) and a probe of :data:`RESET_PROBE_STEPS` steps.
 
     Attributes
     ----------
@@ -238,17 +235,22 @@ class LoadedLoop:
 
     def __init__(self, spec: LoopSpec):
         self.spec = spec
-        self._sim = None
-        self._initial = None
-        self._fresh = False
-        self.reset_mode = None
-        self.loads = 0
+        self._rewind = Rewind(self._open, before_initialisation=True)
         self.runs = 0
         self._defaults = {}
         self._touched = {"controller": set(), "plant": set()}
 
+    @property
+    def reset_mode(self):
+        return self._rewind.mode
+
+    @property
+    def loads(self) -> int:
+        return self._rewind.loads
+
     # ------------------------------------------------------------------ loading
-    def _load(self) -> None:
+    def _open(self) -> _ReusableCosimulation:
+        """The pair instantiated and connected, not initialised: the start every run comes back to."""
         spec, n = self.spec, self.spec.n_joints
         sim = _ReusableCosimulation(spec.step_size, order=spec.order)
         try:
@@ -264,27 +266,11 @@ class LoadedLoop:
         self._defaults = {name: {v.name: float(v.start) for v in inst.model_description.modelVariables
                                  if v.causality == "parameter" and v.type == "Real" and v.start is not None}
                           for name, inst in (("controller", ctrl), ("plant", plant))}
-        self._sim, self._initial, self._fresh = sim, None, True
-        self.loads += 1
-        if self.reset_mode != RE_INSTANTIATE and all(_restores_phase(i.model_description) for i in (ctrl, plant)):
-            try:
-                self._initial = sim.get_state()
-            except CosimError:
-                self._initial = None
-        if self._initial is None:
-            self.reset_mode = RE_INSTANTIATE
-
-    def _drop(self) -> None:
-        sim, self._sim, self._initial = self._sim, None, None
-        if sim is not None:
-            try:
-                sim.close()
-            except CosimError:
-                pass
+        return sim
 
     def close(self) -> None:
         """Free the FMUs (the next run loads them again)."""
-        self._drop()
+        self._rewind.close()
 
     def _parameters(self, controller_values, plant_values) -> dict:
         """The run's values, plus the start value of every variable an earlier run set and this one does not."""
@@ -296,22 +282,13 @@ class LoadedLoop:
             out[name] = values
         return out
 
-    def _start(self, reference, parameters) -> None:
-        """Bring the pair to t = 0 with ``parameters``: fresh, rewound, or instantiated again."""
-        if self._sim is None:
-            self._load()
-        if not self._fresh:
-            if self._initial is None:
-                self._drop()
-                self._load()
-        sim = self._sim
+    @staticmethod
+    def _begin(sim, reference, parameters) -> None:
+        """From the start (instantiated, or rewound to it): the reference, the run's values, initialisation."""
         sim.set_reference(reference, "controller")
-        if self._fresh:
-            sim.set_parameters(parameters)
-            sim.initialize()
-        else:
-            sim.reinitialize(self._initial, parameters)
-        self._fresh = False
+        sim.set_parameters(parameters)
+        sim._initialised = False
+        sim.initialize()
 
     # ------------------------------------------------------------------ running
     def run(self, reference, controller_values: dict | None, plant_values: dict | None, duration: float,
@@ -324,54 +301,43 @@ class LoadedLoop:
         """
         params = self._parameters(controller_values, plant_values)
         n = self.spec.n_joints
-        pieces, stopped, error = [], None, None
-        probe = self.reset_mode is None
-        try:
-            self._start(reference, params)
-            h = self.spec.step_size
-            steps = int(round(duration / h))
-            per_chunk = max(1, int(round(chunk / h)))
+        h = self.spec.step_size
+        steps = int(round(duration / h))
+        per_chunk = max(1, int(round(chunk / h)))
+        pieces, stopped = [], [None]
+
+        def experiment(sim) -> LoopRun:
+            pieces.clear()
+            stopped[0] = None
+            self._begin(sim, reference, params)
             done = 0
             while done < steps:
                 k = min(steps, done + per_chunk)
-                data = self._sim.run(k * h)
+                data = sim.run(k * h)
                 rows = _columns(data, n)
                 pieces.append(rows)
                 done = k
                 if monitor is not None and done < steps and monitor(*rows):
-                    stopped = float(data["time"][-1])
+                    stopped[0] = float(data["time"][-1])
                     break
+            return _join(pieces, n, duration, stopped[0], None)
+
+        def probe(sim, first: LoopRun) -> bool:
+            """The first :data:`RESET_PROBE_STEPS` steps again after the rewind: the same rows bit for bit."""
+            k = min(RESET_PROBE_STEPS, len(first.t))
+            self._begin(sim, reference, params)
+            rows = _columns(sim.run(k * h), n)
+            return same_bits(list(rows), [b[:k] for b in (first.t, first.q, first.q_ref, first.tau)])
+
+        try:
+            result = self._rewind.run(experiment, probe)
         except CosimError as exc:
-            error = str(exc)
             if exc.partial is not None and len(exc.partial):
                 pieces.append(_columns(exc.partial, n))
-            self._drop()
-            probe = False
+            result = _join(pieces, n, duration, stopped[0], str(exc))
         self.runs += 1
-        result = _join(pieces, n, duration, stopped, error)
-        if probe:
-            self._probe(reference, params, result)
         result.reset_mode = self.reset_mode
         return result
-
-    def _probe(self, reference, params, first: LoopRun) -> None:
-        """Rewind, run the first :data:`RESET_PROBE_STEPS` steps again, compare bitwise; set :attr:`reset_mode`."""
-        if self._initial is None:
-            self.reset_mode = RE_INSTANTIATE
-            return
-        k = min(RESET_PROBE_STEPS, len(first.t))
-        ok = False
-        try:
-            self._start(reference, params)
-            rows = _columns(self._sim.run(k * self.spec.step_size), self.spec.n_joints)
-            ok = same_bits(list(rows), [b[:k] for b in (first.t, first.q, first.q_ref, first.tau)])
-        except CosimError:
-            ok = False
-        if ok:
-            self.reset_mode = FMU_STATE
-        else:
-            self.reset_mode = RE_INSTANTIATE
-            self._drop()
 
 
 def _columns(data, n):
