@@ -55,8 +55,8 @@ def inertia_from_pulses(amplitudes, responses, duration: float) -> dict:
     -------
     dict with ``M`` (n x n), ``M_diag``, ``Minv`` (the symmetrised estimate), ``b0`` (1 / M_ii) and
     ``sign_mismatch`` (per joint: the relative difference of the column of M^-1 fitted on positive and on
-    negative pulses), ``pulse_spread`` (per joint: the largest relative distance of a step's column from
-    the final (M^-1)_jj, see the module docstring), ``step_inertia`` (per joint: 1 / (M^-1)_jj of each step,
+    negative pulses), ``pulse_spread`` (per joint: the largest relative distance of a step's (M^-1)_jj
+    from the final one, see the module docstring), ``step_inertia`` (per joint: 1 / (M^-1)_jj of each step,
     positive steps first, in order of amplitude) and ``step_labels`` (per joint: the steps, e.g. "+1>+2").
     """
     a = np.asarray(amplitudes, dtype=float)

@@ -132,10 +132,11 @@ def check_pulse_agreement(est: dict, plant_fmu, tolerance: float = PULSE_SPREAD_
     steps = ", ".join(f"{lab} {m:.4g}" for lab, m in zip(est["step_labels"][j], est["step_inertia"][j]))
     others = f" (also joint{'s' if len(bad) > 2 else ''} {', '.join(str(k + 1) for k in bad if k != j)})" \
         if len(bad) > 1 else ""
+    jj = f"{j + 1}{j + 1}" if j < 9 else f"{j + 1},{j + 1}"
     raise InputError(
-        f"the torque pulses on {plant_fmu}, joint {j + 1}, disagree: the apparent inertia 1/(M^-1)_{j + 1}{j + 1} "
+        f"the torque pulses on {plant_fmu}, joint {j + 1}, disagree: the apparent inertia 1/(M^-1)_{jj} "
         f"of the steps between pulses (x pulse) is {steps} kg m^2, a spread of {spread[j]:.1%} around the fit "
-        f"M_{j + 1}{j + 1} = {est['M_diag'][j]:.4g} kg m^2 (+/- mismatch {est['sign_mismatch'][j]:.1%}), beyond "
+        f"M_{jj} = {est['M_diag'][j]:.4g} kg m^2 (+/- mismatch {est['sign_mismatch'][j]:.1%}), beyond "
         f"the tolerance {tolerance:.0%} of a rigid body's linear response{others}; plant returned to rest by "
         f"{est.get('rewind') or 'unknown'}: no b0 from this experiment (a non-linear drive, a joint held by "
         "stiction, or a plant that does not return to rest: pulses of another size, or give b0 yourself)")

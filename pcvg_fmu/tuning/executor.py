@@ -19,10 +19,9 @@ Two things live here, for ``pcvg tune`` and for the sweeps that will reuse them:
     :data:`RESET_PROBE_STEPS` steps after a rewind and must give the same rows bit for bit.  An FMU
     that cannot (no ``canGetAndSetFMUstate``, a pythonfmu FMU, whose restored state does not include
     its initialisation phase, or a failed probe) is freed and instantiated again for every run
-    instead.  :attr:`LoadedLoop.reset_mode` says which.  The rules and the modes' names are those of
-    :mod:`pcvg_fmu.fmi.rewind` (:func:`~pcvg_fmu.fmi.rewind.may_take_state` for a state taken before
-    initialisation, :func:`~pcvg_fmu.fmi.rewind.same_bits` for the probe), the one way every experiment
-    on a user's plant returns it to its start.
+    instead.  :attr:`LoadedLoop.reset_mode` says which.  All of this is
+    :class:`pcvg_fmu.fmi.rewind.Rewind`, the one way every experiment on a user's plant returns it to its
+    start (here: the instantiated pair, before initialisation).
 
 Example
 -------
