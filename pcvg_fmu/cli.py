@@ -536,12 +536,16 @@ def cmd_identify_inertia(args) -> int:
     try:
         est = identify_inertia(args.plant, pose, pulse if pulse is None or len(pulse) > 1 else pulse[0],
                                duration=args.duration)
+    except InputError:
+        raise                                       # names the plant already
     except ValueError as exc:
         raise InputError(f"{args.plant}: {exc}") from None
     n = len(est["M_diag"])
     out = {"plant": str(args.plant), "pose": est["pose"], "pulse": est["pulse"], "duration": est["duration"],
            "M_diag": est["M_diag"].tolist(), "b0": est["b0"].tolist(), "M": est["M"].tolist(),
            "Minv": est["Minv"].tolist(), "sign_mismatch": est["sign_mismatch"].tolist(),
+           "pulse_spread": est["pulse_spread"].tolist(), "pulse_spread_tolerance": est["pulse_spread_tolerance"],
+           "rewind": est["rewind"], "rewind_reason": est["rewind_reason"], "instances": est["instances"],
            "method": "torque pulses of +-1, 2, 3 x pulse for duration s from rest at the pose, slope of dq(T) "
                      "over the amplitude (pcvg_fmu.identification.inertia)",
            "controller": {f"b0[{i + 1}]": float(est["b0"][i]) for i in range(n)}}
@@ -549,6 +553,8 @@ def cmd_identify_inertia(args) -> int:
     print(" joint   M_ii (kg m2)   b0 = 1/M_ii   +/- mismatch")
     for i in range(n):
         print(f"{i + 1:6d}   {est['M_diag'][i]:12.5g}   {est['b0'][i]:11.5g}   {est['sign_mismatch'][i]:.2%}")
+    print(f"the plant returned to rest between pulses by {est['rewind']} ({est['rewind_reason']}); the pulses agree "
+          f"within {max(est['pulse_spread']):.2%} (tolerance {est['pulse_spread_tolerance']:.0%})")
     print(f"wrote {args.out} (its 'controller' section is a --start-values section for pcvg simulate)")
     return 0
 
