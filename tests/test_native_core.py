@@ -20,7 +20,7 @@ from pcvg_fmu.fmi import ccompiler
 
 NATIVE = Path(__file__).resolve().parents[1] / "pcvg_fmu" / "native"
 KIND = {"ppc_vgfeso": 0, "ppc_vgfeso_as": 3, "adrc": 1, "pid": 2}
-NSIGNALS = 21
+NSIGNALS = 22
 #: The PPC-VGFESO family: friction rows, zr_weight, funnel signals.
 PPC = ("ppc_vgfeso", "ppc_vgfeso_as")
 RTOL = 1e-12
@@ -204,7 +204,7 @@ def test_names_and_counts(lib):
             if key in PPC:
                 expect += [f"friction_g{k + 1}[{i + 1}]" for i in range(n) for k in range(6)]
             assert flat == expect + ["sample_period"] + (["observer_start"] if key != "pid" else []) + ["loop_delay"] \
-                + (["zr_weight"] if key in PPC else [])
+                + (["zr_weight", "start_mode", "start_torque_share", "start_time_min"] if key in PPC else [])
         sigs = [lib.pcvg_signal_name(s).decode() for s in range(NSIGNALS)]
         assert set(make_controller(key, default_params(key, 2)).SIGNALS) <= set(sigs)
     assert lib.pcvg_signal_name(NSIGNALS) is None

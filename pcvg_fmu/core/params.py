@@ -19,7 +19,8 @@ from .friction import FrictionModel
 __all__ = ["ParameterError", "PPCParams", "ADRCParams", "PIDParams", "ObserverParams",
            "paper_ppc_params", "paper_adrc_params", "paper_pid_params", "paper_friction_model",
            "PAPER_TRUE_FRICTION", "PAPER_SAMPLE_PERIOD", "flat_params", "Range", "PARAMETER_RANGES",
-           "OBSERVER_STARTS", "MAX_LOOP_DELAY", "PPCASParams", "paper_ppc_as_params", "AUX_RATE"]
+           "OBSERVER_STARTS", "MAX_LOOP_DELAY", "PPCASParams", "paper_ppc_as_params", "AUX_RATE",
+           "START_MARGIN", "START_PEAK", "PPC_SCALARS"]
 
 PerJoint = Union[float, Sequence[float]]
 
@@ -78,6 +79,15 @@ OBSERVER_STARTS = {"zero": 0.0, "measured": 1.0}
 #: compensates; the native FMUs hold that many torques per joint.
 MAX_LOOP_DELAY = 8
 
+#: The start-up shift of the PPC-VGFESO family (``start_mode = 1``): a joint whose first error lies outside this
+#: share of the start funnel's half-width about its centre gets a start offset (the paper's Section 4 start,
+#: e(0) = 0.5 = 89 % of the half-width 0.561, does not).
+START_MARGIN = 0.95
+#: The quintic start-up s(x) = 1 - 10 x^3 + 15 x^4 - 6 x^5: its peak |s''| on [0, 1] is 10 / sqrt(3).
+START_PEAK = 5.773502691896258
+#: The scalar (not per-joint) parameters of the PPC-VGFESO family after ``sample_period``, in flat order.
+PPC_SCALARS = ("observer_start", "loop_delay", "zr_weight", "start_mode", "start_torque_share", "start_time_min")
+
 #: Per-joint fields for which +inf is meaningful ("no limit").
 _MAY_BE_INFINITE = ("torque_limit",)
 
@@ -118,6 +128,8 @@ PARAMETER_RANGES = {
     "loop_delay": Range(0.0, float(MAX_LOOP_DELAY), lo_open=False),
     "zr_weight": Range(0.0, 10.0),
     "aux_c1": Range(0.0, 1e4), "aux_c2": Range(0.0, 1e4),
+    "start_mode": Range(0.0, 1.0, lo_open=False), "start_torque_share": Range(0.0, 1.0),
+    "start_time_min": Range(0.0, 60.0),
     # friction model (10): amplitudes in N m, rates in s/rad, viscous in N m s/rad
     "friction_g1": Range(0.0, 1e4, lo_open=False), "friction_g2": Range(0.0, 1e5, lo_open=False),
     "friction_g3": Range(0.0, 1e5, lo_open=False), "friction_g4": Range(0.0, 1e4, lo_open=False),
@@ -168,6 +180,18 @@ class _JointParams:
                     or not PARAMETER_RANGES["zr_weight"].ok(g):
                 raise ParameterError(f"zr_weight = {g!r}: {PARAMETER_RANGES['zr_weight'].rule} (1: the paper's (26))")
             object.__setattr__(self, "zr_weight", float(g))
+        if hasattr(self, "start_mode"):
+            m = self.start_mode
+            if isinstance(m, bool) or m not in (0, 1):
+                raise ParameterError(f"start_mode = {m!r}: must be 0 (the paper's start: no shift whatever e(0)) or 1 "
+                                     "(a start outside the funnel shifts it smoothly)")
+            object.__setattr__(self, "start_mode", float(m))
+            for name in ("start_torque_share", "start_time_min"):
+                v = getattr(self, name)
+                rng = PARAMETER_RANGES[name]
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not rng.ok(v):
+                    raise ParameterError(f"{name} = {v!r}: {rng.rule}")
+                object.__setattr__(self, name, float(v))
         for name in self._per_joint_fields:
             if name in PARAMETER_RANGES:
                 _in_range(name, getattr(self, name))
@@ -229,6 +253,14 @@ class ObserverParams(_JointParams):
         self._check_friction()
 
 
+#: Defaults of the start-up shift: the share of the torque limit its acceleration may take (through b0), and its
+#: shortest duration (s).  0.8 s: the law needs its observer's estimates while the offset moves; with the paper's
+#: ramp (omega0 = 0, tL = 0.5 s) T = 0.5 s leaves the far two-link start at the torque limit for 109 ms, 0.6 s for
+#: 36 ms, 0.7 s and 0.8 s for none (with tL = 0.2 s the torque term, 0.34 s, is enough).
+START_TORQUE_SHARE = 0.5
+START_TIME_MIN = 0.8
+
+
 @dataclass(frozen=True)
 class PPCParams(_JointParams):
     """PPC-VGFESO: prescribed performance (4)-(5), backstepping (21), (26), VGFESO (15), TD (25).
@@ -255,6 +287,9 @@ class PPCParams(_JointParams):
     observer_start: float = 0.0
     loop_delay: float = 0.0
     zr_weight: float = 1.0
+    start_mode: float = 1.0
+    start_torque_share: float = START_TORQUE_SHARE
+    start_time_min: float = START_TIME_MIN
 
     _per_joint_fields = ("mu0", "mu_inf", "l", "rho1", "rho2", "k1", "k2", "omegaT", "b0", "R",
                          "omega0", "tL", "torque_limit")
@@ -416,7 +451,7 @@ def flat_params(params) -> dict:
             for k, v in enumerate(row):
                 out[f"friction_g{k + 1}[{i + 1}]"] = v
     out["sample_period"] = params.sample_period
-    for name in ("observer_start", "loop_delay", "zr_weight"):
+    for name in PPC_SCALARS:
         if hasattr(params, name):
             out[name] = getattr(params, name)
     return out

@@ -39,7 +39,7 @@ NATIVE_DIR = Path(__file__).resolve().parent.parent / "native"
 NATIVE_SOURCES = ("pcvg_core.h", "pcvg_core.c", "pcvg_model.h", "pcvg_model.c")
 GLUE = {2: "fmi2_glue.c", 3: "fmi3_glue.c"}
 #: Bumped when the layout of the state block changes (serialized states of another version are refused).
-STATE_VERSION = 1
+STATE_VERSION = 2
 
 HOST_NOTE = ("This FMU is native: its binary is C99 compiled for linux64 and needs only libc and libm (no Python). "
              "Its C sources are in sources/ (with buildDescription.xml for FMI 3), so a tool can rebuild it for "

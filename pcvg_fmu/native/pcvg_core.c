@@ -13,8 +13,9 @@
  *   [0, np)                   the flat parameter vector, as given to pcvg_core_init
  *   [np, np + NSIG n)         the signals, signal s of joint i at np + s n + i
  *   [np + NSIG n, ...)        the state the next step needs:
- *       PPC-VGFESO: x1, x2, x3, omega (observer), r1, r2 (tracking differentiator)    6 n
- *       PPC-VGFESO-AS: the same, then chi1, chi2 (auxiliary system)                     8 n
+ *       PPC-VGFESO: x1, x2, x3, omega (observer), r1, r2 (tracking differentiator),
+ *                   sigma0 (the start offsets)                                          7 n
+ *       PPC-VGFESO-AS: the same, then chi1, chi2 (auxiliary system)                     9 n
  *       ADRC:       x1, x2, x3, omega (observer)                                        4 n
  *       PID:        e_prev, integral, de_prev                                           3 n
  *     then, every kind, the torques in flight under loop_delay d (Controller.pending, oldest first):
@@ -39,6 +40,9 @@
 
 /* pcvg_fmu.core.performance.FUNNEL_MARGIN */
 #define PCVG_FUNNEL_MARGIN 1e-3
+/* pcvg_fmu.core.params.START_MARGIN, START_PEAK */
+#define PCVG_START_MARGIN 0.95
+#define PCVG_START_PEAK 5.773502691896258
 
 struct pcvg_core {
     int kind;           /* enum pcvg_kind */
@@ -46,6 +50,9 @@ struct pcvg_core {
     int td_started;     /* TrackingDifferentiator.started (PPC-VGFESO) */
     int obs_started;    /* ExtendedStateObserver.started (PPC-VGFESO, ADRC) */
     int pid_started;    /* PID.started */
+    int start_taken;    /* PPCVGFESO.start is not None (PPC-VGFESO family) */
+    double start_t0;    /* PPCVGFESO.start[0]: the law's first sample time */
+    double start_T;     /* PPCVGFESO.start[1]: the start-up time T */
     size_t bytes;       /* pcvg_core_size(kind, n) */
     size_t np;          /* pcvg_param_count(kind, n): the signals start at d + np */
     size_t state_off;   /* np + PCVG_NSIGNALS n: the state starts at d + state_off */
@@ -65,7 +72,7 @@ static const char *const PID_FIELDS[PID_NFIELDS] = {
 static const char *const SIGNAL_NAMES[PCVG_NSIGNALS] = {
     "tau", "tau_command", "saturated", "x1_hat", "x2_hat", "x3_hat", "e", "e_upper", "e_lower", "z", "r",
     "alpha1", "alpha1_dot", "omega", "inside", "integral", "de", "relaxation", "e_upper_relaxed", "e_lower_relaxed",
-    "inside_relaxed"};
+    "inside_relaxed", "start_offset"};
 
 /* The PPC-VGFESO family: PPC-VGFESO and PPC-VGFESO-AS (friction rows, zr_weight, the TD). */
 static int is_ppc(int kind) { return kind == PCVG_PPC_VGFESO || kind == PCVG_PPC_VGFESO_AS; }
@@ -74,8 +81,8 @@ static int is_ppc(int kind) { return kind == PCVG_PPC_VGFESO || kind == PCVG_PPC
 static int state_base(int kind)
 {
     switch (kind) {
-    case PCVG_PPC_VGFESO: return 6;
-    case PCVG_PPC_VGFESO_AS: return 8;
+    case PCVG_PPC_VGFESO: return 7;
+    case PCVG_PPC_VGFESO_AS: return 9;
     case PCVG_ADRC: return 4;
     case PCVG_PID: return 3;
     default: return -1;
@@ -116,8 +123,9 @@ PCVG_CORE_API int pcvg_param_count(int kind, int n)
     int nf = pcvg_field_count(kind);
     if (nf < 0 || n < 1)
         return -1;
-    /* sample_period, observer_start (not PID), loop_delay, zr_weight (PPC-VGFESO family) */
-    return nf * n + (is_ppc(kind) ? 6 * n : 0) + 1 + (kind == PCVG_PID ? 0 : 1) + 1 + (is_ppc(kind) ? 1 : 0);
+    /* sample_period, observer_start (not PID), loop_delay, zr_weight and the three start parameters (PPC-VGFESO
+     * family) */
+    return nf * n + (is_ppc(kind) ? 6 * n : 0) + 1 + (kind == PCVG_PID ? 0 : 1) + 1 + (is_ppc(kind) ? 4 : 0);
 }
 
 PCVG_CORE_API const char *pcvg_signal_name(int signal)
@@ -160,7 +168,8 @@ static double *state(pcvg_core *c, int k)
 }
 
 enum { ST_X1 = 0, ST_X2 = 1, ST_X3 = 2, ST_OMEGA = 3, ST_R1 = 4, ST_R2 = 5 };     /* PPC-VGFESO, ADRC */
-enum { ST_CHI1 = 6, ST_CHI2 = 7 };                                                /* PPC-VGFESO-AS */
+enum { ST_SIGMA0 = 6 };                                                          /* PPC-VGFESO family */
+enum { ST_CHI1 = 7, ST_CHI2 = 8 };                                                /* PPC-VGFESO-AS */
 enum { ST_E_PREV = 0, ST_INTEGRAL = 1, ST_DE_PREV = 2 };                          /* PID */
 
 /* sample_period, then (not PID) observer_start, then loop_delay, then (PPC-VGFESO family) zr_weight, after
@@ -201,6 +210,11 @@ static double zr_weight_of(const pcvg_core *c)
 {
     return c->d[scalar_offset(c) + 3];
 }
+
+/* start_mode, start_torque_share, start_time_min (PPC-VGFESO family) */
+static double start_mode_of(const pcvg_core *c) { return c->d[scalar_offset(c) + 4]; }
+static double start_share_of(const pcvg_core *c) { return c->d[scalar_offset(c) + 5]; }
+static double start_time_min_of(const pcvg_core *c) { return c->d[scalar_offset(c) + 6]; }
 
 /* Controller.pending[j] (n values), j < loop_delay. */
 static double *pending(pcvg_core *c, int j)
@@ -453,7 +467,21 @@ PCVG_CORE_API int pcvg_core_check(int kind, int n, const double *par, char *msg,
             return 1;
         }
     }
-    return check_loop_delay(kind, n, par, msg, len);
+    if (check_loop_delay(kind, n, par, msg, len))
+        return 1;
+    if (is_ppc(kind)) {
+        int nf = pcvg_field_count(kind);
+        double mode = par[(size_t)nf * n + 6 * n + 4];
+        if (!(mode == 0.0 || mode == 1.0)) {
+            char vs[40];
+            pcvg_repr(mode, vs, sizeof vs);
+            if (msg != NULL && len > 0)
+                snprintf(msg, len, "start_mode = %s: must be 0 (the paper's start: no shift whatever e(0)) or 1 "
+                         "(a start outside the funnel shifts it smoothly)", vs);
+            return 1;
+        }
+    }
+    return 0;
 }
 
 PCVG_CORE_API int pcvg_core_init(pcvg_core *c, int kind, int n, const double *par)
@@ -481,6 +509,9 @@ PCVG_CORE_API void pcvg_core_reset(pcvg_core *c)
     c->td_started = 0;
     c->obs_started = 0;
     c->pid_started = 0;
+    c->start_taken = 0;
+    c->start_t0 = 0.0;
+    c->start_T = 0.0;
     if (is_ppc(c->kind)) {
         double *up = sig(c, PCVG_SIG_E_UPPER), *lo = sig(c, PCVG_SIG_E_LOWER), *om = state(c, ST_OMEGA);
         double *upr = sig(c, PCVG_SIG_E_UPPER_RELAXED), *lor = sig(c, PCVG_SIG_E_LOWER_RELAXED);
@@ -536,7 +567,7 @@ static double aux_rate(pcvg_core *c, int f, int i)
 
 /* pcvg_fmu.core.controllers.ppc_vgfeso.PPCVGFESO._relax (PPC-VGFESO-AS): the signals of joint i, then the
  * auxiliary system over one sample; e and mu are the law's (the prediction's under loop_delay). */
-static void relax(pcvg_core *c, int i, double e, double mu, double tau, double u)
+static void relax(pcvg_core *c, int i, double e, double mu, double tau, double u, int shifted, double sg)
 {
     double ts = sample_period_of(c);
     double rho1 = PAR(c, PPC_RHO1, i), rho2 = PAR(c, PPC_RHO2, i), b0 = PAR(c, PPC_B0, i);
@@ -546,8 +577,13 @@ static void relax(pcvg_core *c, int i, double e, double mu, double tau, double u
     sig(c, PCVG_SIG_INSIDE_RELAXED)[i] = sig(c, PCVG_SIG_INSIDE)[i];
     sig(c, PCVG_SIG_INSIDE)[i] = ((-rho1 < lam) && (lam < rho2)) ? 1.0 : 0.0;
     sig(c, PCVG_SIG_RELAXATION)[i] = x1;
-    sig(c, PCVG_SIG_E_UPPER_RELAXED)[i] = (rho2 * mu) + x1;
-    sig(c, PCVG_SIG_E_LOWER_RELAXED)[i] = ((-rho1) * mu) + x1;
+    if (!shifted) {
+        sig(c, PCVG_SIG_E_UPPER_RELAXED)[i] = (rho2 * mu) + x1;
+        sig(c, PCVG_SIG_E_LOWER_RELAXED)[i] = ((-rho1) * mu) + x1;
+    } else {
+        sig(c, PCVG_SIG_E_UPPER_RELAXED)[i] = ((rho2 * mu) + sg) + x1;
+        sig(c, PCVG_SIG_E_LOWER_RELAXED)[i] = (((-rho1) * mu) + sg) + x1;
+    }
     chi1[i] = x1 + (ts * (((-c1) * x1) + x2));
     chi2[i] = x2 + (ts * (((-c2) * x2) + (b0 * (tau - u))));
 }
@@ -557,6 +593,50 @@ static double funnel_mu(pcvg_core *c, int i, double t)
 {
     double mu0 = PAR(c, PPC_MU0, i), mu_inf = PAR(c, PPC_MU_INF, i), l = PAR(c, PPC_L, i);
     return ((mu0 - mu_inf) * exp((-l) * t)) + mu_inf;
+}
+
+/* pcvg_fmu.core.controllers.ppc_vgfeso.PPCVGFESO._take_start: the start offsets sigma0 and the common start-up
+ * time T from the law's first errors e at its time t. */
+static void take_start(pcvg_core *c, double t, const double *e)
+{
+    int n = c->n, i;
+    double *sigma0 = state(c, ST_SIGMA0);
+    double T = start_time_min_of(c);
+    for (i = 0; i < n; i++)
+        sigma0[i] = 0.0;
+    if (start_mode_of(c) != 0.0) {
+        double share = start_share_of(c);
+        for (i = 0; i < n; i++) {
+            double rho1 = PAR(c, PPC_RHO1, i), rho2 = PAR(c, PPC_RHO2, i);
+            double b0 = PAR(c, PPC_B0, i), lim = PAR(c, PPC_TORQUE_LIMIT, i);
+            double mu = funnel_mu(c, i, t);
+            double off = e[i] - ((mu * (rho2 - rho1)) * 0.5);
+            if (!(fabs(off) < (PCVG_START_MARGIN * ((mu * (rho1 + rho2)) * 0.5)))) {
+                double need = sqrt((PCVG_START_PEAK * fabs(off)) / ((share * b0) * lim));
+                sigma0[i] = off;
+                if (need > T)
+                    T = need;
+            }
+        }
+    }
+    c->start_t0 = t;
+    c->start_T = T;
+    c->start_taken = 1;
+}
+
+/* pcvg_fmu.core.controllers.ppc_vgfeso.start_profile via PPCVGFESO._shift: 1 with s, s'/T, s''/T^2 while the
+ * start-up runs at the law's time t, else 0. */
+static int start_shift(const pcvg_core *c, double t, double *s, double *ds, double *dds)
+{
+    double T = c->start_T, x = (t - c->start_t0) / T, y, xx;
+    if (!(x < 1.0))
+        return 0;
+    y = 1.0 - x;
+    xx = x * x;
+    *s = 1.0 - ((xx * x) * (10.0 - (x * (15.0 - (6.0 * x)))));
+    *ds = ((-30.0 * xx) * (y * y)) / T;
+    *dds = (((-60.0 * x) * y) * (1.0 - (2.0 * x))) / (T * T);
+    return 1;
 }
 
 /* pcvg_fmu.core.controllers.ppc_vgfeso.PPCVGFESO.step (and PPCVGFESOAS.step: chi and the rates are 0 for
@@ -572,23 +652,45 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
     double *s_e = sig(c, PCVG_SIG_E), *s_up = sig(c, PCVG_SIG_E_UPPER), *s_lo = sig(c, PCVG_SIG_E_LOWER);
     double *s_z = sig(c, PCVG_SIG_Z), *s_r = sig(c, PCVG_SIG_R), *alpha = sig(c, PCVG_SIG_ALPHA1);
     double *a1dot = sig(c, PCVG_SIG_ALPHA1_DOT), *s_w = sig(c, PCVG_SIG_OMEGA), *s_in = sig(c, PCVG_SIG_INSIDE);
+    double *s_sg = sig(c, PCVG_SIG_START_OFFSET), *sigma0 = state(c, ST_SIGMA0);
+    double sh_s = 0.0, sh_ds = 0.0, sh_dds = 0.0;
+    int shifting;
+
+    if (!c->start_taken) {                  /* the first errors, as the first loop computes them */
+        for (i = 0; i < n; i++)
+            s_e[i] = q[i] - q_ref[i];
+        take_start(c, t, s_e);
+    }
+    shifting = start_shift(c, t, &sh_s, &sh_ds, &sh_dds);
 
     /* first joint loop: funnel, transform, virtual control alpha1 (21).  The Python keeps z, r, e, mu,
      * inside in a list until the second loop; their signals (and e_upper, e_lower, which only depend on
-     * mu) are written here instead, which is the same since nothing reads them in between. */
+     * mu and the shift) are written here instead, which is the same since nothing reads them in between. */
     for (i = 0; i < n; i++) {
         double mu0 = PAR(c, PPC_MU0, i), mu_inf = PAR(c, PPC_MU_INF, i), l = PAR(c, PPC_L, i);
         double rho1 = PAR(c, PPC_RHO1, i), rho2 = PAR(c, PPC_RHO2, i), k1 = PAR(c, PPC_K1, i);
         double decay = (mu0 - mu_inf) * exp((-l) * t);
         double mu = decay + mu_inf, dmu = (-l) * decay;
         double e = q[i] - q_ref[i], z, r;
-        double chi1 = chi_of(c, ST_CHI1, i), em = e - chi1;
-        int inside;
+        double chi1 = chi_of(c, ST_CHI1, i), em, sg = 0.0;
+        int inside, act = shifting && sigma0[i] != 0.0;
+        if (act) {
+            sg = sigma0[i] * sh_s;
+            em = (e - sg) - chi1;
+        } else {
+            em = e - chi1;
+        }
         transform_scalar(em, mu, rho1, rho2, &z, &r, &inside);
         alpha[i] = (((((-k1) * z) * r) + dq_ref[i]) - (aux_rate(c, PPC_AUX_C1, i) * chi1)) + ((em * dmu) / mu);
         s_e[i] = e;
-        s_up[i] = rho2 * mu;
-        s_lo[i] = (-rho1) * mu;
+        if (act) {
+            s_up[i] = (rho2 * mu) + sg;
+            s_lo[i] = ((-rho1) * mu) + sg;
+        } else {
+            s_up[i] = rho2 * mu;
+            s_lo[i] = (-rho1) * mu;
+        }
+        s_sg[i] = sg;
         s_z[i] = z;
         s_r[i] = r;
         s_in[i] = inside ? 1.0 : 0.0;
@@ -601,8 +703,13 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
     for (i = 0; i < n; i++) {
         double k2 = PAR(c, PPC_K2, i), b0 = PAR(c, PPC_B0, i), lim = PAR(c, PPC_TORQUE_LIMIT, i);
         double x2h = x2[i], fr, dfr, zr, u, tau, w, chi2 = chi_of(c, ST_CHI2, i);
+        int act = shifting && sigma0[i] != 0.0;
         friction_and_slope(x2h, friction_row(c, i), &fr, &dfr);
         zr = s_z[i] * s_r[i];
+        if (act) {                          /* the shift's velocity and acceleration (5b) */
+            alpha[i] = alpha[i] + (sigma0[i] * sh_ds);
+            a1dot[i] = a1dot[i] + (sigma0[i] * sh_dds);
+        }
         u = ((((((-x3[i]) + a1dot[i]) - (aux_rate(c, PPC_AUX_C2, i) * chi2)) - (gamma * zr))
               - (k2 * ((x2h - alpha[i]) - chi2))) / b0) + fr;
         tau = clip(u, lim);
@@ -617,7 +724,7 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
         s_w[i] = w;
         om[i] = w;
         if (c->kind == PCVG_PPC_VGFESO_AS)
-            relax(c, i, s_e[i], funnel_mu(c, i, t), tau, u);
+            relax(c, i, act ? s_e[i] - s_sg[i] : s_e[i], funnel_mu(c, i, t), tau, u, act, s_sg[i]);
     }
 }
 
@@ -625,12 +732,13 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
 static void step_ppc_delayed(pcvg_core *c, double t, const double *q, const double *q_ref, const double *dq_ref,
                              const double *ddq_ref)
 {
-    int n = c->n, i, j, d = loop_delay_of(c);
+    int n = c->n, i, j, d = loop_delay_of(c), shifting;
     double ts = sample_period_of(c);
     double horizon = (double)d * ts;
     double scale = 1.0 / (1.0 + (double)d);
     double weight = zr_weight_of(c) * scale;
     double tp = t + horizon;
+    double sh_s = 0.0, sh_ds = 0.0, sh_dds = 0.0;
     start_observer(c, q);
     double *x1 = state(c, ST_X1), *x2 = state(c, ST_X2), *x3 = state(c, ST_X3), *om = state(c, ST_OMEGA);
     double *s_tau = sig(c, PCVG_SIG_TAU), *s_u = sig(c, PCVG_SIG_TAU_COMMAND), *s_sat = sig(c, PCVG_SIG_SATURATED);
@@ -638,19 +746,17 @@ static void step_ppc_delayed(pcvg_core *c, double t, const double *q, const doub
     double *s_e = sig(c, PCVG_SIG_E), *s_up = sig(c, PCVG_SIG_E_UPPER), *s_lo = sig(c, PCVG_SIG_E_LOWER);
     double *s_z = sig(c, PCVG_SIG_Z), *s_r = sig(c, PCVG_SIG_R), *alpha = sig(c, PCVG_SIG_ALPHA1);
     double *a1dot = sig(c, PCVG_SIG_ALPHA1_DOT), *s_w = sig(c, PCVG_SIG_OMEGA), *s_in = sig(c, PCVG_SIG_INSIDE);
-    /* the prediction's x2h and x3h of each joint, until the second loop: kept in tau_command and tau, which
-     * the second loop overwrites only after reading them */
-    double *p2s = s_u, *p3s = s_tau;
+    double *s_sg = sig(c, PCVG_SIG_START_OFFSET), *sigma0 = state(c, ST_SIGMA0);
+    /* the prediction's x2h and x3h of each joint, until the third loop: kept in tau_command and tau, which
+     * the third loop overwrites only after reading them; its e in e, its dq_ref in z until the second loop */
+    double *p2s = s_u, *p3s = s_tau, *dqrs = s_z;
     const double *applied = pending(c, 0);
 
     for (i = 0; i < n; i++) {
-        double mu0 = PAR(c, PPC_MU0, i), mu_inf = PAR(c, PPC_MU_INF, i), l = PAR(c, PPC_L, i);
-        double rho1 = PAR(c, PPC_RHO1, i), rho2 = PAR(c, PPC_RHO2, i), k1 = PAR(c, PPC_K1, i);
         double b0 = PAR(c, PPC_B0, i);
         const double *g = friction_row(c, i);
         double w = bandwidth(t, PAR(c, PPC_OMEGA0, i), PAR(c, PPC_OMEGAT, i), PAR(c, PPC_TL, i));
-        double fr, dfr, p1, p2, p3, travel, qr, dqr, decay, mu, dmu, e, z, r;
-        int inside;
+        double fr, dfr, p1, p2, p3, travel, qr, dqr;
         friction_and_slope(x2[i], g, &fr, &dfr);
         s_x1[i] = x1[i];
         s_x2[i] = x2[i];
@@ -668,23 +774,42 @@ static void step_ppc_delayed(pcvg_core *c, double t, const double *q, const doub
             travel = travel + p2;
         }
         predicted_reference(q_ref[i], dq_ref[i], ddq_ref[i], horizon, &qr, &dqr);
-        decay = (mu0 - mu_inf) * exp((-l) * tp);
-        mu = decay + mu_inf;
-        dmu = (-l) * decay;
-        e = (q[i] + (ts * travel)) - qr;
-        {
-            double chi1 = chi_of(c, ST_CHI1, i), em = e - chi1;
-            transform_scalar(em, mu, rho1, rho2, &z, &r, &inside);
-            alpha[i] = (((((-(k1 * scale)) * z) * r) + dqr) - (aux_rate(c, PPC_AUX_C1, i) * chi1)) + ((em * dmu) / mu);
+        s_e[i] = (q[i] + (ts * travel)) - qr;
+        dqrs[i] = dqr;
+        p2s[i] = p2;
+        p3s[i] = p3;
+    }
+
+    if (!c->start_taken)                    /* the law's first sample is at t_p: the start is taken there */
+        take_start(c, tp, s_e);
+    shifting = start_shift(c, tp, &sh_s, &sh_ds, &sh_dds);
+
+    for (i = 0; i < n; i++) {
+        double mu0 = PAR(c, PPC_MU0, i), mu_inf = PAR(c, PPC_MU_INF, i), l = PAR(c, PPC_L, i);
+        double rho1 = PAR(c, PPC_RHO1, i), rho2 = PAR(c, PPC_RHO2, i), k1 = PAR(c, PPC_K1, i);
+        double decay = (mu0 - mu_inf) * exp((-l) * tp);
+        double mu = decay + mu_inf, dmu = (-l) * decay, e = s_e[i], dqr = dqrs[i], z, r, sg = 0.0, em;
+        double chi1 = chi_of(c, ST_CHI1, i);
+        int inside, act = shifting && sigma0[i] != 0.0;
+        if (act) {
+            sg = sigma0[i] * sh_s;
+            em = (e - sg) - chi1;
+        } else {
+            em = e - chi1;
         }
-        s_e[i] = e;
-        s_up[i] = rho2 * mu;
-        s_lo[i] = (-rho1) * mu;
+        transform_scalar(em, mu, rho1, rho2, &z, &r, &inside);
+        alpha[i] = (((((-(k1 * scale)) * z) * r) + dqr) - (aux_rate(c, PPC_AUX_C1, i) * chi1)) + ((em * dmu) / mu);
+        if (act) {
+            s_up[i] = (rho2 * mu) + sg;
+            s_lo[i] = ((-rho1) * mu) + sg;
+        } else {
+            s_up[i] = rho2 * mu;
+            s_lo[i] = (-rho1) * mu;
+        }
+        s_sg[i] = sg;
         s_z[i] = z;
         s_r[i] = r;
         s_in[i] = inside ? 1.0 : 0.0;
-        p2s[i] = p2;
-        p3s[i] = p3;
     }
 
     td_update(c, alpha, a1dot);
@@ -692,7 +817,12 @@ static void step_ppc_delayed(pcvg_core *c, double t, const double *q, const doub
     for (i = 0; i < n; i++) {
         double k2 = PAR(c, PPC_K2, i), b0 = PAR(c, PPC_B0, i), lim = PAR(c, PPC_TORQUE_LIMIT, i);
         double p2 = p2s[i], p3 = p3s[i], fr, dfr, u, tau, chi2 = chi_of(c, ST_CHI2, i);
+        int act = shifting && sigma0[i] != 0.0;
         friction_and_slope(p2, friction_row(c, i), &fr, &dfr);
+        if (act) {
+            alpha[i] = alpha[i] + (sigma0[i] * sh_ds);
+            a1dot[i] = a1dot[i] + (sigma0[i] * sh_dds);
+        }
         u = ((((((-p3) + a1dot[i]) - (aux_rate(c, PPC_AUX_C2, i) * chi2)) - (weight * (s_z[i] * s_r[i])))
               - (k2 * ((p2 - alpha[i]) - chi2))) / b0) + fr;
         tau = clip(u, lim);
@@ -700,7 +830,7 @@ static void step_ppc_delayed(pcvg_core *c, double t, const double *q, const doub
         s_u[i] = u;
         s_sat[i] = tau != u ? 1.0 : 0.0;
         if (c->kind == PCVG_PPC_VGFESO_AS)
-            relax(c, i, s_e[i], funnel_mu(c, i, tp), tau, u);
+            relax(c, i, act ? s_e[i] - s_sg[i] : s_e[i], funnel_mu(c, i, tp), tau, u, act, s_sg[i]);
     }
     in_flight(c, s_tau);
 }

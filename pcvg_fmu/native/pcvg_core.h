@@ -34,7 +34,8 @@ enum { PID_KP, PID_KI, PID_KD, PID_DERIVATIVE_FILTER, PID_TORQUE_LIMIT, PID_NFIE
  *   sample_period               next
  *   observer_start              next (not PID): 1 = x1_hat(0) = q(0), 0 = x1_hat(0) = 0
  *   loop_delay                  next: samples by which tau reaches the drive late (0..PCVG_MAX_LOOP_DELAY)
- *   zr_weight                   last (PPC-VGFESO and -AS only): weight of the -z r term of (26)
+ *   zr_weight                   next (PPC-VGFESO and -AS only): weight of the -z r term of (26)
+ *   start_mode, start_torque_share, start_time_min   last (PPC-VGFESO and -AS only): the start-up shift
  */
 
 /* pcvg_fmu.core.params.MAX_LOOP_DELAY: torques in flight a controller holds per joint. */
@@ -45,7 +46,7 @@ enum pcvg_signal {
     PCVG_SIG_TAU, PCVG_SIG_TAU_COMMAND, PCVG_SIG_SATURATED, PCVG_SIG_X1_HAT, PCVG_SIG_X2_HAT, PCVG_SIG_X3_HAT,
     PCVG_SIG_E, PCVG_SIG_E_UPPER, PCVG_SIG_E_LOWER, PCVG_SIG_Z, PCVG_SIG_R, PCVG_SIG_ALPHA1, PCVG_SIG_ALPHA1_DOT,
     PCVG_SIG_OMEGA, PCVG_SIG_INSIDE, PCVG_SIG_INTEGRAL, PCVG_SIG_DE, PCVG_SIG_RELAXATION, PCVG_SIG_E_UPPER_RELAXED,
-    PCVG_SIG_E_LOWER_RELAXED, PCVG_SIG_INSIDE_RELAXED, PCVG_NSIGNALS
+    PCVG_SIG_E_LOWER_RELAXED, PCVG_SIG_INSIDE_RELAXED, PCVG_SIG_START_OFFSET, PCVG_NSIGNALS
 };
 
 typedef struct pcvg_core pcvg_core;   /* opaque: one block of pcvg_core_size() bytes, no pointers inside */
@@ -72,6 +73,7 @@ int pcvg_core_check(int kind, int n, const double *par, char *msg, size_t len);
 int pcvg_core_init(pcvg_core *c, int kind, int n, const double *par);
 
 /* Back to the initial state (Controller.reset): observers, TD and PID memory at zero, TD and PID not started,
+ * no start-up shift taken yet,
  * signals at zero except e_upper = rho2 mu0 and e_lower = -rho1 mu0 (what the FMU outputs before its first
  * sample), and omega = omega(0) in the observer state. */
 void pcvg_core_reset(pcvg_core *c);

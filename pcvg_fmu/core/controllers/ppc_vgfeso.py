@@ -7,11 +7,22 @@ import math
 
 from ..differentiator import TrackingDifferentiator
 from ..observer import ExtendedStateObserver, bandwidth, eso_kernel, friction_and_slope
-from ..params import PPCASParams, PPCParams
+from ..params import START_MARGIN, START_PEAK, PPCASParams, PPCParams
 from ..performance import transform_scalar
 from .base import Controller, clip, predicted_reference
 
-__all__ = ["PPCVGFESO", "PPCVGFESOAS"]
+__all__ = ["PPCVGFESO", "PPCVGFESOAS", "start_profile"]
+
+
+def start_profile(x: float, T: float) -> tuple[float, float, float]:
+    """The start-up quintic s(x) = 1 - 10 x^3 + 15 x^4 - 6 x^5 at x = (t - t0) / T < 1, and its time derivatives
+    s'(x) / T, s''(x) / T^2 (s' = s'' = 0 at x = 0 and x = 1; peak |s''| = START_PEAK)."""
+    y = 1.0 - x
+    xx = x * x
+    s = 1.0 - (xx * x) * (10.0 - x * (15.0 - 6.0 * x))
+    ds = ((-30.0 * xx) * (y * y)) / T
+    dds = (((-60.0 * x) * y) * (1.0 - 2.0 * x)) / (T * T)
+    return s, ds, dds
 
 
 class PPCVGFESO(Controller):
@@ -39,11 +50,28 @@ class PPCVGFESO(Controller):
       1300 1/s on the paper's values, which one sample of delay destabilises even with the prediction;
       each sample of delay halves, then thirds, ... that bandwidth.
     Signals e, e_upper, e_lower, z, r, inside are then those of the prediction.
+
+    Start far from the reference (``start_mode = 1``, the default; docs/equations.md 5b).  At the law's first
+    sample t0 (t0 + d Ts under loop_delay d), joint i with e0 = e(t0) and centre e_c = mu(t0) (rho2 - rho1) / 2
+    (z = 0) gets a start offset sigma0 = e0 - e_c if not |e0 - e_c| < START_MARGIN mu(t0) (rho1 + rho2) / 2,
+    otherwise sigma0 = 0.  One start-up time for all joints with an offset,
+
+        T = max(start_time_min, max_i sqrt(START_PEAK |sigma0_i| / (start_torque_share b0_i torque_limit_i))),
+
+    and sigma(t) = sigma0 s((t - t0) / T), s the quintic of :func:`start_profile`, 0 from t0 + T on.  While a
+    joint's sigma is active the law acts on e_m = e - sigma (- chi1 in PPC-VGFESO-AS): z, r of e_m / mu,
+
+        alpha1 = -k1 z r + dq_d - c1 chi1 + e_m mu'/mu  (fed to the TD)  + sigma'       (21'')
+        alpha1'_hat = TD estimate + sigma''  (the shift's acceleration, known exactly, fed forward)
+
+    and the stated funnel is (-rho1 mu + sigma, rho2 mu + sigma) (signals e_upper, e_lower, inside,
+    start_offset = sigma).  A joint without an offset, and every joint from t0 + T on, runs the expressions
+    above without the sigma terms: the paper's law bit for bit (``start_mode = 0``: never an offset).
     """
 
     name = "ppc_vgfeso"
     SIGNALS = ("tau", "tau_command", "saturated", "x1_hat", "x2_hat", "x3_hat", "e", "e_upper",
-               "e_lower", "z", "r", "alpha1", "alpha1_dot", "omega", "inside")
+               "e_lower", "z", "r", "alpha1", "alpha1_dot", "omega", "inside", "start_offset")
 
     def __init__(self, params: PPCParams):
         if not isinstance(params, PPCParams):
@@ -69,16 +97,47 @@ class PPCVGFESO(Controller):
         #: Auxiliary system state chi1 (rad), chi2 (rad/s) per joint: the funnel's shift.
         self.chi1 = [0.0] * self.n_joints
         self.chi2 = [0.0] * self.n_joints
+        #: The start-up shift, taken at the law's first sample: None before it, then (t0, T, sigma0 per joint).
+        self.start = None
 
-    def _relax(self, i, e, mu, rho1, rho2, b0, tau, u):
-        """PPC-VGFESO-AS: the aux signals of joint i, then the auxiliary system advanced over one sample."""
+    def _take_start(self, t, errors):
+        """The start offset sigma0 of every joint and the common start-up time T, from the law's first errors at t."""
+        p = self.params
+        sigma0 = [0.0] * self.n_joints
+        T = p.start_time_min
+        if p.start_mode:
+            share = p.start_torque_share
+            for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, *_), e in zip(self._joints, errors):
+                mu = (mu0 - mu_inf) * math.exp(-l * t) + mu_inf
+                off = e - (mu * (rho2 - rho1)) * 0.5
+                if not abs(off) < START_MARGIN * ((mu * (rho1 + rho2)) * 0.5):
+                    sigma0[i] = off
+                    need = math.sqrt((START_PEAK * abs(off)) / ((share * b0) * lim))
+                    if need > T:
+                        T = need
+        self.start = (t, T, sigma0)
+
+    def _shift(self, t):
+        """(sigma0 per joint, s, s'/T, s''/T^2) while the start-up runs at t, else None."""
+        t0, T, sigma0 = self.start
+        x = (t - t0) / T
+        if not x < 1.0:
+            return None
+        return (sigma0,) + start_profile(x, T)
+
+    def _relax(self, i, e, mu, rho1, rho2, b0, tau, u, sg=None):
+        """PPC-VGFESO-AS: the aux signals of joint i, then the auxiliary system advanced over one sample.  ``e`` is the
+        error less the start offset ``sg`` (None: no start-up shift on this joint now)."""
         s, ts = self.signals, self.params.sample_period
         c1, c2 = self._joints[i][-2:]
         chi1, chi2 = self.chi1[i], self.chi2[i]
         lam = e / mu
-        s["inside"][i] = float(-rho1 < lam < rho2)      # the paper's funnel (the step wrote e_m's: inside_relaxed)
+        s["inside"][i] = float(-rho1 < lam < rho2)      # the stated funnel (the step wrote e_m's: inside_relaxed)
         s["relaxation"][i] = chi1
-        s["e_upper_relaxed"][i], s["e_lower_relaxed"][i] = rho2 * mu + chi1, -rho1 * mu + chi1
+        if sg is None:
+            s["e_upper_relaxed"][i], s["e_lower_relaxed"][i] = rho2 * mu + chi1, -rho1 * mu + chi1
+        else:
+            s["e_upper_relaxed"][i], s["e_lower_relaxed"][i] = (rho2 * mu + sg) + chi1, (-rho1 * mu + sg) + chi1
         self.chi1[i] = chi1 + ts * (-c1 * chi1 + chi2)
         self.chi2[i] = chi2 + ts * (-c2 * chi2 + b0 * (tau - u))
 
@@ -90,6 +149,9 @@ class PPCVGFESO(Controller):
         gamma = self.params.zr_weight
         if not obs.started:
             obs.start(q)
+        if self.start is None:
+            self._take_start(t, [a - b for a, b in zip(q, q_ref)])
+        shift = self._shift(t)
         x1, x2, x3 = obs.x1, obs.x2, obs.x3
         alpha = [0.0] * self.n_joints
         zr_terms = []
@@ -98,29 +160,44 @@ class PPCVGFESO(Controller):
             decay = (mu0 - mu_inf) * math.exp(-l * t)
             mu, dmu = decay + mu_inf, -l * decay
             e = q[i] - q_ref[i]
-            em = e - chi1[i]
+            if shift is not None and shift[0][i] != 0.0:          # the start-up shift of this joint (5b)
+                sg0 = shift[0][i]
+                sg, dsg, ddsg = sg0 * shift[1], sg0 * shift[2], sg0 * shift[3]
+                em = (e - sg) - chi1[i]
+            else:
+                sg = None
+                em = e - chi1[i]
             z, r, inside = transform_scalar(em, mu, rho1, rho2)
             alpha[i] = -k1 * z * r + dq_ref[i] - c1 * chi1[i] + em * dmu / mu
-            zr_terms.append((z, r, e, mu, inside))
+            zr_terms.append((z, r, e, mu, inside, sg) if sg is None else (z, r, e, mu, inside, (sg, dsg, ddsg)))
         a1dot = td.update(alpha)
-        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2), (z, r, e, mu, inside) in zip(
+        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2), (z, r, e, mu, inside, sh) in zip(
                 self._joints, zr_terms):
             x2h = x2[i]
             fr, dfr = friction_and_slope(x2h, g)
             zr = z * r
-            u = (-x3[i] + a1dot[i] - c2 * chi2[i] - gamma * zr - k2 * (x2h - alpha[i] - chi2[i])) / b0 + fr
+            if sh is None:
+                a1, a1d = alpha[i], a1dot[i]
+            else:
+                a1, a1d = alpha[i] + sh[1], a1dot[i] + sh[2]
+            u = (-x3[i] + a1d - c2 * chi2[i] - gamma * zr - k2 * (x2h - a1 - chi2[i])) / b0 + fr
             tau = clip(u, lim)
             w = bandwidth(t, w0, wT, tL)
             s["x1_hat"][i], s["x2_hat"][i], s["x3_hat"][i] = x1[i], x2h, x3[i]
             x1[i], x2[i], x3[i] = eso_kernel(x1[i], x2h, x3[i], q[i], tau, w, b0, fr, dfr, ts)
             s["tau"][i], s["tau_command"][i], s["saturated"][i] = tau, u, float(tau != u)
-            s["e"][i], s["e_upper"][i], s["e_lower"][i] = e, rho2 * mu, -rho1 * mu
-            s["z"][i], s["r"][i], s["alpha1"][i], s["alpha1_dot"][i] = z, r, alpha[i], a1dot[i]
+            if sh is None:
+                s["e"][i], s["e_upper"][i], s["e_lower"][i], s["start_offset"][i] = e, rho2 * mu, -rho1 * mu, 0.0
+            else:
+                s["e"][i], s["e_upper"][i], s["e_lower"][i] = e, rho2 * mu + sh[0], -rho1 * mu + sh[0]
+                s["start_offset"][i] = sh[0]
+            s["z"][i], s["r"][i], s["alpha1"][i], s["alpha1_dot"][i] = z, r, a1, a1d
             s["omega"][i], s["inside"][i] = w, float(inside)
             obs.omega[i] = w
             if self.aux:
                 s["inside_relaxed"][i] = float(inside)
-                self._relax(i, e, mu, rho1, rho2, b0, tau, u)
+                self._relax(i, e if sh is None else e - sh[0], mu, rho1, rho2, b0, tau, u,
+                            None if sh is None else sh[0])
         return list(s["tau"])
 
     def _step_delayed(self, t, q, q_ref, dq_ref, ddq_ref):
@@ -136,7 +213,7 @@ class PPCVGFESO(Controller):
         weight = self.params.zr_weight * scale
         tp = t + horizon
         alpha = [0.0] * self.n_joints
-        terms = []
+        predicted = []
         for i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2 in self._joints:
             w = bandwidth(t, w0, wT, tL)
             fr, dfr = friction_and_slope(x2[i], g)
@@ -151,27 +228,48 @@ class PPCVGFESO(Controller):
                 p1, p2, p3 = eso_kernel(p1, p2, p3, p1, pending[j][i], w, b0, fr, dfr, ts)
                 travel = travel + p2
             qr, dqr = predicted_reference(q_ref[i], dq_ref[i], ddq_ref[i], horizon)
+            predicted.append(((q[i] + ts * travel) - qr, dqr, p2, p3))
+        if self.start is None:                      # the law's first sample is at t_p: the start is taken there
+            self._take_start(tp, [pr[0] for pr in predicted])
+        shift = self._shift(tp)
+        terms = []
+        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2), (e, dqr, p2, p3) in zip(
+                self._joints, predicted):
             decay = (mu0 - mu_inf) * math.exp(-l * tp)
             mu, dmu = decay + mu_inf, -l * decay
-            e = (q[i] + ts * travel) - qr
-            em = e - self.chi1[i]
+            if shift is not None and shift[0][i] != 0.0:
+                sg0 = shift[0][i]
+                sh = (sg0 * shift[1], sg0 * shift[2], sg0 * shift[3])
+                em = (e - sh[0]) - self.chi1[i]
+            else:
+                sh = None
+                em = e - self.chi1[i]
             z, r, inside = transform_scalar(em, mu, rho1, rho2)
             alpha[i] = -(k1 * scale) * z * r + dqr - c1 * self.chi1[i] + em * dmu / mu
-            terms.append((z, r, e, mu, inside, p2, p3))
+            terms.append((z, r, e, mu, inside, p2, p3, sh))
         a1dot = td.update(alpha)
-        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2), (z, r, e, mu, inside, p2, p3) in zip(
-                self._joints, terms):
+        for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2), (z, r, e, mu, inside, p2, p3, sh) \
+                in zip(self._joints, terms):
             fr, _ = friction_and_slope(p2, g)
             chi2 = self.chi2[i]
-            u = (-p3 + a1dot[i] - c2 * chi2 - weight * (z * r) - k2 * (p2 - alpha[i] - chi2)) / b0 + fr
+            if sh is None:
+                a1, a1d = alpha[i], a1dot[i]
+            else:
+                a1, a1d = alpha[i] + sh[1], a1dot[i] + sh[2]
+            u = (-p3 + a1d - c2 * chi2 - weight * (z * r) - k2 * (p2 - a1 - chi2)) / b0 + fr
             tau = clip(u, lim)
             s["tau"][i], s["tau_command"][i], s["saturated"][i] = tau, u, float(tau != u)
-            s["e"][i], s["e_upper"][i], s["e_lower"][i] = e, rho2 * mu, -rho1 * mu
-            s["z"][i], s["r"][i], s["alpha1"][i], s["alpha1_dot"][i] = z, r, alpha[i], a1dot[i]
+            if sh is None:
+                s["e"][i], s["e_upper"][i], s["e_lower"][i], s["start_offset"][i] = e, rho2 * mu, -rho1 * mu, 0.0
+            else:
+                s["e"][i], s["e_upper"][i], s["e_lower"][i] = e, rho2 * mu + sh[0], -rho1 * mu + sh[0]
+                s["start_offset"][i] = sh[0]
+            s["z"][i], s["r"][i], s["alpha1"][i], s["alpha1_dot"][i] = z, r, a1, a1d
             s["inside"][i] = float(inside)
             if self.aux:
                 s["inside_relaxed"][i] = float(inside)
-                self._relax(i, e, mu, rho1, rho2, b0, tau, u)
+                self._relax(i, e if sh is None else e - sh[0], mu, rho1, rho2, b0, tau, u,
+                            None if sh is None else sh[0])
         tau = list(s["tau"])
         self._in_flight(tau)
         return tau
@@ -181,6 +279,7 @@ class PPCVGFESO(Controller):
         state["observer"] = self.observer.get_state()
         state["td"] = self.td.get_state()
         state["aux"] = [list(self.chi1), list(self.chi2)]
+        state["start"] = None if self.start is None else [self.start[0], self.start[1], list(self.start[2])]
         return state
 
     def set_state(self, state: dict) -> None:
@@ -189,6 +288,8 @@ class PPCVGFESO(Controller):
         self.td.set_state(state["td"])
         chi1, chi2 = state.get("aux", ([0.0] * self.n_joints, [0.0] * self.n_joints))
         self.chi1, self.chi2 = [float(x) for x in chi1], [float(x) for x in chi2]
+        start = state.get("start")
+        self.start = None if start is None else (float(start[0]), float(start[1]), [float(x) for x in start[2]])
 
 
 class PPCVGFESOAS(PPCVGFESO):

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, fields
 from typing import Callable
 
 from ..friction import FrictionModel
-from ..params import (PARAMETER_RANGES, ADRCParams, ParameterError, PIDParams, PPCASParams, PPCParams, paper_adrc_params,
+from ..params import (PARAMETER_RANGES, PPC_SCALARS, ADRCParams, ParameterError, PIDParams, PPCASParams, PPCParams, paper_adrc_params,
                       paper_pid_params, paper_ppc_as_params, paper_ppc_params)
 from .adrc import ADRC
 from .base import Controller
@@ -74,6 +74,14 @@ PARAMETERS = {
                         "samples ahead; 0 = the paper's law"),
     "zr_weight": ("1", "weight gamma of the -z r cross term of (26) (Lyapunov function z^2/2 + eps^2/(2 gamma)); "
                        "1 = the paper's"),
+    "start_mode": ("1", "start: 1 = a joint whose first error lies outside 95 % of the funnel's half-width about its "
+                        "centre gets a start offset sigma0 = e(t0) - centre that fades by a quintic over the start-up "
+                        "time T (the stated funnel is shifted by sigma(t)); 0 = the paper's start (no shift whatever "
+                        "e(0))"),
+    "start_torque_share": ("1", "share of torque_limit (through b0) that the start offset's peak acceleration "
+                                "5.7735 |sigma0| / T^2 may take: sets the start-up time T"),
+    "start_time_min": ("s", "shortest start-up time T of the start offset (T = max(start_time_min, "
+                            "max_i sqrt(5.7735 |sigma0_i| / (start_torque_share b0_i torque_limit_i))))"),
     "aux_c1": ("1/s", "rate c1 of the anti-saturation auxiliary system: chi1' = -c1 chi1 + chi2"),
     "aux_c2": ("1/s", "rate c2 of the anti-saturation auxiliary system: chi2' = -c2 chi2 + b0 (tau - u)"),
     "friction_g1": ("N.m", "friction model g1: Stribeck amplitude (eq. 10)"),
@@ -208,30 +216,36 @@ _VGFESO_OUTPUTS = (Signal("x1_hat", "rad", "VGFESO estimate of the joint positio
                    Signal("x3_hat", "rad/s2", "VGFESO estimate of the lumped uncertainty f (eq. 3)"))
 _OMEGA_OUTPUT = Signal("omega", "rad/s", "current observer bandwidth omega(t) (eq. 14)")
 _SATURATED_OUTPUT = Signal("saturated", "", "true if the torque command was clipped at torque_limit", boolean=True)
+_START_OUTPUT = Signal("start_offset", "rad", "start offset sigma(t) by which the stated funnel is shifted "
+                                              "(0 unless the first error lay outside the funnel; docs/equations.md 5b)")
 
 KINDS: dict[str, ControllerKind] = {k.key: k for k in (
     ControllerKind(
         key="ppc_vgfeso", title="PPC-VGFESO", fmu_id="PpcVgfeso", controller=PPCVGFESO, params=PPCParams,
         paper_defaults=paper_ppc_params, equations=_EQ_PPC, color="tab:red",
         outputs=(Signal("tau", "N.m", "joint torque command, saturated (eq. 26)"), *_VGFESO_OUTPUTS,
-                 Signal("e_upper", "rad", "upper prescribed bound rho2 mu(t) (eqs. 4-5)"),
-                 Signal("e_lower", "rad", "lower prescribed bound -rho1 mu(t) (eqs. 4-5)"),
-                 Signal("z", "1", "transformed error (eq. 8)"), _OMEGA_OUTPUT,
-                 Signal("inside", "", "true if the error is inside the prescribed bounds", boolean=True),
-                 _SATURATED_OUTPUT)),
+                 Signal("e_upper", "rad", "upper stated bound rho2 mu(t) + sigma(t) (eqs. 4-5 shifted by the start "
+                                          "offset)"),
+                 Signal("e_lower", "rad", "lower stated bound -rho1 mu(t) + sigma(t) (eqs. 4-5 shifted by the start "
+                                          "offset)"),
+                 Signal("z", "1", "transformed error (eq. 8 of e - sigma)"), _OMEGA_OUTPUT,
+                 Signal("inside", "", "true if the error is inside the stated bounds", boolean=True),
+                 _SATURATED_OUTPUT, _START_OUTPUT)),
     ControllerKind(
         key="ppc_vgfeso_as", title="PPC-VGFESO-AS", fmu_id="PpcVgfesoAs", controller=PPCVGFESOAS, params=PPCASParams,
         paper_defaults=paper_ppc_as_params, equations=_EQ_PPC_AS, color="tab:purple", parent="ppc_vgfeso",
         outputs=(Signal("tau", "N.m", "joint torque command, saturated (eq. 26')"), *_VGFESO_OUTPUTS,
-                 Signal("e_upper", "rad", "upper prescribed bound rho2 mu(t) of the paper's funnel (eqs. 4-5)"),
-                 Signal("e_lower", "rad", "lower prescribed bound -rho1 mu(t) of the paper's funnel (eqs. 4-5)"),
-                 Signal("e_upper_relaxed", "rad", "upper bound of the relaxed funnel, rho2 mu(t) + chi1"),
-                 Signal("e_lower_relaxed", "rad", "lower bound of the relaxed funnel, -rho1 mu(t) + chi1"),
+                 Signal("e_upper", "rad", "upper stated bound rho2 mu(t) + sigma(t) of the paper's funnel (eqs. 4-5, "
+                                          "shifted by the start offset)"),
+                 Signal("e_lower", "rad", "lower stated bound -rho1 mu(t) + sigma(t) of the paper's funnel (eqs. "
+                                          "4-5, shifted by the start offset)"),
+                 Signal("e_upper_relaxed", "rad", "upper bound of the relaxed funnel, rho2 mu(t) + sigma(t) + chi1"),
+                 Signal("e_lower_relaxed", "rad", "lower bound of the relaxed funnel, -rho1 mu(t) + sigma(t) + chi1"),
                  Signal("relaxation", "rad", "the funnel's shift chi1 by the anti-saturation auxiliary system"),
-                 Signal("z", "1", "transformed modified error (eq. 8 of e - chi1)"), _OMEGA_OUTPUT,
-                 Signal("inside", "", "true if the error is inside the paper's prescribed bounds", boolean=True),
+                 Signal("z", "1", "transformed modified error (eq. 8 of e - sigma - chi1)"), _OMEGA_OUTPUT,
+                 Signal("inside", "", "true if the error is inside the stated bounds", boolean=True),
                  Signal("inside_relaxed", "", "true if the error is inside the relaxed bounds", boolean=True),
-                 _SATURATED_OUTPUT)),
+                 _SATURATED_OUTPUT, _START_OUTPUT)),
     ControllerKind(
         key="adrc", title="ADRC", fmu_id="Adrc", controller=ADRC, params=ADRCParams,
         paper_defaults=paper_adrc_params, equations=_EQ_ADRC, color="tab:blue",
@@ -336,7 +350,7 @@ def params_from_flat(key: str, n_joints: int, values: dict):
     for flat, value in values.items():
         name, i = _flat_key(flat)
         if i is None:
-            if name == "sample_period" or (name in ("observer_start", "loop_delay", "zr_weight") and name in kw):
+            if name == "sample_period" or (name in PPC_SCALARS and name in kw):
                 kw[name] = float(value)
                 continue
             raise ParameterError(f"unknown parameter {flat!r} for {key}")
