@@ -633,7 +633,7 @@ static int start_shift(const pcvg_core *c, double t, double *s, double *ds, doub
         return 0;
     y = 1.0 - x;
     xx = x * x;
-    *s = 1.0 - ((xx * x) * (10.0 - (x * (15.0 - (6.0 * x)))));
+    *s = ((y * y) * y) * (1.0 + (x * (3.0 + (6.0 * x))));
     *ds = ((-30.0 * xx) * (y * y)) / T;
     *dds = (((-60.0 * x) * y) * (1.0 - (2.0 * x))) / (T * T);
     return 1;

@@ -19,7 +19,7 @@ def start_profile(x: float, T: float) -> tuple[float, float, float]:
     s'(x) / T, s''(x) / T^2 (s' = s'' = 0 at x = 0 and x = 1; peak |s''| = START_PEAK)."""
     y = 1.0 - x
     xx = x * x
-    s = 1.0 - (xx * x) * (10.0 - x * (15.0 - 6.0 * x))
+    s = ((y * y) * y) * (1.0 + x * (3.0 + 6.0 * x))        # = 1 - 10 x^3 + 15 x^4 - 6 x^5, no cancellation near 1
     ds = ((-30.0 * xx) * (y * y)) / T
     dds = (((-60.0 * x) * y) * (1.0 - 2.0 * x)) / (T * T)
     return s, ds, dds
