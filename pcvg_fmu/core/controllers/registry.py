@@ -117,7 +117,16 @@ With loop_delay = d >= 1 (tau reaches the drive d samples late, e.g. 1 in a para
   q_ref + d Ts dq_ref + (d Ts)^2 ddq_ref/2 and dq_ref + d Ts ddq_ref, and on mu(t_p);
   k1 -> k1/(1 + d) in (21) and gamma -> gamma/(1 + d) in (26) (the funnel's stiffness, ~c^2/mu^2 with
   c = 1/rho1 + 1/rho2, is the loop's bandwidth: each sample of delay divides it).
-  d = 0: none of this; the law above exactly."""
+  d = 0: none of this; the law above exactly.
+Start far from the reference (start_mode = 1, the default; 0 = the paper's start): at the law's first sample t0
+(t0 + d Ts under loop_delay), per joint, with e0 = e(t0), centre e_c = mu(t0)(rho2 - rho1)/2, half-width
+w = mu(t0)(rho1 + rho2)/2: sigma0 = e0 - e_c if |e0 - e_c| >= 0.95 w, else 0;
+  T = max(start_time_min, max_i sqrt(5.7735 |sigma0_i| / (start_torque_share b0_i torque_limit_i)))
+  sigma(t) = sigma0 s((t - t0)/T), s(x) = 1 - 10 x^3 + 15 x^4 - 6 x^5 on [0, 1), 0 after
+  the law acts on e_m = e - sigma (z, r of e_m/mu), alpha1 gets + sigma', alpha1'_hat gets + sigma''
+  (fed forward: the TD differentiates alpha1 without sigma'); outputs e_lower, e_upper, inside are the stated
+  funnel -rho1 mu + sigma < e < rho2 mu + sigma; start_offset = sigma.  A joint without an offset, and every
+  joint from t0 + T on, runs the law above exactly."""
 
 _EQ_PPC_AS = """PPC-VGFESO (below) with an anti-saturation auxiliary system per joint (after Chen, Ge & Ren,
 Automatica 47(3), 2011), driven by the torque the drive could not give, Delta tau = tau - u:
