@@ -111,6 +111,17 @@ def inputs(n, k, ts=1e-3):
     return t, q, q_ref, dq_ref, ddq_ref
 
 
+#: Start offsets of the far-start inputs (rad, per joint; 0: that joint starts near its reference).
+FAR = (1.5, -0.9, 0.0, 2.0, -1.2, 0.0)
+
+
+def inputs_far(n, k, ts=1e-3):
+    """As :func:`inputs`, with joints starting far from the reference (FAR) and closing in over 0.6 s, as an arm would."""
+    t, q, q_ref, dq_ref, ddq_ref = inputs(n, k, ts)
+    fade = max(0.0, 1.0 - t / 0.6) ** 2
+    return t, [x + FAR[i] * fade for i, x in enumerate(q)], q_ref, dq_ref, ddq_ref
+
+
 def _ppc_custom(n):
     base = default_params("ppc_vgfeso", n)
     rows = [(0.3 + 0.1 * i, 800.0 - 50 * i, 40.0 + i, 2.1 + 0.2 * i, 600.3 + 30 * i, 2.5 - 0.1 * i) for i in range(n)]
@@ -148,7 +159,11 @@ CASES = [(key, n, "default") for key in BUILD_ORDER for n in (2, 6)] + [
     ("pid", 6, "delay8"),
     # issue 11: PPC-VGFESO-AS (its auxiliary system runs whenever a torque saturates)
     ("ppc_vgfeso_as", 2, "custom"), ("ppc_vgfeso_as", 6, "custom"), ("ppc_vgfeso_as", 2, "delay1_custom"),
-    ("ppc_vgfeso_as", 6, "delay3"), ("ppc_vgfeso_as", 2, "no_friction")]
+    ("ppc_vgfeso_as", 6, "delay3"), ("ppc_vgfeso_as", 2, "no_friction"),
+    # issue 19: a start far from the reference (the start-up shift, start_mode = 1), delayed, six joints, AS
+    ("ppc_vgfeso", 2, "far"), ("ppc_vgfeso", 6, "far"), ("ppc_vgfeso", 2, "delay1_far"), ("ppc_vgfeso", 6, "delay3_far"),
+    ("ppc_vgfeso_as", 2, "far"), ("ppc_vgfeso_as", 6, "far"), ("ppc_vgfeso_as", 6, "delay2_far"),
+    ("ppc_vgfeso", 2, "far_min"), ("ppc_vgfeso", 6, "far_off")]
 
 
 def _params(key, n, variant):
@@ -160,6 +175,14 @@ def _params(key, n, variant):
             extra["zr_weight"] = 0.4
         if hasattr(p, "observer_start"):
             extra["observer_start"] = 1.0
+        return type(p)(**{**p.__dict__, **extra})
+    if variant.startswith("far"):
+        # the custom gains; a short start_time_min so that the torque term of T (an infinite limit on joint 1: no
+        # term) sets it; far_min: start_time_min sets T; far_off: start_mode 0 (no shift whatever the start)
+        p = _params(key, n, "custom")
+        limits = (math.inf,) + tuple(p.torque_limit[1:])
+        extra = {"far": dict(start_time_min=0.05, start_torque_share=0.7, torque_limit=limits),
+                 "far_min": dict(start_time_min=0.45), "far_off": dict(start_mode=0.0)}[variant]
         return type(p)(**{**p.__dict__, **extra})
     if variant == "custom":
         return {"ppc_vgfeso": _ppc_custom, "ppc_vgfeso_as": _ppc_as_custom, "adrc": _adrc_custom,
@@ -219,8 +242,9 @@ def test_agrees_with_python(lib, key, n, variant):
     assert lib.pcvg_core_kind(c.buf) == KIND[key] and lib.pcvg_core_joints(c.buf) == n
     assert lib.pcvg_core_bytes(c.buf) == c.size and lib.pcvg_core_sample_period(c.buf) == params.sample_period
     worst, nonbitwise, seen = 0.0, 0, {"saturated": set(), "inside": set()}
+    feed = inputs_far if "far" in variant else inputs
     for k in range(N_SAMPLES):
-        args = inputs(n, k)
+        args = feed(n, k)
         tau = py.step(*args)
         c.step(*args)
         assert c.signal("tau") == tau
@@ -244,6 +268,11 @@ def test_agrees_with_python(lib, key, n, variant):
         assert seen["inside"] == {0.0, 1.0}
     if key == "ppc_vgfeso_as":                               # the auxiliary system really ran
         assert max(abs(v) for v in py.chi1) > 0.0
+    if "far" in variant:                                     # the start-up shift really ran (or, off, did not)
+        t0, T, sigma0 = py.start
+        assert (sum(1 for s in sigma0 if s != 0.0) == sum(1 for a in FAR[:n] if a != 0.0)) == (variant != "far_off")
+        assert 0.0 < T < N_SAMPLES * params.sample_period
+        print(f"  start-up time T = {T:.4g} s, offsets {[round(s, 4) for s in sigma0]}")
 
 
 @pytest.mark.parametrize("variant", ["default", "delay3"])
