@@ -120,6 +120,8 @@ class PPCVGFESO(Controller):
     def _shift(self, t):
         """(sigma0 per joint, s, s'/T, s''/T^2) while the start-up runs at t, else None."""
         t0, T, sigma0 = self.start
+        if not any(sigma0):                         # no joint took an offset (the paper's start): nothing to do
+            return None
         x = (t - t0) / T
         if not x < 1.0:
             return None
@@ -317,8 +319,8 @@ class PPCVGFESOAS(PPCVGFESO):
     the paper's funnel as soon as |chi1| is below the room e_m leaves inside it.
 
     Extra signals: ``relaxation`` (chi1, rad), ``e_upper_relaxed``, ``e_lower_relaxed`` (the relaxed funnel),
-    ``inside_relaxed`` (e_m inside the funnel); ``inside`` is e inside the paper's funnel, and z, r are those
-    of e_m.
+    ``inside_relaxed`` (e_m inside the funnel); ``inside`` is e inside the stated funnel (the paper's, shifted by the
+    start offset sigma, see :class:`PPCVGFESO`; e_m = e - sigma - chi1), and z, r are those of e_m.
     """
 
     name = "ppc_vgfeso_as"
