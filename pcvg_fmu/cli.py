@@ -323,9 +323,9 @@ def _check_steps(args) -> None:
 
 
 def _print_errors(data, n, out) -> None:
-    for j in range(1, n + 1):
-        e = data[f"q[{j}]"] - data[f"q_ref[{j}]"]
-        print(f"joint {j}: max |e| = {abs(e).max():.4g} rad, final e = {e[-1]:.3g} rad")
+    from .analysis.metrics import run_summary
+
+    print("\n".join(run_summary(data, n)))
     print(f"wrote {out}")
 
 

@@ -245,7 +245,7 @@ def test_cli_reports_an_invalid_parameter_and_exits_non_zero(fmu_dir, tmp_path):
     r = _pcvg("simulate", "--controller", str(fmu_dir / "PcvgPpcVgfeso2.fmu"), "--plant",
               str(fmu_dir / "TwoLinkArm.fmu"), "--set", "controller.rho1[1]=-1", "--out", str(out), "--quiet",
               cwd=tmp_path)
-    assert r.returncode == 1
+    assert r.returncode == 2                # an input error, refused before the run (issue 19)
     assert "rho1[1] = -1.0: must be > 0" in r.stderr
     assert not out.exists() and not list(tmp_path.glob("*.csv"))
 

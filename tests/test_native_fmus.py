@@ -443,4 +443,5 @@ def test_without_a_compiler_the_build_says_so_and_builds_the_python_fmus(tmp_pat
     notes = []
     built = build.build_all(tmp_path, joints=(2,), kinds=("pid",), plants=False, note=notes.append)
     assert [p.name for p in built] == ["PcvgPid2.fmu"]
-    assert notes and "no C compiler" in notes[0]
+    assert notes and "CC = 'no-such-compiler-anywhere': no such program" in notes[0]
+    assert "building the Python (pythonfmu) FMUs only" in notes[0]

@@ -79,9 +79,15 @@ def _simulate(fmus, cwd, out, *extra):
 def test_a_failed_run_removes_an_older_result(fmus, tmp_path):
     out = tmp_path / "run.csv"
     out.write_text("time\n0\n")                       # a result of an earlier run
-    r = _simulate(fmus, tmp_path, out, "--set", "controller.rho1[1]=-1")
+    # the controller refuses a step mid-run (|q_ref| beyond its input contract from t = 0.02 s)
+    r = _simulate(fmus, tmp_path, out, "--reference", "0 if t < 0.02 else 2e3")
     assert r.returncode == 1, r.stderr
     assert not out.exists()
+    # an input error is refused before the run and writes (and removes) nothing
+    out.with_suffix(".incomplete.csv").unlink()
+    r = _simulate(fmus, tmp_path, out, "--set", "controller.rho1[1]=-1")
+    assert r.returncode == 2 and "rho1[1] = -1.0: must be > 0" in r.stderr, r.stderr
+    assert not out.exists() and not out.with_suffix(".incomplete.csv").exists()
 
 
 def test_a_failed_run_keeps_its_rows_only_in_the_incomplete_file(fmus, tmp_path):

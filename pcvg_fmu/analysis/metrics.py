@@ -7,7 +7,7 @@ import numpy as np
 
 from ..core.performance import performance_function
 
-__all__ = ["Funnel", "joint_metrics", "ERROR_WINDOWS", "RMS_WINDOW", "X3_PEAK_WINDOW", "metrics_table",
+__all__ = ["Funnel", "run_summary", "joint_metrics", "ERROR_WINDOWS", "RMS_WINDOW", "X3_PEAK_WINDOW", "metrics_table",
            "windows_for"]
 
 #: The paper's Section 4 windows (10 s run): (start, end) in seconds of the max-abs-error metrics,
@@ -114,3 +114,27 @@ def metrics_table(metrics: dict) -> str:
                 cells.append(f"{'-' if v is None else fmt.format(v):>14}")
             lines.append(f"{name:<11}{j + 1:>6}" + "".join(cells))
     return "\n".join(lines)
+
+
+def run_summary(data, n_joints: int) -> list[str]:
+    """The lines ``pcvg simulate`` prints after a run of ``data`` (a result table with ``q[i]``, ``q_ref[i]``):
+    per joint the largest and the final tracking error, and for a PPC-VGFESO controller whose joint started
+    outside its funnel (``start_offset[i]`` non-zero at the first sample) how far, and over how long the
+    start-up shift of the funnel (docs/equations.md, section 5b) brought it in."""
+    lines = []
+    names = set(data.dtype.names)
+    t = data["time"]
+    for j in range(1, n_joints + 1):
+        e = data[f"q[{j}]"] - data[f"q_ref[{j}]"]
+        lines.append(f"joint {j}: max |e| = {abs(e).max():.4g} rad, final e = {e[-1]:.3g} rad")
+        offset = data[f"start_offset[{j}]"] if f"start_offset[{j}]" in names else None
+        shifted = np.nonzero(offset)[0] if offset is not None else ()
+        if len(shifted):
+            first, last = shifted[0], shifted[-1]
+            span = (f"over {t[last + 1] - t[first]:.3g} s" if last + 1 < len(t) else "until the end of the run")
+            inside = (f"; inside the stated funnel {data[f'inside[{j}]'].mean():.1%} of the samples"
+                      if f"inside[{j}]" in names else "")
+            lines.append(f"  joint {j} started {offset[first]:+.4g} rad off its funnel's centre: the controller "
+                         f"shifted its funnel back {span} (start_offset[{j}]; start_mode = 0 is the paper's "
+                         f"start){inside}")
+    return lines
