@@ -206,3 +206,24 @@ def test_tune_and_sweep_refuse_bad_start_values_before_any_run(fmu_dir, tmp_path
               cwd=tmp_path)
     _refused(r, "kp[1] = -1.0: must be >= 0")
     assert not (tmp_path / "t.json").exists() and not (tmp_path / "sw" / "runs.csv").exists()
+
+
+# ------------------------------------------------------------------------------------- 3. a start far from the reference
+def test_a_far_start_runs_inside_its_stated_funnel_and_the_command_says_so(fmu_dir, tmp_path):
+    """The issue's case through the command line: the run is good, and its summary says how it began."""
+    out = tmp_path / "far.csv"
+    r = _pcvg("simulate", "--controller", fmu_dir / "PcvgPpcVgfeso2_fmi2.fmu", "--plant", fmu_dir / "TwoLinkArm_fmi2.fmu",
+              "--reference", "0.5+0.1*sin(pi*t)", "--set", "plant.q0[1]=-1", "--stop-time", 3, "--out", out, "--quiet",
+              cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    line = next(x for x in r.stdout.splitlines() if "started" in x)
+    assert "joint 1 started -1.5 rad off its funnel's centre" in line and "over 0.8 s" in line
+    assert "inside the stated funnel 100.0% of the samples" in line
+    assert not any("joint 2 started" in x for x in r.stdout.splitlines())
+    d = np.genfromtxt(out, delimiter=",", names=True, deletechars="")
+    late = d["time"] >= 1.0
+    for j in (1, 2):
+        e = d[f"q[{j}]"] - d[f"q_ref[{j}]"]
+        assert (d[f"e_lower[{j}]"][1:] < e[1:]).all() and (e[1:] < d[f"e_upper[{j}]"][1:]).all()
+        assert abs(e[late]).max() < 0.01
+        assert d[f"saturated[{j}]"].sum() * 1e-3 <= 0.05
