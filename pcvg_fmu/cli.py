@@ -497,7 +497,7 @@ def cmd_identify(args) -> int:
 def cmd_experiment(args) -> int:
     import math
 
-    from .studies.friction_experiment import FrictionExperiment, run_friction_experiment
+    from .identification.friction_experiment import FrictionExperiment, run_friction_experiment
     from .fmi.loops import load_start_values
 
     from .io import InputError, check_writable_folder
@@ -522,7 +522,7 @@ def cmd_experiment(args) -> int:
 def cmd_identify_inertia(args) -> int:
     from .fmi.joints import check_joints, count_part, fmu_part
     from .io import InputError, check_writable_folder, parse_numbers, write_json
-    from .studies.inertia_experiment import identify_inertia
+    from .identification.inertia_experiment import identify_inertia
 
     _check_fmu(args.plant)
     check_writable_folder(Path(args.out).parent)
@@ -571,7 +571,7 @@ def cmd_theorem1(args) -> int:
 
 
 def cmd_margin(args) -> int:
-    from .analysis.margins import check_against_simulation, format_margins, paper_gain_sets, parallel_master_warning
+    from .analysis.margins import format_margins, parallel_master_warning
     from .core.controllers.registry import get_kind
     from .fmi.loops import load_start_values
     from .fmi.joints import check_joints, count_part, fmu_part, values_part
@@ -616,6 +616,8 @@ def cmd_margin(args) -> int:
         print("\ndelay at which the paper's two-link case first leaves its funnel after the settling time "
               "(pure-Python loop, 4 s, payload step at 3 s), against the predicted delay margin:")
         print(f"{'gain set':<26}{'predicted':>11}{'small-signal':>14}{'simulated':>11}{'ratio':>7}")
+        from .studies.margin_check import check_against_simulation, paper_gain_sets
+
         table = check_against_simulation(paper_gain_sets())
         for r in table:
             print(f"{r['gain_set']:<26}{r['predicted_ms']:>8.3f} ms{r['small_signal_ms']:>11.3f} ms"

@@ -86,7 +86,7 @@ def test_cli_rejects_bad_data_and_writes_nothing(tmp_path):
 
 def test_experiment_and_identification_on_the_six_joint_plant(fmu_dir, tmp_path):
     """The procedure on the Elfin3 plant FMU's joint 2 (gravity-loaded, the others holding)."""
-    from pcvg_fmu.studies.friction_experiment import FrictionExperiment, run_friction_experiment
+    from pcvg_fmu.identification.friction_experiment import FrictionExperiment, run_friction_experiment
     from pcvg_fmu.identification import identify_friction
 
     csv = tmp_path / "elfin_j2.csv"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from pcvg_fmu.identification.inertia import inertia_from_pulses
-from pcvg_fmu.studies.inertia_experiment import MULTIPLES, identify_inertia
+from pcvg_fmu.identification.inertia_experiment import MULTIPLES, identify_inertia
 
 
 def _true_two_link(pose):

@@ -19,11 +19,12 @@ import numpy as np
 import pytest
 
 from pcvg_fmu.analysis import margins as M
+from pcvg_fmu.studies.margin_check import check_against_simulation, paper_gain_sets
 from pcvg_fmu.core.controllers import make_controller
 
 
 def _paper(**kw):
-    return replace(M.paper_gain_sets()["paper (Section 4)"], **kw)
+    return replace(paper_gain_sets()["paper (Section 4)"], **kw)
 
 
 def _nonlinear_run(params, delay_steps, start_error=1e-7, steps=4000, v0=M.OPERATING_VELOCITY):
@@ -84,7 +85,7 @@ def test_the_baselines_have_margins_too(kind):
 
 @pytest.mark.slow
 def test_predicted_delay_margins_against_simulation():
-    rows = M.check_against_simulation(M.paper_gain_sets())
+    rows = check_against_simulation(paper_gain_sets())
     for r in rows:
         print(f"\n{r['gain_set']:<26} predicted {r['predicted_ms']:.3f} ms, simulated {r['simulated_ms']:.3f} ms, "
               f"ratio {r['ratio']:.2f}")

@@ -26,7 +26,7 @@ from _rewind_plant import INERTIA, build_plant  # noqa: E402
 from pcvg_fmu.fmi.rewind import FMU_STATE, RE_INSTANTIATE, same_bits  # noqa: E402
 from pcvg_fmu.identification.inertia import PULSE_SPREAD_TOLERANCE, inertia_from_pulses  # noqa: E402
 from pcvg_fmu.io import InputError  # noqa: E402
-from pcvg_fmu.studies.inertia_experiment import MULTIPLES, check_pulse_agreement, identify_inertia  # noqa: E402
+from pcvg_fmu.identification.inertia_experiment import MULTIPLES, check_pulse_agreement, identify_inertia  # noqa: E402
 
 
 @pytest.fixture(scope="module")

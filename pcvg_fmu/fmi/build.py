@@ -262,7 +262,7 @@ def default_start_values(kind: str, n_joints: int, friction=None, friction_joint
     family = kind_family(kind)                          # PPC-VGFESO-AS starts from PPC-VGFESO's gains
     if n_joints == ELFIN_JOINTS:
         from ..core.params import flat_params
-        from ..studies.elfin.gains import elfin_controller_params
+        from ..gains import elfin_controller_params
 
         tuned = elfin_controller_params().get(family)        # a kind the Elfin3 study has not tuned: defaults
         if tuned is not None:

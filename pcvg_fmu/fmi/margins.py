@@ -56,7 +56,7 @@ def margins_of(kind: str, n: int, flat: dict, plant_b0=None, v0=None):
         from ..core.controllers.registry import default_params
 
         if n == 6:
-            from ..studies.elfin.gains import ELFIN_B0 as b0
+            from ..gains import ELFIN_B0 as b0
         else:
             b0 = default_params("ppc_vgfeso", n).b0
         plant_b0 = b0

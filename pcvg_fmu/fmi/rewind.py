@@ -1,7 +1,7 @@
 """One way back to an experiment's start on a user's plant FMU: setFMUstate if it round-trips, else a fresh instance.
 
 Every experiment that runs a user's plant FMU several times from one start (the inertia pulses of
-:mod:`pcvg_fmu.studies.inertia_experiment`, the tuning evaluations of :mod:`pcvg_fmu.tuning.executor`)
+:mod:`pcvg_fmu.identification.inertia_experiment`, the tuning evaluations of :mod:`pcvg_fmu.tuning.executor`)
 returns it to that start the same way, decided here:
 
 ``"fmu-state"``

@@ -6,11 +6,11 @@ The plant is a black box: any FMI 2.0 co-simulation FMU with inputs ``tau[i]`` a
 
 * torque limits: its ``torque_limit[i]`` or ``effort_limit[i]`` parameters (start values, or the
   user's plant values), else none (the controller FMU's start values then stay);
-* b0 = 1/M_ii at the start pose (:func:`pcvg_fmu.studies.inertia_experiment.identify_inertia`: torque
+* b0 = 1/M_ii at the start pose (:func:`pcvg_fmu.identification.inertia_experiment.identify_inertia`: torque
   pulses from rest, the plant returned to rest as :mod:`pcvg_fmu.fmi.rewind` decides; pulses that disagree
   beyond their tolerance stop the tuning with :class:`~pcvg_fmu.io.InputError` before any search);
 * the friction model (PPC-VGFESO only): the paper's Section 5.2 procedure joint by joint, the
-  constant-velocity runs of :mod:`pcvg_fmu.studies.friction_experiment` (:func:`run_experiment`: its
+  constant-velocity runs of :mod:`pcvg_fmu.identification.friction_experiment` (:func:`run_experiment`: its
   profile and loops, with a hold gain per joint) then :func:`pcvg_fmu.identification.identify_friction`,
   the joints in parallel on the executor.  The experiment's loop gains are scaled by the identified
   inertias (:func:`friction_experiment_for`), so that the same experiment is stable on a 0.0007 kg m^2
@@ -101,7 +101,7 @@ def inspect_plant(path, plant_values: dict | None = None) -> PlantInfo:
 
 def identify_b0(plant: PlantInfo, plant_values: dict) -> dict:
     """b0 = 1/M_ii at the plant's start pose, from torque pulses (returns the estimate's figures)."""
-    from ..studies.inertia_experiment import identify_inertia
+    from ..identification.inertia_experiment import identify_inertia
 
     try:
         est = identify_inertia(plant.path, None, plant_values=plant_values)
@@ -125,7 +125,7 @@ def friction_experiment_for(joint: int, m_diag, base=None):
     :class:`FrictionExperiment` (its ``kv``, ``kiv`` for the tested joint) and the hold gains of every joint,
     ``{"kp": [...], "ki": [...], "kd": [...]}`` (each joint's own inertia: one scalar hold gain cannot keep a
     0.7 kg m^2 shoulder up and a 0.0007 kg m^2 wrist stable at the same time)."""
-    from ..studies.friction_experiment import FrictionExperiment
+    from ..identification.friction_experiment import FrictionExperiment
 
     base = base or FrictionExperiment(velocities=FRICTION_SPEEDS, hold=FRICTION_HOLD, min_span=FRICTION_MIN_SPAN)
     m = [float(x) for x in m_diag]
@@ -135,9 +135,9 @@ def friction_experiment_for(joint: int, m_diag, base=None):
 
 
 def run_experiment(plant_fmu, joint: int, exp, hold_gains: dict, out_csv, plant_values=None) -> None:
-    """:func:`pcvg_fmu.studies.friction_experiment.run_friction_experiment` with per-joint hold gains
+    """:func:`pcvg_fmu.identification.friction_experiment.run_friction_experiment` with per-joint hold gains
     (same profile, same loops, same CSV ``t, q, tau``)."""
-    from ..studies.friction_experiment import run_friction_experiment
+    from ..identification.friction_experiment import run_friction_experiment
 
     exp = replace(exp, **{k: tuple(float(x) for x in hold_gains[k]) for k in ("kp", "ki", "kd")})
     run_friction_experiment(plant_fmu, joint, exp, out_csv, plant_values=plant_values)

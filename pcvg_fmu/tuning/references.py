@@ -4,7 +4,7 @@
     the Section 4 reference (1 - exp(-0.05 t)) sin(pi t) on every joint;
 ``elfin-case-N``
     the Elfin3 joint reference of the paper's Case N (1-5) in the plant's absolute angles
-    (:meth:`pcvg_fmu.studies.elfin.cases.ElfinCase.reference`), six joints;
+    (:func:`pcvg_fmu.references.elfin.case_reference`), six joints;
 ``*.csv``
     a table with ``time`` (or ``t``) and ``q_ref[1]``, ... (optionally ``dq_ref[i]``, ``ddq_ref[i]``);
 anything else
@@ -31,9 +31,9 @@ def make_reference(text: str, n_joints: int, plant=None):
     if text == "paper":
         ref = PaperTwoLinkReference(n_joints=n_joints)
     elif _ELFIN.match(text):
-        from ..studies.elfin.cases import elfin_case
+        from ..references.elfin import case_reference
 
-        ref = elfin_case(int(_ELFIN.match(text).group(1))).reference()
+        ref = case_reference(int(_ELFIN.match(text).group(1)))
     elif text.endswith(".csv"):
         from ..io import check_input_file
 

@@ -46,47 +46,35 @@ figure of :mod:`pcvg_fmu.studies.elfin.gains` by more than 3 %).
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
-from ...references.cartesian import DEFAULT_START_POSE, CartesianSquareReference
+from ...references.cartesian import CartesianSquareReference
 from ...core.controllers import KIND_ORDER
 from ...analysis.metrics import Funnel
 from ...core.params import PAPER_SAMPLE_PERIOD
-from ...references.trajectories import CosineReference
-from .references import DelayedReference, ShiftedReference
+from ...references.elfin import (CARTESIAN_LEAD_IN, HOME_POSE, JOINT_CASE_AMPLITUDE, JOINT_CASE_JOINTS,  # noqa: F401
+                                 JOINT_CASE_OMEGA, N_JOINTS, joint_cosine, square)
+from ...references.trajectories import DelayedReference, ShiftedReference
 
 __all__ = [
     "N_JOINTS", "HOME_POSE", "CONTROLLER_ORDER", "ELFIN_FUNNEL", "PAPER_TABLE4_MM",
     "ElfinCase", "ELFIN_CASES", "elfin_case",
 ]
 
-#: Number of joints of the Elfin3.
-N_JOINTS = 6
 #: Controllers in the order of the paper's tables.
 CONTROLLER_ORDER = KIND_ORDER
 
 # ----------------------------------------------------------------- the cases
-#: Home pose of every case (rad, absolute): the Cartesian start pose.
-HOME_POSE = tuple(float(x) for x in DEFAULT_START_POSE)
-#: Joints (0-based) that move in Cases 1-2: the paper's joints 2 and 3.
-JOINT_CASE_JOINTS = (1, 2)
-#: Amplitude A of q_d = A (1 - cos(w t)) in Cases 1-2 (rad, 5 deg).
-JOINT_CASE_AMPLITUDE = 0.0873
 #: Start of the moving joints above the reference in Cases 1-2 (rad, 1 deg).
 JOINT_CASE_START_OFFSET = 0.0175
-#: Angular frequency w of Cases 1 and 2 (rad/s).
-JOINT_CASE_OMEGA = {1: math.pi, 2: 2.0 * math.pi}
 #: Length of the joint-space runs (s): three periods of Case 1, six of Case 2.
 JOINT_CASE_DURATION = 6.0
 #: Payload of Cases 2 and 5 (kg), a point mass at the tool point.
 CASE_PAYLOAD_KG = 1.0
-#: Hold at the start pose before the square (s).
-CARTESIAN_LEAD_IN = 1.0
 #: Rest after the square (s).
 CARTESIAN_SETTLE = 0.5
 #: Largest plant integration substep (s): two RK4 substeps per 1 ms control period.
@@ -116,10 +104,9 @@ PAPER_TABLE4_MM = {
 ELFIN_FUNNEL = {"mu0": 0.025, "mu_inf": 0.005, "l": 10.0, "rho1": 1.0, "rho2": 1.0}
 
 
-@lru_cache(maxsize=None)
 def _square(number: int) -> CartesianSquareReference:
-    """The square of Case ``number`` from :data:`HOME_POSE`, built once (it solves an IK table)."""
-    return CartesianSquareReference.case(number, start_pose=HOME_POSE)
+    """The square of Case ``number`` from :data:`HOME_POSE` (:func:`pcvg_fmu.references.elfin.square`)."""
+    return square(number)
 
 
 # ----------------------------------------------------------------- the case record
@@ -187,8 +174,7 @@ class ElfinCase:
         """
         if self.cartesian:
             return DelayedReference(self.square(), self.lead_in)
-        amplitude = tuple(JOINT_CASE_AMPLITUDE if j in JOINT_CASE_JOINTS else 0.0 for j in range(N_JOINTS))
-        return CosineReference(start=HOME_POSE, amplitude=amplitude, omega=self.omega)
+        return joint_cosine(self.omega)
 
     def controller_reference(self):
         """The reference the controllers are fed: :meth:`reference` minus ``joint_offset``."""

@@ -71,13 +71,9 @@ case  controller  joint 2 max, RMS   joint 3 max, RMS   inside 2/3   |tau|  Me /
 """
 from __future__ import annotations
 
-import json
-from functools import lru_cache
-from pathlib import Path
 from typing import Sequence
 
 from ...core.friction import FrictionModel
-from ...core.params import PAPER_SAMPLE_PERIOD
 from .cases import HOME_POSE, N_JOINTS
 
 __all__ = ["ELFIN_B0", "GAINS_FILE", "GAINS_FILES", "gains_file", "elfin_controller_params", "tuned_values", "plant_inertia_b0", "nominal_friction_model",
@@ -117,59 +113,6 @@ def plant_torque_limits() -> tuple:
 
 
 # ----------------------------------------------------------------- the gains
-#: b0 = 1 / M_ii at HOME_POSE without payload (1/(kg m^2)), 4 significant digits
-#: of :func:`plant_inertia_b0`.
-ELFIN_B0 = (1.978, 1.354, 2.732, 15.52, 17.14, 19.51)
-
-
-#: The gains file: one pcvg tune result per controller (written by :mod:`pcvg_fmu.studies.elfin.retune`).
-GAINS_FILE = Path(__file__).resolve().parents[2] / "data" / "elfin3_gains.json"
-#: The gains file per drive preset of the plant (``pcvg reproduce elfin-cartesian --drive real``): the ideal
-#: drive's is :data:`GAINS_FILE`; the real drive's was tuned the same way with the plant's "real" preset on.
-GAINS_FILES = {"ideal": GAINS_FILE, "real": GAINS_FILE.with_name("elfin3_gains_real.json")}
-
-
-def gains_file(drive: str = "ideal") -> Path:
-    """The gains file of a drive preset; ValueError names the known ones."""
-    try:
-        return GAINS_FILES[drive]
-    except KeyError:
-        raise ValueError(f"drive {drive!r}: choose from {sorted(GAINS_FILES)}") from None
-
-
-def tuned_values(kind: str, drive: str = "ideal") -> dict:
-    """The ``controller`` section pcvg tune wrote for ``kind`` into the gains file of ``drive``."""
-    path = gains_file(drive)
-    data = _gains_file(str(path)) if path.is_file() else {}
-    if kind not in data:
-        raise KeyError(f"{path} holds no gains for {kind!r}: run python -m pcvg_fmu.studies.elfin.retune "
-                       f"--kinds {kind}" + (f" --drive {drive}" if drive != "ideal" else ""))
-    return dict(data[kind]["controller"])
-
-
-@lru_cache(maxsize=4)
-def _gains_file(path: str) -> dict:
-    with open(path, encoding="utf-8") as fh:
-        return json.load(fh)
-
-
-def elfin_controller_params(sample_period: float = PAPER_SAMPLE_PERIOD, drive: str = "ideal") -> dict:
-    """The fixed gains of every Elfin3 case: ``{"ppc_vgfeso": PPCParams, "adrc": ADRCParams, "pid": PIDParams}``.
-
-    Parameters
-    ----------
-    sample_period : float
-        Control period (s).
-    drive : str
-        The plant's drive preset the gains were tuned for (:data:`GAINS_FILES`).
-
-    Returns
-    -------
-    dict
-        Six-joint parameter sets: pcvg tune's (:func:`tuned_values`, see the module docstring).
-        ``pcvg_fmu.core.params.flat_params`` turns each into FMU start values.
-    """
-    from ...core.controllers.registry import params_from_flat
-
-    return {kind: params_from_flat(kind, N_JOINTS, {**tuned_values(kind, drive), "sample_period": sample_period})
-            for kind in ("ppc_vgfeso", "adrc", "pid")}
+# The stored gains themselves are data of the library (pcvg_fmu.gains: the FMUs' start values come from them);
+# the study re-exports them here, beside the story of how they were found.
+from ...gains import ELFIN_B0, GAINS_FILE, GAINS_FILES, elfin_controller_params, gains_file, tuned_values  # noqa: E402,F401

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..fmi.master import Cosimulation
 from ..fmi.rewind import Rewind
-from ..identification.inertia import PULSE_SPREAD_TOLERANCE, inertia_from_pulses
+from .inertia import PULSE_SPREAD_TOLERANCE, inertia_from_pulses
 from ..io import InputError
 
 __all__ = ["identify_inertia", "check_pulse_agreement", "DEFAULT_DURATION", "DEFAULT_STEP"]
