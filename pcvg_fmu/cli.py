@@ -7,10 +7,6 @@ from pathlib import Path
 
 __all__ = ["main", "build_parser"]
 
-#: Most communication steps `pcvg simulate` accepts: every row is kept in memory.
-_MAX_STEPS = 10 ** 8
-
-
 def _progress(args):
     from .progress import ProgressBar, null_progress
 
@@ -22,56 +18,10 @@ def _log(msg: str) -> None:
 
 
 def _positive_finite(option: str, value: float) -> float:
-    import math
+    from .fmi.loops import check_run_length
 
-    from .io import InputError
-
-    if not math.isfinite(value) or value <= 0:
-        raise InputError(f"{option} {value!r}: must be a finite number > 0")
+    check_run_length(value, None, (option, ""))
     return value
-
-
-def _check_fmu(path) -> dict:
-    """:func:`pcvg_fmu.io.check_fmu_file`, then fmpy's own reading of the model description."""
-    from .io import InputError, check_fmu_file
-
-    info = check_fmu_file(path)
-    try:
-        from fmpy import read_model_description
-
-        info["model_description"] = read_model_description(path)
-    except Exception as exc:              # fmpy's schema or consistency checks
-        raise InputError(f"{path}: invalid modelDescription.xml: {exc}") from None
-    return info
-
-
-def _study_fmus(fmu_dir, joints, plants, native=False):
-    """The FMUs a study needs in ``fmu_dir`` (those :func:`ensure_fmus` builds)."""
-    from .core.controllers.registry import KIND_ORDER
-    from .fmi.loops import fmu_path, plant_path
-
-    paths = [fmu_path(fmu_dir, kind, n, native) for n in joints for kind in KIND_ORDER]
-    return paths + [plant_path(fmu_dir, p, native) for p in plants]
-
-
-def _ensure_study_fmus(fmu_dir, joints, plants, native=False) -> None:
-    """Check the FMUs already in ``fmu_dir``, build the missing or stale ones, then check them all.
-
-    A corrupt FMU in the folder is reported (exit 2), not silently replaced.
-    """
-    from .fmi.loops import ensure_fmus
-    from .io import InputError, check_fmu_file
-
-    fmu_dir = Path(fmu_dir)
-    if fmu_dir.exists() and not fmu_dir.is_dir():
-        raise InputError(f"{fmu_dir}: --fmu-dir must be a folder")
-    paths = _study_fmus(fmu_dir, joints, plants, native)
-    for path in paths:
-        if path.exists():
-            check_fmu_file(path)
-    ensure_fmus(fmu_dir, joints=joints, plants=plants, log=_log, native=native)
-    for path in paths:
-        check_fmu_file(path)
 
 
 def _report(metrics, written) -> None:
@@ -94,71 +44,34 @@ def _wrote(written) -> None:
 
 
 def cmd_demo(args) -> int:
-    from .io import check_result_target
-    from .studies.paper_2link import reproduce_paper_2link
+    from .studies.run import demo
 
-    check_result_target(args.out)
-    _ensure_study_fmus(args.fmu_dir, (2,), ("two_link",), args.native)
-    metrics, written = reproduce_paper_2link(args.out, progress=_progress(args),
-                                             engine="native" if args.native else "fmu", fmu_dir=args.fmu_dir,
-                                             scenario="paper-2link")
+    metrics, written = demo(args.out, args.fmu_dir, args.native, progress=_progress(args), log=_log)
     _report(metrics, written)
     return 0
 
 
 def cmd_reproduce(args) -> int:
-    from .io import InputError, check_result_target
-    from .studies.paper_2link import reproduce_paper_2link
+    from .studies.run import reproduce
 
-    args.out = args.out or f"results/{args.study}"
-    check_result_target(args.out)
-    if args.native:
-        if args.engine not in (None, "native"):
-            raise InputError(f"--native with --engine {args.engine}: choose one")
-        args.engine = "native"
-    if args.study == "saturation":
-        if args.drive != "ideal":
-            raise InputError(f"--drive {args.drive}: only the Elfin3 studies have a drive preset")
-        if args.engine not in (None, "python"):
-            raise InputError(f"saturation with --engine {args.engine}: this study runs the pure-Python loop (the "
-                             "PPC-VGFESO-AS FMUs are tested equal to it)")
-        from .studies.saturation import reproduce_saturation
-
-        _, table, written = reproduce_saturation(args.out, progress=_progress(args))
+    metrics, table, written = reproduce(args.study, args.out, args.engine, args.native, args.drive, args.fmu_dir,
+                                        progress=_progress(args), log=_log)
+    if table is None:
+        _report(metrics, written)
+    else:
         print(table)
         _wrote(written)
-        return 0
-    if args.study.startswith("elfin"):
-        from .studies.elfin.study import reproduce_elfin
-
-        engine = args.engine or "fmu"
-        if engine in ("fmu", "native"):
-            _ensure_study_fmus(args.fmu_dir, (6,), ("elfin3",), engine == "native")
-        metrics, written, table = reproduce_elfin(args.study, args.out, engine, args.fmu_dir, _progress(args),
-                                                  drive=args.drive)
-        print(table)
-        _wrote(written)
-        return 0
-    if args.drive != "ideal":
-        raise InputError(f"--drive {args.drive}: only the Elfin3 studies have a drive preset (elfin-joint, "
-                         "elfin-cartesian)")
-    args.engine = args.engine or "python"
-    if args.engine in ("fmu", "native"):
-        _ensure_study_fmus(args.fmu_dir, (2,), ("two_link",), args.engine == "native")
-    metrics, written = reproduce_paper_2link(args.out, progress=_progress(args),
-                                             engine=args.engine, fmu_dir=args.fmu_dir)
-    _report(metrics, written)
     return 0
 
 
 def cmd_build(args) -> int:
-    from .fmi.build import build_all
+    from .fmi.build import build_all, read_friction_file
 
     from .core.controllers.registry import BUILD_ORDER
     from .io import InputError
 
     if args.friction:
-        _friction_model(args.friction)
+        read_friction_file(args.friction)
     values, kinds = None, BUILD_ORDER
     if args.start_values:
         from .fmi.loops import load_start_values
@@ -186,153 +99,43 @@ def cmd_build(args) -> int:
     return 0
 
 
-def _parse_assignments(items, what):
-    out = {}
-    for item in items or ():
-        name, sep, value = item.partition("=")
-        if not sep:
-            raise ValueError(f"{what} {item!r}: expected NAME=VALUE")
-        try:
-            out[name.strip()] = float(value)
-        except ValueError:
-            raise ValueError(f"{what} {item!r}: {value!r} is not a number") from None
-    return out
-
-
-def _friction_model(path):
-    """The friction JSON at ``path`` as a FrictionModel, or InputError naming the file."""
-    from .core.friction import FrictionModel
-    from .io import InputError, load_json_file
-
-    data = load_json_file(path, "friction parameters file")
-    try:
-        return FrictionModel.from_dict(data)
-    except (ValueError, TypeError, KeyError, AttributeError) as exc:
-        raise InputError(f"{path}: {exc}") from None
-
-
-def _friction_start_values(path, n_joints, joint):
+def _start_values(args, n_joints=None) -> dict:
+    """``{"controller": {...}, "plant": {...}, "reference": {...}}`` from --start-values, --friction and --set."""
     from .fmi.loops import friction_start_values
-    from .io import InputError
+    from .fmi.start_values import gather_start_values
 
-    _friction_model(path)
-    try:
-        return friction_start_values(path, n_joints, joint)
-    except (ValueError, TypeError, KeyError) as exc:
-        msg = str(exc)
-        raise InputError(msg if str(path) in msg or msg.startswith("--") else f"{path}: {msg}") from None
+    targets = gather_start_values(args.start_values)
+    if getattr(args, "friction", None):
+        targets["controller"].update(friction_start_values(args.friction, n_joints, args.friction_joint))
+    from .fmi.start_values import set_values
 
-
-def _table_reference(path):
-    """A TableReference from a CSV, after checking it: header, at least two rows, finite, increasing time."""
-    import warnings
-
-    import numpy as np
-
-    from .io import InputError, check_input_file
-    from .references.trajectories import TableReference
-
-    p = check_input_file(path, "reference CSV")
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            data = np.genfromtxt(p, delimiter=",", names=True, deletechars="", dtype=float, encoding="utf-8")
-    except (ValueError, UnicodeDecodeError, IndexError) as exc:
-        raise InputError(f"{p}: malformed reference CSV: {' '.join(str(exc).split())}") from None
-    names = data.dtype.names or ()
-    tcol = "time" if "time" in names else ("t" if "t" in names else None)
-    if tcol is None or "q_ref[1]" not in names:
-        raise InputError(f"{p}: a reference CSV needs the columns 'time' (or 't') and 'q_ref[1]', ...; "
-                         f"found {', '.join(names) or 'no header'}")
-    data = np.atleast_1d(data)
-    if len(data) < 2:
-        raise InputError(f"{p}: a reference CSV needs at least two rows; it has {len(data)}")
-    for name in names:
-        bad = ~np.isfinite(data[name])
-        if bad.any():
-            raise InputError(f"{p}: column '{name}', data row {int(np.argmax(bad)) + 1}: "
-                             "not a finite number (empty, text or inf/nan)")
-    if not np.all(np.diff(data[tcol]) > 0):
-        k = int(np.argmax(np.diff(data[tcol]) <= 0)) + 2
-        raise InputError(f"{p}: column '{tcol}' must increase strictly; data row {k} does not")
-    try:
-        return TableReference.from_csv(p)
-    except (ValueError, TypeError, IndexError) as exc:
-        raise InputError(f"{p}: unusable reference CSV: {exc}") from None
+    return set_values(args.set, targets)
 
 
-def _reference(args, n_joints):
-    from .references.trajectories import ExpressionReference, PaperTwoLinkReference
-
-    ref = args.reference
-    if ref is None or ref == "paper":
-        return PaperTwoLinkReference(n_joints=n_joints)
-    if ref.endswith(".csv"):
-        return _table_reference(ref)
-    exprs = [e.strip() for e in ref.split(";")]
-    if len(exprs) == 1:
-        exprs *= n_joints
-    return ExpressionReference(exprs)
-
-
-def _native_twin(path) -> str:
-    """``dist/fmus/PcvgPid2.fmu`` -> ``dist/fmus/PcvgPid2_fmi2.fmu``, its native twin (a native FMU is kept)."""
-    from .fmi.naming import NATIVE_SUFFIX
-    from .io import InputError
-
-    p = Path(path)
-    if any(p.stem.endswith(sfx) for sfx in NATIVE_SUFFIX.values()):
-        return str(p)
-    twin = p.with_name(p.stem + NATIVE_SUFFIX[2] + p.suffix)
-    if not twin.exists():
-        raise InputError(f"{twin}: no native twin of {p} (pcvg build makes one beside each FMU of this project)")
-    return str(twin)
-
-
-def _start_value_targets(args, n_joints=None) -> dict:
-    """``{"controller": {...}, "plant": {...}, "reference": {...}}`` from --start-values, --params and --set."""
-    from .fmi.loops import load_start_values
-    from .io import InputError
-
-    values = load_start_values(args.start_values) if args.start_values else {}
-    unknown = sorted(set(values) - {"controller", "plant", "reference"})
-    if unknown:
-        raise InputError(f"{args.start_values}: unknown section {', '.join(map(repr, unknown))}: "
-                         "expected 'controller', 'plant' or 'reference'")
-    targets = {fmu: dict(values.get(fmu, {})) for fmu in ("controller", "plant", "reference")}
-    if getattr(args, "params", None):
-        targets["controller"].update(_friction_start_values(args.params, n_joints, args.friction_joint))
-    for key, v in _parse_assignments(args.set, "--set").items():
-        fmu, _, var = key.partition(".")
-        if fmu not in targets or not var:
-            raise ValueError(f"--set {key}: expected controller.NAME=VALUE, plant.NAME=VALUE or reference.NAME=VALUE")
-        targets[fmu][var] = v
-    return targets
-
-
-def _check_steps(args) -> None:
-    from .io import InputError
-
-    _positive_finite("--stop-time", args.stop_time)
-    _positive_finite("--step", args.step)
-    if args.step > args.stop_time:
-        raise InputError(f"--step {args.step:g} is longer than --stop-time {args.stop_time:g}")
-    if args.stop_time / args.step > _MAX_STEPS:
-        raise InputError(f"--stop-time {args.stop_time:g} / --step {args.step:g}: more than {_MAX_STEPS:.0e} steps "
-                         "(every row is kept in memory)")
-
-
-def _print_errors(data, n, out) -> None:
+def _print_run(data, n, out) -> None:
     from .analysis.metrics import run_summary
 
     print("\n".join(run_summary(data, n)))
     print(f"wrote {out}")
 
 
+def _explain_step(controller_fmu, controller_values: dict, step: float, order: str) -> None:
+    """Before the run: what the communication step means for the controller (:func:`pcvg_fmu.fmi.margins.step_report`)."""
+    from .fmi.margins import step_report
+
+    notes, warnings = step_report(controller_fmu, controller_values, step, order)
+    for note in notes:
+        print(f"pcvg: note: {note}", file=sys.stderr)
+    for warn in warnings:
+        print(f"pcvg: {warn}", file=sys.stderr)
+
+
 def _simulate_engine(args) -> int:
     """`pcvg simulate --engine E` on an SSP (--ssp) or on FMUs with libcosim or Ecos: pcvg_fmu.fmi.engines.run."""
     from .fmi import engines
     from .fmi.joints import loop_joints
+    from .fmi.loops import check_run_length, checked_fmu
+    from .fmi.naming import native_twin
     from .io import InputError, check_input_file, check_writable_folder
 
     order = args.order or ("gauss-seidel" if args.engine == "pcvg" else "jacobi")
@@ -340,36 +143,31 @@ def _simulate_engine(args) -> int:
         if args.controller or args.plant or args.native or args.reference:
             raise InputError("--ssp carries the loop's FMUs and its reference: give --ssp alone, or --controller "
                              "and --plant (and --reference)")
-        if args.params:
-            raise InputError("--params with --ssp: the friction file is mapped onto the joints of --controller; "
+        if args.friction:
+            raise InputError("--friction with --ssp: the friction file is mapped onto the joints of --controller; "
                              "give the friction values with --start-values or --set")
         source = str(check_input_file(args.ssp, "SSP archive"))
         n = None
     else:
         if args.native:
-            args.controller, args.plant = _native_twin(args.controller), _native_twin(args.plant)
+            args.controller, args.plant = native_twin(args.controller), native_twin(args.plant)
         if args.reference and not args.reference.endswith(".fmu"):
             raise InputError(f"--reference {args.reference}: --engine {args.engine} runs FMUs only: give a reference "
                              "FMU, or none (the controller's q_ref[i], dq_ref[i], ddq_ref[i] keep their start values); "
                              "'paper', CSV and expression references are Python references of --engine pcvg")
-        md = _check_fmu(args.controller)["model_description"]
-        _check_fmu(args.plant)
+        models = {"controller": checked_fmu(args.controller), "plant": checked_fmu(args.plant)}
         if args.reference:
-            _check_fmu(args.reference)
-        n = loop_joints(args.controller, args.plant, args.reference, models={"controller": md})
+            models["reference"] = checked_fmu(args.reference)
+        n = loop_joints(args.controller, args.plant, args.reference, models=models)
         source = {"controller": args.controller, "plant": args.plant, "reference": args.reference}
-    for option, value in (("--stop-time", args.stop_time), ("--step", args.step)):
-        if value is not None:
-            _positive_finite(option, value)
-    if args.stop_time is not None and args.step is not None:
-        _check_steps(args)
-    targets = _start_value_targets(args, n)
+    check_run_length(args.stop_time, args.step)
+    targets = _start_values(args, n)
     check_writable_folder(Path(args.out).parent)
     if isinstance(source, dict):
         _explain_step(source["controller"], targets["controller"], args.step or 1e-3, order)
     run = engines.run(args.engine, source, args.stop_time, args.step, order,
                       {k: v for k, v in targets.items() if v}, args.out, progress=_progress(args))
-    _print_errors(run.data, sum(1 for c in run.columns() if c.startswith("q_ref[")), args.out)
+    _print_run(run.data, sum(1 for c in run.columns() if c.startswith("q_ref[")), args.out)
     stepping = f", stepping {run.stepping_s:.3g} s" if run.stepping_s is not None else ""
     print(f"engine {run.engine}, {run.order} order, {len(run.data)} steps of {run.step_size:g} s: "
           f"{run.wall_s:.3g} s{stepping}")
@@ -378,43 +176,12 @@ def _simulate_engine(args) -> int:
     return 0
 
 
-def _explain_step(controller_fmu, controller_values: dict, step: float, order: str) -> None:
-    """Before the run: what the communication step means for the controller (samples per step, the extra loop
-    delay against the delay margin: :func:`pcvg_fmu.fmi.margins.step_report`), and the parallel master's warning."""
-    from .fmi.margins import step_report
-
-    notes, warnings = step_report(controller_fmu, controller_values, step, order)
-    for note in notes:
-        print(f"pcvg: note: {note}", file=sys.stderr)
-    for warn in warnings:
-        print(f"pcvg: {warn}", file=sys.stderr)
-    if order == "jacobi" and not warnings:
-        _warn_parallel_master(controller_fmu, controller_values, step)
-
-
-def _warn_parallel_master(controller_fmu, controller_values: dict, step: float) -> None:
-    """Print the margin warning for a parallel (Jacobi) master when the loop's delay margin is below one step
-    (our controller FMUs only; any failure to compute it stays silent: it is advice, not the run)."""
-    from .fmi.margins import controller_values as start_values, kind_of_fmu, margins_of
-    from .analysis.margins import parallel_master_warning
-
-    found = kind_of_fmu(controller_fmu) if controller_fmu else None
-    if found is None:
-        return
-    kind, n = found
-    try:
-        params, rows = margins_of(kind, n, start_values(kind, n, controller_fmu, controller_values))
-    except (ValueError, ArithmeticError, OSError):
-        return
-    warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)), params.sample_period)
-    if warn:
-        print(f"pcvg: {warn} (pcvg margin --controller {controller_fmu})", file=sys.stderr)
-
-
 def cmd_simulate(args) -> int:
     from .fmi.joints import loop_joints
-    from .fmi.loops import simulate
+    from .fmi.loops import check_run_length, checked_fmu, simulate
+    from .fmi.naming import native_twin
     from .io import InputError, check_writable_folder
+    from .references.text import make_reference
 
     if not args.ssp and not (args.controller and args.plant):
         raise InputError("give --controller and --plant, or --ssp")
@@ -423,40 +190,41 @@ def cmd_simulate(args) -> int:
     args.stop_time = 10.0 if args.stop_time is None else args.stop_time
     args.step = 1e-3 if args.step is None else args.step
     if args.native:
-        args.controller, args.plant = _native_twin(args.controller), _native_twin(args.plant)
-    _check_steps(args)
-    md = _check_fmu(args.controller)["model_description"]
-    _check_fmu(args.plant)
+        args.controller, args.plant = native_twin(args.controller), native_twin(args.plant)
+    check_run_length(args.stop_time, args.step)
     ref_fmu = args.reference if args.reference and args.reference.endswith(".fmu") else None
+    models = {"controller": checked_fmu(args.controller), "plant": checked_fmu(args.plant)}
     if ref_fmu:
-        _check_fmu(ref_fmu)
-    n = loop_joints(args.controller, args.plant, ref_fmu, models={"controller": md})
-    targets = _start_value_targets(args, n)
+        models["reference"] = checked_fmu(ref_fmu)
+    n = loop_joints(args.controller, args.plant, ref_fmu, models=models)
+    targets = _start_values(args, n)
     cvals, pvals, rvals = targets["controller"], targets["plant"], targets["reference"]
-    reference = None if ref_fmu else _reference(args, n)
+    reference = None if ref_fmu else make_reference(args.reference, n, args.controller, role="controller")
     check_writable_folder(Path(args.out).parent)
     _explain_step(args.controller, cvals, args.step, args.order or "gauss-seidel")
     result = simulate(args.controller, args.plant, reference, args.stop_time,
                       args.step, controller_values=cvals, plant_values=pvals, order=args.order or "gauss-seidel",
                       out=args.out, progress=_progress(args), reference_fmu=ref_fmu, reference_values=rvals,
                       reference_label=f"--reference {args.reference}")
-    _print_errors(result.data, n, args.out)
+    _print_run(result.data, n, args.out)
     return 0
 
 
 def cmd_export_ssp(args) -> int:
     from .fmi.joints import loop_joints
+    from .fmi.loops import check_run_length, checked_fmu
+    from .fmi.naming import native_twin
     from .fmi.ssp import export_ssp, validate_ssp
     from .io import check_writable_folder
 
     if args.native:
-        args.controller, args.plant = _native_twin(args.controller), _native_twin(args.plant)
-    _check_steps(args)
+        args.controller, args.plant = native_twin(args.controller), native_twin(args.plant)
+    check_run_length(args.stop_time, args.step)
     for path in (args.controller, args.plant, args.reference):
         if path:
-            _check_fmu(path)
+            checked_fmu(path)
     loop_joints(args.controller, args.plant, args.reference)
-    targets = _start_value_targets(args)
+    targets = _start_values(args)
     check_writable_folder(Path(args.out).parent)
     _explain_step(args.controller, targets["controller"], args.step, "jacobi")
     out = export_ssp(args.controller, args.plant, args.out, args.reference, {k: v for k, v in targets.items() if v},
@@ -495,24 +263,18 @@ def cmd_identify(args) -> int:
 
 
 def cmd_experiment(args) -> int:
-    import math
-
+    from .fmi.loops import checked_fmu
+    from .fmi.start_values import gather_start_values
     from .identification.friction_experiment import FrictionExperiment, run_friction_experiment
-    from .fmi.loops import load_start_values
-
     from .io import InputError, check_writable_folder
 
-    _check_fmu(args.plant)
-    _positive_finite("--hold", args.hold)
-    for v in args.velocities:
-        if not math.isfinite(v):
-            raise InputError(f"--velocities {v!r}: must be finite")
-    if not math.isfinite(args.min_span) or args.min_span < 0:
-        raise InputError(f"--min-span {args.min_span!r}: must be a finite number >= 0")
-    values = load_start_values(args.start_values).get("plant", {}) if args.start_values else {}
+    checked_fmu(args.plant)
+    values = gather_start_values(args.start_values, args.set, default="plant")["plant"]
     check_writable_folder(Path(args.out).parent)
-    values.update({k.partition(".")[2] or k: v for k, v in _parse_assignments(args.set, "--set").items()})
-    exp = FrictionExperiment(velocities=tuple(args.velocities), hold=args.hold, min_span=args.min_span)
+    try:
+        exp = FrictionExperiment(velocities=tuple(args.velocities), hold=args.hold, min_span=args.min_span)
+    except ValueError as exc:
+        raise InputError(f"--velocities/--hold/--min-span: {exc}") from None
     log = run_friction_experiment(args.plant, args.joint, exp, args.out, plant_values=values, progress=_progress(args))
     print(f"{len(exp.velocities)} speeds x 2 directions, {log['t'][-1]:.1f} s of runs on joint {args.joint}; "
           f"wrote {args.out}\nnext: pcvg identify-friction {args.out} --out params.json")
@@ -521,10 +283,11 @@ def cmd_experiment(args) -> int:
 
 def cmd_identify_inertia(args) -> int:
     from .fmi.joints import check_joints, count_part, fmu_part
+    from .fmi.loops import checked_fmu
+    from .identification.inertia_experiment import identify_inertia, inertia_report
     from .io import InputError, check_writable_folder, parse_numbers, write_json
-    from .identification.inertia_experiment import identify_inertia
 
-    _check_fmu(args.plant)
+    checked_fmu(args.plant)
     check_writable_folder(Path(args.out).parent)
     pose = parse_numbers("--pose", args.pose, "joint angles (rad)") if args.pose else None
     pulse = parse_numbers("--pulse", args.pulse, "amplitudes (N m)") if args.pulse else None
@@ -540,21 +303,9 @@ def cmd_identify_inertia(args) -> int:
         raise                                       # names the plant already
     except ValueError as exc:
         raise InputError(f"{args.plant}: {exc}") from None
-    n = len(est["M_diag"])
-    out = {"plant": str(args.plant), "pose": est["pose"], "pulse": est["pulse"], "duration": est["duration"],
-           "M_diag": est["M_diag"].tolist(), "b0": est["b0"].tolist(), "M": est["M"].tolist(),
-           "Minv": est["Minv"].tolist(), "sign_mismatch": est["sign_mismatch"].tolist(),
-           "pulse_spread": est["pulse_spread"].tolist(), "pulse_spread_tolerance": est["pulse_spread_tolerance"],
-           "rewind": est["rewind"], "rewind_reason": est["rewind_reason"], "instances": est["instances"],
-           "method": "torque pulses of +-1, 2, 3 x pulse for duration s from rest at the pose, slope of dq(T) "
-                     "over the amplitude (pcvg_fmu.identification.inertia)",
-           "controller": {f"b0[{i + 1}]": float(est["b0"][i]) for i in range(n)}}
-    write_json(out, args.out)
-    print(" joint   M_ii (kg m2)   b0 = 1/M_ii   +/- mismatch")
-    for i in range(n):
-        print(f"{i + 1:6d}   {est['M_diag'][i]:12.5g}   {est['b0'][i]:11.5g}   {est['sign_mismatch'][i]:.2%}")
-    print(f"the plant returned to rest between pulses by {est['rewind']} ({est['rewind_reason']}); the pulses agree "
-          f"within {max(est['pulse_spread']):.2%} (tolerance {est['pulse_spread_tolerance']:.0%})")
+    data, lines = inertia_report(est, args.plant)
+    write_json(data, args.out)
+    print("\n".join(lines))
     print(f"wrote {args.out} (its 'controller' section is a --start-values section for pcvg simulate)")
     return 0
 
@@ -576,13 +327,14 @@ def cmd_margin(args) -> int:
     from .fmi.loops import load_start_values
     from .fmi.joints import check_joints, count_part, fmu_part, values_part
     from .fmi.margins import controller_values, kind_of_fmu, margins_of
-    from .tuning.cli import set_values
+    from .fmi.loops import checked_fmu
+    from .fmi.start_values import set_values
     from .io import InputError, parse_numbers, write_json
 
     fmu = None
     if args.controller.endswith(".fmu"):
         fmu = args.controller
-        _check_fmu(fmu)
+        checked_fmu(fmu)
         found = kind_of_fmu(fmu)
         if found is None:
             raise InputError(f"--controller {fmu}: not one of our controller FMUs (Pcvg<Kind><n>[_fmi2].fmu); give a "
@@ -623,9 +375,9 @@ def cmd_margin(args) -> int:
             print(f"{r['gain_set']:<26}{r['predicted_ms']:>8.3f} ms{r['small_signal_ms']:>11.3f} ms"
                   f"{r['simulated_ms']:>8.3f} ms{r['ratio']:>7.2f}")
         out["check"] = table
-    if args.json:
-        write_json(out, args.json)
-        print(f"wrote {args.json}")
+    if args.out:
+        write_json(out, args.out)
+        print(f"wrote {args.out}")
     return 0
 
 
@@ -648,6 +400,7 @@ def cmd_bench(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pcvg", description="PPC-VGFESO robot-arm control as FMI co-simulation FMUs")
+    parser.add_argument("--version", action="version", version=f"pcvg-fmu {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
     fmu_dir = dict(default="dist/fmus", help="folder of the FMUs (built there if missing; default dist/fmus)")
     native = dict(action="store_true", help="use the native (C, FMI 2) twins of the FMUs, *_fmi2.fmu (needs a C "
@@ -665,9 +418,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("study", choices=["paper-2link", "elfin-joint", "elfin-cartesian", "saturation"],
                    help="paper-2link: Section 4; elfin-joint: Cases 1-2; elfin-cartesian: Cases 3-5 (Table 4); "
                         "saturation: PPC-VGFESO against PPC-VGFESO-AS under torque limits (beyond the paper)")
-    p.add_argument("--engine", choices=["python", "fmu", "native"],
-                   help="pure-Python closed loop, the FMUs co-simulated by fmpy, or their native twins (default: "
-                        "python for paper-2link, fmu for the Elfin3 studies)")
+    p.add_argument("--engine", choices=["python", "fmu"],
+                   help="pure-Python closed loop or the FMUs co-simulated by fmpy (default: python for paper-2link "
+                        "and saturation, fmu for the Elfin3 studies); --native: the FMUs' native twins")
     p.add_argument("--native", **native)
     p.add_argument("--drive", choices=["ideal", "real"], default="ideal",
                    help="Elfin3 studies: real = also run with the plant FMU's real-drive preset (encoder noise and "
@@ -710,7 +463,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="default gauss-seidel with --engine pcvg, jacobi (their only order) with libcosim and ecos")
     p.add_argument("--start-values", help='JSON {"controller": {name: value}, "plant": {name: value}}')
     p.add_argument("--set", action="append", metavar="FMU.NAME=VALUE", help="one start value, e.g. controller.k2[1]=30")
-    p.add_argument("--params", help="friction parameters JSON (from pcvg identify-friction) for the controller")
+    p.add_argument("--friction", "--params", dest="friction",
+                   help="friction parameters JSON (from pcvg identify-friction) for the controller (--params: its old "
+                        "name)")
     p.add_argument("--friction-joint", type=int, help="joint of a one-joint friction file")
     p.add_argument("--out", default="results/simulate.csv", help="result CSV (default results/simulate.csv)")
     p.add_argument("--native", action="store_true", help="use the native twins (NAME_fmi2.fmu beside each given FMU)")
@@ -793,7 +548,8 @@ def build_parser() -> argparse.ArgumentParser:
                                               "controller's sample period)")
     p.add_argument("--check", action="store_true", help="also compare the predicted delay margin with simulation on "
                                                         "five gain sets of the paper's case (about 1.5 min)")
-    p.add_argument("--json", help="write the margins (and the check) as JSON")
+    p.add_argument("--out", "--json", dest="out", help="write the margins (and the check) as JSON (--json: its old "
+                                                         "name)")
     p.set_defaults(func=cmd_margin)
 
     p = sub.add_parser("bench", help="benchmarks: controller step cost and closed-loop wall times")
@@ -809,6 +565,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="only pcvg sweep on 1 and 2 workers: wall time, runs/s, speed-up (default 300 runs of 10 s)")
     p.set_defaults(func=cmd_bench)
     return parser
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("pcvg-fmu")
+    except PackageNotFoundError:          # run from a source tree that was not installed
+        return "unknown (not installed)"
 
 
 def _one_line(exc: BaseException) -> str:

@@ -180,7 +180,7 @@ def test_bad_friction_params_file(fmus, tmp_path, case):
     path = tmp_path / "params.json"
     if text is not None:
         path.write_text(text)
-    _one_line_error(_simulate(fmus, tmp_path, "--params", path), path, words)
+    _one_line_error(_simulate(fmus, tmp_path, "--friction", path), path, words)
 
 
 CSV_CASES = {

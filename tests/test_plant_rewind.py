@@ -155,7 +155,7 @@ def test_tune_refuses_the_untrusted_b0_before_any_search(plants, tmp_path, capsy
     code = run(_tune_args(plants["saturating"], out, tmp_path / "ctrl"))
     err = capsys.readouterr().err
     assert code == 2 and not out.exists()
-    assert err.startswith("pcvg tune: error: the torque pulses on ") and err.count("\n") == 1, err
+    assert err.startswith("pcvg: error: the torque pulses on ") and err.count("\n") == 1, err
     assert "joint 1, disagree" in err and "tolerance 5%" in err
 
 

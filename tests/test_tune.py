@@ -143,7 +143,7 @@ def test_bad_input_exits_2_with_one_line(argv, message, two_link, tmp_path, caps
         base[argv[k]] = argv[k + 1]
     code = run(_args(*[x for kv in base.items() for x in kv]))
     err = capsys.readouterr().err
-    assert code == 2 and message in err and err.startswith("pcvg tune: error: ") and err.count("\n") == 1
+    assert code == 2 and message in err and err.startswith("pcvg: error: ") and err.count("\n") == 1
     assert not (tmp_path / "tuned.json").exists()
 
 

@@ -29,7 +29,7 @@ from .naming import NATIVE_SUFFIX, REFERENCE_MODEL_IDENTIFIER, UNITS, model_iden
 
 __all__ = ["ControllerSpec", "PlantSpec", "ReferenceSpec", "NativePlantSpec", "fmu_specs", "build_all", "ensure_fmus",
            "native_available",
-           "default_start_values", "friction_start_values", "DEFAULT_OUT", "ELFIN_JOINTS", "main"]
+           "default_start_values", "friction_start_values", "read_friction_file", "DEFAULT_OUT", "ELFIN_JOINTS", "main"]
 
 DEFAULT_OUT = Path("dist") / "fmus"
 #: The package folders whose files the FMUs bundle.
@@ -219,29 +219,42 @@ class ReferenceSpec:
                                    build_info={"digest": digest})
 
 
+def read_friction_file(path):
+    """``(FrictionModel, data)`` of a friction JSON (``pcvg identify-friction`` output); :class:`~pcvg_fmu.io.InputError`
+    naming the file if it is missing, malformed or not a friction model."""
+    from ..core.friction import FrictionModel
+    from ..io import InputError, load_json_file
+
+    data = load_json_file(path, "friction parameters file")
+    try:
+        return FrictionModel.from_dict(data), data
+    except (ValueError, TypeError, KeyError, AttributeError) as exc:
+        raise InputError(f"{path}: {' '.join(str(exc).split())}") from None
+
+
 def friction_start_values(path, n_joints: int, joint: int | None = None) -> dict:
     """Controller parameters ``friction_g1[i]`` ... from a friction JSON (``pcvg identify-friction`` output).
 
     A file with n joints sets every joint; a one-joint file sets ``joint``
-    (1-based), or the joint recorded in its fit section.
+    (1-based), or the joint recorded in its fit section.  :class:`~pcvg_fmu.io.InputError` names the file
+    (or the option) when it does not fit.
     """
-    from ..core.friction import PARAMETER_NAMES, FrictionModel
+    from ..core.friction import PARAMETER_NAMES
+    from ..io import InputError
 
-    with open(path, encoding="utf-8") as fh:
-        data = json.load(fh)
-    model = FrictionModel.from_dict(data)
+    model, data = read_friction_file(path)
     rows = model.rows()
     if model.n_joints == n_joints:
         targets = list(range(1, n_joints + 1))
     elif model.n_joints == 1:
         joint = joint or (data.get("fit") or {}).get("joint")
         if joint is None:
-            raise ValueError(f"{path} holds one joint's friction: say which joint it is for (--friction-joint N)")
+            raise InputError(f"{path} holds one joint's friction: say which joint it is for (--friction-joint N)")
         if not 1 <= int(joint) <= n_joints:
-            raise ValueError(f"--friction-joint {joint}: must be between 1 and {n_joints}")
+            raise InputError(f"--friction-joint {joint}: must be between 1 and {n_joints}")
         targets = [int(joint)]
     else:
-        raise ValueError(f"{path} holds {model.n_joints} joints' friction; the controller has {n_joints}")
+        raise InputError(f"{path} holds {model.n_joints} joints' friction; the controller has {n_joints}")
     out = {}
     for j, row in zip(targets, rows):
         for name, value in zip(PARAMETER_NAMES, row):

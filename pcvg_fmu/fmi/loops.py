@@ -12,12 +12,13 @@ from pathlib import Path
 
 from .build import NativePlantSpec, PlantSpec, ensure_fmus, friction_start_values
 from .master import Cosimulation
+from .start_values import REPORT_SECTION, load_start_values  # noqa: F401  (their home is start_values)
 from .naming import fmu_file
 from ..core.params import flat_params
 from ..simulation import ClosedLoopResult, _structured
 
 __all__ = ["DEFAULT_FMU_DIR", "LoopConfig", "fmu_path", "plant_path", "ensure_fmus", "cosimulate_closed_loop", "cosimulate_case",
-           "simulate", "load_start_values"]
+           "simulate", "load_start_values", "MAX_STEPS", "check_run_length", "checked_fmu", "check_study_fmus"]
 
 DEFAULT_FMU_DIR = Path("dist") / "fmus"
 
@@ -133,31 +134,61 @@ def cosimulate_case(case, kind: str, fmu_dir=None, progress=None, label: str | N
     return cosimulate_closed_loop(config, progress)
 
 
-#: The section of a start-values file that holds no values (``pcvg tune`` writes its report there).
-REPORT_SECTION = "report"
+#: Most communication steps one run of :func:`simulate` may take: every row is kept in memory.
+MAX_STEPS = 10 ** 8
 
 
-def load_start_values(path) -> dict:
-    """``{"controller": {"k2[1]": 30, ...}, "plant": {...}}`` from a JSON file (a ``report`` section is skipped).
+def check_run_length(stop_time, step_size, what=("--stop-time", "--step")) -> None:
+    """A run's stop time and communication step: finite and > 0, the step no longer than the run, at most
+    :data:`MAX_STEPS` steps; :class:`~pcvg_fmu.io.InputError` naming the option otherwise (``None``: not given)."""
+    import math
 
-    A missing, empty or malformed file, or one whose values are not numbers,
-    raises :class:`pcvg_fmu.io.InputError` naming the file.
-    """
-    from numbers import Real
+    from ..io import InputError
 
-    from ..io import InputError, load_json_file
+    for option, value in zip(what, (stop_time, step_size)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
+                                  or not math.isfinite(value) or value <= 0):
+            raise InputError(f"{option} {value!r}: must be a finite number > 0")
+    if stop_time is None or step_size is None:
+        return
+    if step_size > stop_time:
+        raise InputError(f"{what[1]} {step_size:g} is longer than {what[0]} {stop_time:g}")
+    if stop_time / step_size > MAX_STEPS:
+        raise InputError(f"{what[0]} {stop_time:g} / {what[1]} {step_size:g}: more than {MAX_STEPS:.0e} steps "
+                         "(every row is kept in memory)")
 
-    data = load_json_file(path, "start-values file")
-    shape = '{"controller": {name: value}, "plant": {...}}'
-    if isinstance(data, dict):
-        data = {k: v for k, v in data.items() if k != REPORT_SECTION}    # pcvg tune's report: not values
-    if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
-        raise InputError(f"{path}: expected {shape}")
-    for fmu, values in data.items():
-        for name, value in values.items():
-            if not isinstance(value, Real):
-                raise InputError(f"{path}: {fmu}.{name} = {value!r}: a start value must be a number")
-    return data
+
+def checked_fmu(path):
+    """fmpy's model description of the FMU file at ``path``, after :func:`pcvg_fmu.io.check_fmu_file`;
+    :class:`~pcvg_fmu.io.InputError` naming the file if either finds it broken."""
+    from fmpy import read_model_description
+
+    from ..io import InputError, check_fmu_file
+
+    check_fmu_file(path)
+    try:
+        return read_model_description(str(path))
+    except Exception as exc:              # fmpy's schema or consistency checks
+        raise InputError(f"{path}: invalid modelDescription.xml: {exc}") from None
+
+
+def check_study_fmus(fmu_dir, joints, plants, native=False, log=None) -> None:
+    """The FMUs a study needs in ``fmu_dir``: those there checked, the missing or stale ones built, then all
+    checked again.  A corrupt FMU in the folder is reported (InputError), not silently replaced."""
+    from ..core.controllers.registry import KIND_ORDER
+    from ..io import InputError, check_fmu_file
+
+    fmu_dir = Path(fmu_dir)
+    if fmu_dir.exists() and not fmu_dir.is_dir():
+        raise InputError(f"{fmu_dir}: --fmu-dir must be a folder")
+    paths = [fmu_path(fmu_dir, kind, n, native) for n in joints for kind in KIND_ORDER]
+    paths += [plant_path(fmu_dir, p, native) for p in plants]
+    for path in paths:
+        if path.exists():
+            check_fmu_file(path)
+    ensure_fmus(fmu_dir, joints=joints, plants=plants, log=log, native=native)
+    for path in paths:
+        check_fmu_file(path)
 
 
 def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: float = 1e-3, *,
@@ -177,17 +208,11 @@ def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: 
     (and the error says so) before the error is raised again; a successful run
     writes ``out`` only.
     """
-    import math
-
     from .master import CosimError
     from ..io import InputError, check_writable_folder
     from ..simulation import write_csv
 
-    for what, value in (("stop time", stop_time), ("step size", step_size)):
-        if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-            raise InputError(f"{what} = {value!r}: must be a finite number > 0")
-    if step_size > stop_time:
-        raise InputError(f"step size {step_size:g} s is longer than the stop time {stop_time:g} s")
+    check_run_length(stop_time, step_size, ("stop time", "step size"))
     from fmpy import read_model_description
 
     from .joints import loop_joints

@@ -112,7 +112,8 @@ def step_report(controller_fmu, values: dict | None, step: float,
     A controller FMU with a ``sample_period`` samples its inputs at each tick of it and holds ``tau``; with a
     step of m sample periods the m samples of a step all see the measurement set before it and the plant gets
     the last one's torque for the whole step, so the last sample acts on a measurement (m - 1) samples old.
-    That staleness, plus in a parallel (Jacobi) master one step of torque delay, is the loop's extra delay;
+    That staleness, plus in a parallel (Jacobi) master one step of torque delay, is the loop's extra delay (at the
+    sample period a parallel master's one step alone: :func:`~pcvg_fmu.analysis.margins.parallel_master_warning`);
     for our controller FMUs it is compared with the delay margin of :func:`margins_of` (the loop linearised
     at the funnel's end), and a warning is given when it exceeds the margin.  A step that divides the sample
     period gives the same torques as a step at the sample period (no note).
@@ -139,9 +140,8 @@ def step_report(controller_fmu, values: dict | None, step: float,
         notes.append(f"communication step {step * 1e3:g} ms is {ratio:.4g} controller samples of {ts * 1e3:g} ms, "
                      f"neither a multiple nor a divisor: each step runs {lo} or {hi} samples, on the measurement set "
                      "before it; the torques differ from those at the sample period")
-    if stale <= 0:          # at the sample period, or a divisor of it: the designed loop (a parallel master's
-        return notes, warnings    # one-step delay there is parallel_master_warning's)
-    delay = stale + (step if order == "jacobi" else 0.0)
+    if stale <= 0 and order != "jacobi":     # at the sample period, or a divisor of it: the designed loop
+        return notes, warnings
     found = kind_of_fmu(controller_fmu)
     if found is None:
         return notes, warnings
@@ -150,6 +150,14 @@ def step_report(controller_fmu, values: dict | None, step: float,
         params, rows = margins_of(kind, n, controller_values(kind, n, controller_fmu, values))
     except (ValueError, ArithmeticError, OSError):       # advice, not the run: a failure to compute stays silent
         return notes, warnings
+    if stale <= 0:                          # a parallel master at the sample period: one step of torque delay
+        from ..analysis.margins import parallel_master_warning
+
+        warn = parallel_master_warning(rows, step, int(getattr(params, "loop_delay", 0)), params.sample_period)
+        if warn:
+            warnings.append(f"{warn} (pcvg margin --controller {controller_fmu})")
+        return notes, warnings
+    delay = stale + (step if order == "jacobi" else 0.0)
     worst = min(rows, key=lambda r: r.delay_margin_s)
     what = (f"measurements {stale * 1e3:g} ms old" if stale else "") + (
         (" and " if stale else "") + f"the parallel master's one-step torque delay ({step * 1e3:g} ms)"

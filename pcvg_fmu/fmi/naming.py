@@ -10,7 +10,8 @@ from pathlib import Path
 
 from ..core.controllers.registry import get_kind
 
-__all__ = ["UNITS", "NATIVE_SUFFIX", "model_identifier", "fmu_file", "indexed", "base_name", "REFERENCE_MODEL_IDENTIFIER"]
+__all__ = ["UNITS", "NATIVE_SUFFIX", "model_identifier", "fmu_file", "native_twin", "indexed", "base_name",
+           "REFERENCE_MODEL_IDENTIFIER"]
 
 #: Every unit a controller-side FMU uses, with its SI base-unit exponents (kg, m, s, rad).
 UNITS = {"rad": dict(rad=1), "rad/s": dict(rad=1, s=-1), "rad/s2": dict(rad=1, s=-2), "rad/s3": dict(rad=1, s=-3),
@@ -37,6 +38,20 @@ def model_identifier(kind: str, n_joints: int, native: int | None = None) -> str
 def fmu_file(fmu_dir, kind: str, n_joints: int, native: int | None = None) -> Path:
     """Path of the controller FMU of ``kind`` for ``n_joints`` joints in ``fmu_dir`` (``native``: its C twin)."""
     return Path(fmu_dir) / f"{model_identifier(kind, n_joints, native)}.fmu"
+
+
+def native_twin(path) -> Path:
+    """``dist/fmus/PcvgPid2.fmu`` -> ``dist/fmus/PcvgPid2_fmi2.fmu``, its native FMI 2 twin beside it (a native
+    FMU is returned as it is); :class:`~pcvg_fmu.io.InputError` if there is none."""
+    from ..io import InputError
+
+    p = Path(path)
+    if any(p.stem.endswith(sfx) for sfx in NATIVE_SUFFIX.values()):
+        return p
+    twin = p.with_name(p.stem + NATIVE_SUFFIX[2] + p.suffix)
+    if not twin.exists():
+        raise InputError(f"{twin}: no native twin of {p} (pcvg build makes one beside each FMU of this project)")
+    return twin
 
 
 def indexed(name: str, joint: int) -> str:

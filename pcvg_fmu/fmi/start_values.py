@@ -12,9 +12,36 @@ import math
 
 from ..io import InputError
 
-__all__ = ["check_start_values", "check_law_values", "check_fmu_values"]
+__all__ = ["REPORT_SECTION", "load_start_values", "check_start_values", "check_law_values", "check_fmu_values", "set_values", "gather_start_values"]
 
 COMPONENTS = ("controller", "plant", "reference")
+
+
+#: The section of a start-values file that holds no values (``pcvg tune`` writes its report there).
+REPORT_SECTION = "report"
+
+
+def load_start_values(path) -> dict:
+    """``{"controller": {"k2[1]": 30, ...}, "plant": {...}}`` from a JSON file (a ``report`` section is skipped).
+
+    A missing, empty or malformed file, or one whose values are not numbers,
+    raises :class:`pcvg_fmu.io.InputError` naming the file.
+    """
+    from numbers import Real
+
+    from ..io import InputError, load_json_file
+
+    data = load_json_file(path, "start-values file")
+    shape = '{"controller": {name: value}, "plant": {...}}'
+    if isinstance(data, dict):
+        data = {k: v for k, v in data.items() if k != REPORT_SECTION}    # pcvg tune's report: not values
+    if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
+        raise InputError(f"{path}: expected {shape}")
+    for fmu, values in data.items():
+        for name, value in values.items():
+            if not isinstance(value, Real):
+                raise InputError(f"{path}: {fmu}.{name} = {value!r}: a start value must be a number")
+    return data
 
 
 def _bound(text):
@@ -114,3 +141,35 @@ def check_fmu_values(path, section: str, values: dict | None) -> None:
     from fmpy import read_model_description
 
     check_start_values({section: values}, {section: read_model_description(str(path))}, {section: path})
+
+
+def set_values(items, sections: dict, default: str | None = None) -> dict:
+    """``--set controller.NAME=VALUE`` / ``plant.NAME=VALUE`` items into ``sections`` (``{"controller": {}, ...}``,
+    updated and returned); with ``default``, a bare ``NAME=VALUE`` goes to that section.
+    :class:`~pcvg_fmu.io.InputError` names a malformed item."""
+    for item in items or ():
+        key, sep, value = item.partition("=")
+        fmu, dot, var = key.strip().partition(".")
+        if default is not None and not dot:
+            fmu, var = default, fmu
+        if not sep or fmu not in sections or not var:
+            expected = " or ".join(f"{name}.NAME=VALUE" for name in sections)
+            raise InputError(f"--set {item!r}: expected {expected}" + (" or NAME=VALUE" if default else ""))
+        try:
+            sections[fmu][var] = float(value)
+        except ValueError:
+            raise InputError(f"--set {item!r}: {value!r} is not a number") from None
+    return sections
+
+
+def gather_start_values(path=None, items=(), sections=COMPONENTS, default: str | None = None) -> dict:
+    """``{section: {name: value}}`` from a start-values JSON (``--start-values``, a ``pcvg tune`` result's report
+    skipped) and ``--set`` items over it; a section of the file that is not one of ``sections`` is an
+    :class:`~pcvg_fmu.io.InputError` naming the file."""
+    values = load_start_values(path) if path else {}
+    unknown = sorted(set(values) - set(sections))
+    if unknown:
+        raise InputError(f"{path}: unknown section {', '.join(map(repr, unknown))}: expected "
+                         + " or ".join(repr(s) for s in sections))
+    targets = {s: dict(values.get(s, {})) for s in sections}
+    return set_values(items, targets, default)

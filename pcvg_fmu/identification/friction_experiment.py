@@ -57,8 +57,10 @@ class FrictionExperiment:
             if not isinstance(g, (int, float)):
                 object.__setattr__(self, name, tuple(float(x) for x in g))
         for name in ("hold", "ramp", "step_size"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} = {getattr(self, name)}: must be > 0")
+            if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
+                raise ValueError(f"{name} = {getattr(self, name)}: must be a finite number > 0")
+        if not (math.isfinite(self.min_span) and self.min_span >= 0):
+            raise ValueError(f"min_span = {self.min_span!r}: must be a finite number >= 0")
 
 
 def velocity_profile(exp: FrictionExperiment):

@@ -23,7 +23,7 @@ from ..fmi.rewind import Rewind
 from .inertia import PULSE_SPREAD_TOLERANCE, inertia_from_pulses
 from ..io import InputError
 
-__all__ = ["identify_inertia", "check_pulse_agreement", "DEFAULT_DURATION", "DEFAULT_STEP"]
+__all__ = ["identify_inertia", "inertia_report", "check_pulse_agreement", "DEFAULT_DURATION", "DEFAULT_STEP"]
 
 DEFAULT_DURATION = 2e-3
 DEFAULT_STEP = 1e-4
@@ -140,3 +140,24 @@ def check_pulse_agreement(est: dict, plant_fmu, tolerance: float = PULSE_SPREAD_
         f"the tolerance {tolerance:.0%} of a rigid body's linear response{others}; plant returned to rest by "
         f"{est.get('rewind') or 'unknown'}: no b0 from this experiment (a non-linear drive, a joint held by "
         "stiction, or a plant that does not return to rest: pulses of another size, or give b0 yourself)")
+
+
+def inertia_report(est: dict, plant_fmu) -> tuple[dict, list[str]]:
+    """``pcvg identify-inertia``'s JSON (M, its diagonal, b0 = 1/M_ii also as a ``controller`` start-values
+    section, how the plant was returned to rest, how well the pulses agree) and its table, from
+    :func:`identify_inertia`'s estimate ``est``."""
+    n = len(est["M_diag"])
+    data = {"plant": str(plant_fmu), "pose": est["pose"], "pulse": est["pulse"], "duration": est["duration"],
+            "M_diag": est["M_diag"].tolist(), "b0": est["b0"].tolist(), "M": est["M"].tolist(),
+            "Minv": est["Minv"].tolist(), "sign_mismatch": est["sign_mismatch"].tolist(),
+            "pulse_spread": est["pulse_spread"].tolist(), "pulse_spread_tolerance": est["pulse_spread_tolerance"],
+            "rewind": est["rewind"], "rewind_reason": est["rewind_reason"], "instances": est["instances"],
+            "method": "torque pulses of +-1, 2, 3 x pulse for duration s from rest at the pose, slope of dq(T) "
+                      "over the amplitude (pcvg_fmu.identification.inertia)",
+            "controller": {f"b0[{i + 1}]": float(est["b0"][i]) for i in range(n)}}
+    lines = [" joint   M_ii (kg m2)   b0 = 1/M_ii   +/- mismatch"]
+    lines += [f"{i + 1:6d}   {est['M_diag'][i]:12.5g}   {est['b0'][i]:11.5g}   {est['sign_mismatch'][i]:.2%}"
+              for i in range(n)]
+    lines.append(f"the plant returned to rest between pulses by {est['rewind']} ({est['rewind_reason']}); the pulses "
+                 f"agree within {max(est['pulse_spread']):.2%} (tolerance {est['pulse_spread_tolerance']:.0%})")
+    return data, lines

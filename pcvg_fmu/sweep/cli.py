@@ -60,7 +60,7 @@ def _log(msg: str) -> None:
 
 
 def _values(items) -> tuple[dict, dict]:
-    from ..tuning.cli import set_values
+    from ..fmi.start_values import set_values
 
     out = set_values(items, {"controller": {}, "plant": {}})
     return out["controller"], out["plant"]
@@ -105,13 +105,13 @@ def run(args) -> int:
         result = run_sweep(plan, args.out, workers=args.workers, scheduler=args.scheduler, restart=args.restart,
                            progress=null_progress if args.quiet else ProgressBar, log=say, maps=not args.no_maps)
     except (CosimError, BrokenExecutor) as exc:
-        print(f"pcvg sweep: failed: {' '.join(str(exc).split())}", file=sys.stderr)
+        print(f"pcvg: FMU error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 1
     except (InputError, ValueError, OSError) as exc:
-        print(f"pcvg sweep: error: {' '.join(str(exc).split()) or type(exc).__name__}", file=sys.stderr)
+        print(f"pcvg: error: {' '.join(str(exc).split()) or type(exc).__name__}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("pcvg sweep: interrupted (the runs done are in the table; run the same command to resume)",
+        print("pcvg: interrupted (the runs done are in the table; run the same command to resume)",
               file=sys.stderr)
         return 130
     print(_report(result))

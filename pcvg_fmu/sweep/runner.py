@@ -130,7 +130,7 @@ def plan_sweep(controllers, axes, *, samples: int, design: str = "lhs", seed: in
     from ..fmi.loops import DEFAULT_FMU_DIR, plant_path
     from ..tuning.plant import inspect_plant
     from ..fmi.start_values import check_fmu_values
-    from ..tuning.references import make_reference
+    from ..references.text import make_reference
     from ..tuning.tuner import _controller_start_values, parse_funnel, resolve_controller_fmu
 
     kinds = tuple(get_kind(c).key for c in controllers)
@@ -340,7 +340,7 @@ def run_sweep(plan: Plan, out, *, workers: int | None = None, scheduler=None, re
     from ..progress import null_progress
     from ..tuning.plant import inspect_plant
     from ..tuning.tuner import _controller_start_values, _moving_joints
-    from ..tuning.references import make_reference
+    from ..references.text import make_reference
 
     say = log or (lambda msg: None)
     progress = progress or null_progress

@@ -68,41 +68,11 @@ def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def set_values(items, sections: dict, default: str | None = None) -> dict:
-    """``--set controller.NAME=VALUE`` / ``plant.NAME=VALUE`` items into ``sections`` (``{"controller": {}, ...}``,
-    updated and returned); with ``default``, a bare ``NAME=VALUE`` goes to that section.
-    :class:`~pcvg_fmu.io.InputError` names a malformed item."""
-    from ..io import InputError
-
-    for item in items or ():
-        key, sep, value = item.partition("=")
-        fmu, dot, var = key.strip().partition(".")
-        if default is not None and not dot:
-            fmu, var = default, fmu
-        if not sep or fmu not in sections or not var:
-            expected = " or ".join(f"{name}.NAME=VALUE" for name in sections)
-            raise InputError(f"--set {item!r}: expected {expected}" + (" or NAME=VALUE" if default else ""))
-        try:
-            sections[fmu][var] = float(value)
-        except ValueError:
-            raise InputError(f"--set {item!r}: {value!r} is not a number") from None
-    return sections
-
-
 def _start_values(args) -> tuple[dict, dict, dict]:
-    from ..fmi.loops import load_start_values
+    from ..fmi.start_values import gather_start_values
     from ..io import InputError
 
-    sections = {"controller": {}, "plant": {}}
-    if args.start_values:
-        data = load_start_values(args.start_values)          # a tuned.json's report block is skipped
-        unknown = sorted(set(data) - set(sections))
-        if unknown:
-            raise InputError(f"{args.start_values}: unknown section {', '.join(map(repr, unknown))}: expected "
-                             "'controller' or 'plant'")
-        for k, v in data.items():
-            sections[k].update(v)
-    set_values(args.set, sections)
+    sections = gather_start_values(args.start_values, args.set, ("controller", "plant"))
     experiment = {}
     for item in args.experiment_set or ():
         key, sep, value = item.partition("=")
@@ -193,16 +163,16 @@ def run(args) -> int:
                       log=None if args.quiet else _log)
         result.write(args.out)
     except CosimError as exc:
-        print(f"pcvg tune: FMU error: {exc}", file=sys.stderr)
+        print(f"pcvg: FMU error: {exc}", file=sys.stderr)
         return 1
     except BrokenExecutor as exc:
-        print(f"pcvg tune: a worker process died (an FMU crashed it?): {exc}", file=sys.stderr)
+        print(f"pcvg: error: a worker process died (an FMU crashed it?): {exc}", file=sys.stderr)
         return 1
     except (InputError, ValueError, OSError) as exc:
-        print(f"pcvg tune: error: {' '.join(str(exc).split()) or type(exc).__name__}", file=sys.stderr)
+        print(f"pcvg: error: {' '.join(str(exc).split()) or type(exc).__name__}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("pcvg tune: interrupted", file=sys.stderr)
+        print("pcvg: interrupted", file=sys.stderr)
         return 130
     print(_summary(result))
     if not result.admissible:

@@ -285,7 +285,7 @@ def _reference(spec, n):
         return spec
     key = (spec, n)
     if key not in _REFERENCES:
-        from .references import make_reference
+        from ..references.text import make_reference
 
         _REFERENCES[key] = make_reference(spec, n)
     return _REFERENCES[key]

@@ -38,7 +38,7 @@ from ..io import InputError
 from .executor import Executor, LoopSpec
 from .objective import Criteria, Evaluation, Funnel, Problem, PENALTY, evaluate_point
 from .plant import PlantInfo, identify_b0, identify_friction_model, inspect_plant
-from .references import make_reference, reference_duration
+from ..references.text import make_reference, reference_duration
 from .space import search_space
 from ..core.controllers.registry import family
 
@@ -465,7 +465,7 @@ def tune(kind: str, plant_fmu, reference="paper", *, order: str = "gauss-seidel"
     plant_fmu : path
         FMI 2.0 co-simulation plant: inputs ``tau[i]``, outputs ``q[i]``, ``dq[i]``.
     reference : str or reference object
-        ``"paper"``, ``"elfin-case-N"``, a CSV path, expressions of t (:mod:`pcvg_fmu.tuning.references`),
+        ``"paper"``, ``"elfin-case-N"``, a CSV path, expressions of t (:mod:`pcvg_fmu.references.text`),
         or a picklable object with ``n_joints`` and ``evaluate(t)``.
     order : {"gauss-seidel", "jacobi"}
         Master order of every run (jacobi: one step of loop delay).
