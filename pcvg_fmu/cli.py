@@ -183,6 +183,12 @@ def cmd_build(args) -> int:
         raise InputError(f"{args.start_values}: {exc}") from None
     for path in built:
         print(path)
+    if args.cross_check:
+        from .fmi.cross_check import write_cross_check
+
+        if args.python_only:
+            raise InputError("--cross-check: the cross-check tree holds the native FMUs; drop --python-only")
+        write_cross_check(args.cross_check, args.out, log=_log)
     return 0
 
 
@@ -685,6 +691,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--python-only", action="store_true", help="only the pythonfmu FMUs, not their native (C) twins")
     p.add_argument("--start-values", help="JSON with a 'controller' section (pcvg tune's tuned.json) baked into the "
                                           "controller FMUs that have those parameters")
+    p.add_argument("--cross-check", metavar="DIR", help="also write the FMI Cross-Check tree of the native FMUs "
+                                                        "(fmus/<fmi>/cs/linux64/pcvg-fmu/<version>/<Model>/) under DIR")
     p.set_defaults(func=cmd_build)
 
     p = sub.add_parser("simulate", help="co-simulate any controller FMU with any plant FMU, in our master, libcosim "
