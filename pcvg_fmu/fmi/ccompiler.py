@@ -1,9 +1,11 @@
 """The system C compiler, for the native FMUs: found, called with the flags that keep C equal to Python.
 
-Flags: C99, ``-O2`` without ``-ffast-math`` and with ``-ffp-contract=off`` (no
-fused multiply-add: each operation rounds as Python's does), position-independent,
-hidden symbols except the FMI functions (two FMUs in one process never share a
-symbol), linked against libm only.
+Flags: C99 (``-std=c99 -pedantic``, the FMU sources compile with no warning under ``-Wall -Wextra``),
+``-O2`` without ``-ffast-math`` and with ``-ffp-contract=off`` (no fused multiply-add: each operation rounds
+as Python's does), position-independent, hidden symbols except the FMI functions (two FMUs in one process
+never share a symbol), linked against libm only.  None of these is needed for the results: the sources
+state what they depend on (the floating-point block of ``pcvg_core.h``), so a tool that rebuilds an FMU
+from its ``sources/`` with its own flags gets the same binary behaviour (:mod:`pcvg_fmu.fmi.rebuild`).
 """
 from __future__ import annotations
 
@@ -15,8 +17,8 @@ from pathlib import Path
 __all__ = ["CompilerMissing", "CompileError", "find_compiler", "compiler_problem", "compile_shared", "compile_program", "fmi_headers",
            "CFLAGS"]
 
-CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-fvisibility=hidden",
-          "-Wall", "-Wextra", "-Wno-unused-parameter")
+CFLAGS = ("-std=c99", "-pedantic", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-fvisibility=hidden",
+          "-Wall", "-Wextra")
 
 
 class CompilerMissing(RuntimeError):

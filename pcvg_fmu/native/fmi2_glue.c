@@ -103,6 +103,7 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
+    (void)nCategories; (void)categories;
     INSTANCE(inst, "fmi2SetDebugLogging");
     inst->logging = loggingOn ? 1 : 0;
     return done(inst, PCVG_OK);
@@ -112,6 +113,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn)
 {
+    (void)fmuResourceLocation; (void)visible;
     glue tmp, *c;
     const char *why = NULL;
     memset(&tmp, 0, sizeof tmp);
@@ -162,6 +164,7 @@ void fmi2FreeInstance(fmi2Component c)
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
+    (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
     INSTANCE(inst, "fmi2SetupExperiment");
     if (inst->s->v.phase != PCVG_INSTANTIATED) {
         say(inst, PCVG_ERROR, "fmi2SetupExperiment: only allowed before fmi2EnterInitializationMode");
@@ -288,21 +291,25 @@ static fmi2Status no_variables(fmi2Component c, size_t nvr, const char *fn, cons
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
 {
+    (void)vr; (void)value;
     return no_variables(c, nvr, "fmi2GetInteger", "Integer");
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
 {
+    (void)vr; (void)value;
     return no_variables(c, nvr, "fmi2GetString", "String");
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
 {
+    (void)vr; (void)value;
     return no_variables(c, nvr, "fmi2SetInteger", "Integer");
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
 {
+    (void)vr; (void)value;
     return no_variables(c, nvr, "fmi2SetString", "String");
 }
 
@@ -348,6 +355,7 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
 {
+    (void)state;
     INSTANCE(inst, "fmi2SerializedFMUstateSize");
     *size = pcvg_serialized_bytes();
     return done(inst, PCVG_OK);
@@ -392,6 +400,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
+    (void)noSetFMUStatePriorToCurrentPoint;
     int status;
     INSTANCE(inst, "fmi2DoStep");
     status = pcvg_do_step(inst->s, inst->scratch, currentCommunicationPoint, communicationStepSize, inst->msg);
@@ -431,6 +440,7 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
+    (void)s; (void)value;
     INSTANCE(inst, "fmi2GetIntegerStatus");
     say(inst, PCVG_DISCARD, "fmi2GetIntegerStatus: no integer status is provided");
     return fmi2Discard;
@@ -449,6 +459,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
+    (void)s; (void)value;
     INSTANCE(inst, "fmi2GetStringStatus");
     say(inst, PCVG_DISCARD, "fmi2GetStringStatus: no string status is provided (doStep never runs asynchronously)");
     return fmi2Discard;
@@ -468,6 +479,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         const fmi2ValueReference vKnown_ref[], size_t nKnown,
                                         const fmi2Real dvKnown[], fmi2Real dvUnknown[])
 {
+    (void)vUnknown_ref; (void)nUnknown; (void)vKnown_ref; (void)nKnown; (void)dvKnown; (void)dvUnknown;
     return unsupported(c, "fmi2GetDirectionalDerivative",
                        "not provided (providesDirectionalDerivative is false: the outputs are sampled, not smooth)");
 }
@@ -475,6 +487,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
 {
+    (void)vr; (void)nvr; (void)order; (void)value;
     return unsupported(c, "fmi2SetRealInputDerivatives", "not provided (canInterpolateInputs is false: inputs are "
                        "sampled and held)");
 }
@@ -482,6 +495,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
 {
+    (void)vr; (void)nvr; (void)order; (void)value;
     return unsupported(c, "fmi2GetRealOutputDerivatives", "not provided (maxOutputDerivativeOrder is 0: the "
                        "outputs are held between samples)");
 }
@@ -490,6 +504,7 @@ fmi2Status fmi2EnterEventMode(fmi2Component c) { return unsupported(c, "fmi2Ente
 
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *fmi2eventInfo)
 {
+    (void)fmi2eventInfo;
     return unsupported(c, "fmi2NewDiscreteStates", CS_ONLY);
 }
 
@@ -501,32 +516,42 @@ fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c)
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation)
 {
+    (void)noSetFMUStatePriorToCurrentPoint; (void)enterEventMode; (void)terminateSimulation;
     return unsupported(c, "fmi2CompletedIntegratorStep", CS_ONLY);
 }
 
-fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) { return unsupported(c, "fmi2SetTime", CS_ONLY); }
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time)
+{
+    (void)time;
+    return unsupported(c, "fmi2SetTime", CS_ONLY);
+}
 
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx)
 {
+    (void)x; (void)nx;
     return unsupported(c, "fmi2SetContinuousStates", CS_ONLY);
 }
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx)
 {
+    (void)derivatives; (void)nx;
     return unsupported(c, "fmi2GetDerivatives", CS_ONLY);
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni)
 {
+    (void)eventIndicators; (void)ni;
     return unsupported(c, "fmi2GetEventIndicators", CS_ONLY);
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx)
 {
+    (void)x; (void)nx;
     return unsupported(c, "fmi2GetContinuousStates", CS_ONLY);
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx)
 {
+    (void)x_nominal; (void)nx;
     return unsupported(c, "fmi2GetNominalsOfContinuousStates", CS_ONLY);
 }

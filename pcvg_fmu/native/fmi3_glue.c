@@ -98,6 +98,7 @@ const char *fmi3GetVersion(void) { return fmi3Version; }
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
                                const fmi3String categories[])
 {
+    (void)nCategories; (void)categories;
     INSTANCE(c);
     c->logging = loggingOn ? 1 : 0;
     return fmi3OK;
@@ -112,6 +113,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3LogMessageCallback logMessage,
                                          fmi3IntermediateUpdateCallback intermediateUpdate)
 {
+    (void)resourcePath; (void)visible; (void)earlyReturnAllowed; (void)requiredIntermediateVariables; (void)intermediateUpdate;
     glue tmp, *c;
     const char *why = NULL;
     memset(&tmp, 0, sizeof tmp);
@@ -153,6 +155,7 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage)
 {
+    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
     if (logMessage)
         logMessage(instanceEnvironment, fmi3Error, "logStatusError",
                    "fmi3InstantiateModelExchange: this is a co-simulation FMU; model exchange is not supported");
@@ -166,6 +169,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
                                                fmi3LockPreemptionCallback lockPreemption,
                                                fmi3UnlockPreemptionCallback unlockPreemption)
 {
+    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn; (void)clockUpdate; (void)lockPreemption; (void)unlockPreemption;
     if (logMessage)
         logMessage(instanceEnvironment, fmi3Error, "logStatusError",
                    "fmi3InstantiateScheduledExecution: scheduled execution is not supported");
@@ -186,6 +190,7 @@ void fmi3FreeInstance(fmi3Instance instance)
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
 {
+    (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
     INSTANCE(c);
     if (c->s->v.phase != PCVG_INSTANTIATED) {
         say(c, PCVG_ERROR, "fmi3EnterInitializationMode: only allowed once, after instantiation or reset");
@@ -321,12 +326,14 @@ static fmi3Status none_of(fmi3Instance instance, size_t nvr, const char *fn)
 #define NO_GET(fn, T)                                                                                       \
     fmi3Status fn(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, T values[], size_t nValues) \
     {                                                                                                       \
+        (void)vr; (void)values; (void)nValues;                                                              \
         return none_of(instance, nvr, #fn);                                                                 \
     }
 #define NO_SET(fn, T)                                                                                       \
     fmi3Status fn(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const T values[],       \
                   size_t nValues)                                                                           \
     {                                                                                                       \
+        (void)vr; (void)values; (void)nValues;                                                              \
         return none_of(instance, nvr, #fn);                                                                 \
     }
 
@@ -354,22 +361,26 @@ NO_SET(fmi3SetString, fmi3String)
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, size_t valueSizes[],
                          fmi3Binary values[], size_t nValues)
 {
+    (void)vr; (void)valueSizes; (void)values; (void)nValues;
     return none_of(instance, nvr, "fmi3GetBinary");
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const size_t valueSizes[],
                          const fmi3Binary values[], size_t nValues)
 {
+    (void)vr; (void)valueSizes; (void)values; (void)nValues;
     return none_of(instance, nvr, "fmi3SetBinary");
 }
 
 fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Clock values[])
 {
+    (void)vr; (void)values;
     return none_of(instance, nvr, "fmi3GetClock");
 }
 
 fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Clock values[])
 {
+    (void)vr; (void)values;
     return none_of(instance, nvr, "fmi3SetClock");
 }
 
@@ -414,6 +425,7 @@ fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state)
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size)
 {
+    (void)state;
     INSTANCE(c);
     *size = pcvg_serialized_bytes();
     return fmi3OK;
@@ -460,6 +472,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                       fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn,
                       fmi3Float64 *lastSuccessfulTime)
 {
+    (void)noSetFMUStatePriorToCurrentPoint;
     int status;
     INSTANCE(c);
     status = pcvg_do_step(c->s, c->scratch, currentCommunicationPoint, communicationStepSize, c->msg);
@@ -508,6 +521,7 @@ fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance)
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference,
                                                size_t *nDependencies)
 {
+    (void)valueReference; (void)nDependencies;
     return unsupported(instance, "fmi3GetNumberOfVariableDependencies",
                        "not provided (providesPerElementDependencies is false; see ModelStructure)");
 }
@@ -517,6 +531,7 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
                                        size_t elementIndicesOfIndependents[], fmi3DependencyKind dependencyKinds[],
                                        size_t nDependencies)
 {
+    (void)dependent; (void)elementIndicesOfDependent; (void)independents; (void)elementIndicesOfIndependents; (void)dependencyKinds; (void)nDependencies;
     return unsupported(instance, "fmi3GetVariableDependencies",
                        "not provided (providesPerElementDependencies is false; see ModelStructure)");
 }
@@ -525,6 +540,7 @@ fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueRe
                                         const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
                                         size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)
 {
+    (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity; (void)nSensitivity;
     return unsupported(instance, "fmi3GetDirectionalDerivative", "not provided (the outputs are sampled)");
 }
 
@@ -532,59 +548,69 @@ fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueRefere
                                     const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
                                     size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)
 {
+    (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity; (void)nSensitivity;
     return unsupported(instance, "fmi3GetAdjointDerivative", "not provided (the outputs are sampled)");
 }
 
 fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                     const fmi3Int32 orders[], fmi3Float64 values[], size_t nValues)
 {
+    (void)vr; (void)nvr; (void)orders; (void)values; (void)nValues;
     return unsupported(instance, "fmi3GetOutputDerivatives", "not provided (maxOutputDerivativeOrder is 0)");
 }
 
 fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                   fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[])
 {
+    (void)vr; (void)nvr; (void)intervals; (void)qualifiers;
     return unsupported(instance, "fmi3GetIntervalDecimal", NO_CLOCKS);
 }
 
 fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                    fmi3UInt64 counters[], fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[])
 {
+    (void)vr; (void)nvr; (void)counters; (void)resolutions; (void)qualifiers;
     return unsupported(instance, "fmi3GetIntervalFraction", NO_CLOCKS);
 }
 
 fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 shifts[])
 {
+    (void)vr; (void)nvr; (void)shifts;
     return unsupported(instance, "fmi3GetShiftDecimal", NO_CLOCKS);
 }
 
 fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                 fmi3UInt64 counters[], fmi3UInt64 resolutions[])
 {
+    (void)vr; (void)nvr; (void)counters; (void)resolutions;
     return unsupported(instance, "fmi3GetShiftFraction", NO_CLOCKS);
 }
 
 fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                   const fmi3Float64 intervals[])
 {
+    (void)vr; (void)nvr; (void)intervals;
     return unsupported(instance, "fmi3SetIntervalDecimal", NO_CLOCKS);
 }
 
 fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                    const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
 {
+    (void)vr; (void)nvr; (void)counters; (void)resolutions;
     return unsupported(instance, "fmi3SetIntervalFraction", NO_CLOCKS);
 }
 
 fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                const fmi3Float64 shifts[])
 {
+    (void)vr; (void)nvr; (void)shifts;
     return unsupported(instance, "fmi3SetShiftDecimal", NO_CLOCKS);
 }
 
 fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                 const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
 {
+    (void)vr; (void)nvr; (void)counters; (void)resolutions;
     return unsupported(instance, "fmi3SetShiftFraction", NO_CLOCKS);
 }
 
@@ -598,6 +624,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
                                     fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
                                     fmi3Float64 *nextEventTime)
 {
+    (void)discreteStatesNeedUpdate; (void)terminateSimulation; (void)nominalsOfContinuousStatesChanged; (void)valuesOfContinuousStatesChanged; (void)nextEventTimeDefined; (void)nextEventTime;
     return unsupported(instance, "fmi3UpdateDiscreteStates", CS_ONLY);
 }
 
@@ -609,50 +636,63 @@ fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
 {
+    (void)noSetFMUStatePriorToCurrentPoint; (void)enterEventMode; (void)terminateSimulation;
     return unsupported(instance, "fmi3CompletedIntegratorStep", CS_ONLY);
 }
 
-fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) { return unsupported(instance, "fmi3SetTime", CS_ONLY); }
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time)
+{
+    (void)time;
+    return unsupported(instance, "fmi3SetTime", CS_ONLY);
+}
 
 fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
                                    size_t nContinuousStates)
 {
+    (void)continuousStates; (void)nContinuousStates;
     return unsupported(instance, "fmi3SetContinuousStates", CS_ONLY);
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
                                              size_t nContinuousStates)
 {
+    (void)derivatives; (void)nContinuousStates;
     return unsupported(instance, "fmi3GetContinuousStateDerivatives", CS_ONLY);
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators)
 {
+    (void)eventIndicators; (void)nEventIndicators;
     return unsupported(instance, "fmi3GetEventIndicators", CS_ONLY);
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates)
 {
+    (void)continuousStates; (void)nContinuousStates;
     return unsupported(instance, "fmi3GetContinuousStates", CS_ONLY);
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates)
 {
+    (void)nominals; (void)nContinuousStates;
     return unsupported(instance, "fmi3GetNominalsOfContinuousStates", CS_ONLY);
 }
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators)
 {
+    (void)nEventIndicators;
     return unsupported(instance, "fmi3GetNumberOfEventIndicators", CS_ONLY);
 }
 
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates)
 {
+    (void)nContinuousStates;
     return unsupported(instance, "fmi3GetNumberOfContinuousStates", CS_ONLY);
 }
 
 fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
                                       fmi3Float64 activationTime)
 {
+    (void)clockReference; (void)activationTime;
     return unsupported(instance, "fmi3ActivateModelPartition", "scheduled execution is not supported");
 }

@@ -32,7 +32,7 @@ NATIVE_DIR = Path(__file__).resolve().parent
 PLANT_DIR = NATIVE_DIR.parent
 #: Compiler flags: each floating-point operation rounds as Python's does (no contraction into fused
 #: multiply-adds, no fast-math); only the FMI functions are visible.
-CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-fvisibility=hidden",
+CFLAGS = ("-std=c99", "-pedantic", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-fvisibility=hidden",
           "-Wall", "-Wextra")
 #: The framework's sources, shared by every plant (plant_models/native/).
 FRAMEWORK_SOURCES = ("plant_core.c", "plant_rk4.c", "plant_drive.c")
