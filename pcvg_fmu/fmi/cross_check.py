@@ -57,16 +57,10 @@ PLANTS = ("two_link", "elfin3")
 
 
 def tool_version() -> str:
-    """Our package version (importlib.metadata; pyproject's when not installed)."""
-    from importlib import metadata
+    """Our package version (the ``<version>`` folder of the tree)."""
+    from .metadata import package_version
 
-    try:
-        return metadata.version("pcvg-fmu")
-    except metadata.PackageNotFoundError:
-        import re
-
-        text = (Path(__file__).resolve().parents[2] / "pyproject.toml").read_text(encoding="utf-8")
-        return re.search(r'^version\s*=\s*"([^"]+)"', text, re.M).group(1)
+    return package_version()
 
 
 @dataclass(frozen=True)

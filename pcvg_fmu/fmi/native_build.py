@@ -221,10 +221,11 @@ def _bounds(v: Value) -> dict:
 
 
 def _header(root_tag: str, fmi: int, identifier: str, token: str, description: str) -> ET.Element:
+    from .metadata import header_attributes
+
     attrs = {"fmiVersion": f"{fmi}.0", "modelName": identifier,
              ("guid" if fmi == 2 else "instantiationToken"): token, "description": description,
-             "author": "pcvg-fmu", "version": "0.1.0", "license": "MIT",
-             "generationTool": "pcvg-fmu native build", "variableNamingConvention": "structured"}
+             **header_attributes("native C build"), "variableNamingConvention": "structured"}
     if fmi == 2:
         attrs["numberOfEventIndicators"] = "0"
     return ET.Element(root_tag, attrs)

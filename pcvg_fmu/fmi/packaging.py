@@ -104,6 +104,22 @@ def unit_definitions(units: dict) -> ET.Element:
     return node
 
 
+def _honest_header(root) -> None:
+    """The header of a pythonfmu model description: our tool and version after pythonfmu's (the tool still
+    starts with ``PythonFMU``, which importers such as :mod:`.rewind` read), the date by
+    :func:`pcvg_fmu.fmi.metadata.generation_date` (``SOURCE_DATE_EPOCH``), the copyright; the slave's own author
+    and license stay."""
+    from .metadata import COPYRIGHT, LICENSE, generation_date, package_version
+
+    pythonfmu = root.get("generationTool") or "PythonFMU"
+    root.set("generationTool", f"{pythonfmu}, built by pcvg-fmu {package_version()}")
+    root.set("generationDateAndTime", generation_date())
+    root.set("license", root.get("license") or LICENSE)
+    author = root.get("author") or "pcvg-fmu"
+    root.set("copyright", COPYRIGHT if author == "pcvg-fmu" else f"Copyright (c) 2026 the {author} authors "
+             f"({root.get('license')} license)")
+
+
 def complete_model_description(xml_bytes: bytes, meta: dict, units: dict, doc_note: str | None = None) -> bytes:
     """Add units, UnitDefinitions and a full ModelStructure to a pythonfmu model description.
 
@@ -115,6 +131,7 @@ def complete_model_description(xml_bytes: bytes, meta: dict, units: dict, doc_no
         unit name -> base-unit exponents (for UnitDefinitions).
     """
     root = ET.fromstring(xml_bytes)
+    _honest_header(root)
     variables = root.find("ModelVariables")
     index = {}
     used_units = set()

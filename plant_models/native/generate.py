@@ -31,6 +31,26 @@ __all__ = ["Variable", "PlantTable", "FmiVariable", "NativeModel", "NATIVE_MODEL
            "GENERATION_TOOL"]
 
 GENERATION_TOOL = "plant_models.native"
+#: The copyright line of every plant model description.
+COPYRIGHT = "Copyright (c) 2026 the plant_models authors (MIT license)"
+
+
+def generation_date() -> str:
+    """xs:dateTime in UTC: ``SOURCE_DATE_EPOCH`` (the reproducible-builds convention) if set, else now.  Never part
+    of the build digest or the GUID, which are of the sources."""
+    import os
+    import time
+
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    seconds = int(epoch) if epoch and epoch.strip().isdigit() else int(time.time())
+    return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(seconds))
+
+
+def header_attributes(table) -> dict:
+    """author, version, license, copyright, generationTool (with the version) and generationDateAndTime."""
+    return {"author": table.author, "version": table.version, "license": table.license, "copyright": COPYRIGHT,
+            "generationTool": f"{GENERATION_TOOL} {table.version} (native C build)",
+            "generationDateAndTime": generation_date()}
 BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 #: The log categories the FMUs know (those of the Python plant FMUs).
 LOG_CATEGORIES = (("logStatusWarning", "Log messages with fmi2Warning status."),
@@ -433,8 +453,7 @@ def model_description(table: PlantTable, model_identifier: str, guid: str, sourc
         raise ValueError(f"{table.name}: units without a definition: {sorted(missing)}")
     root = ET.Element("fmiModelDescription", dict(
         fmiVersion="2.0", modelName=model_identifier, guid=guid, description=table.description,
-        author=table.author, license=table.license, version=table.version, generationTool=GENERATION_TOOL,
-        variableNamingConvention="structured", numberOfEventIndicators="0"))
+        **header_attributes(table), variableNamingConvention="structured", numberOfEventIndicators="0"))
     cs = ET.SubElement(root, "CoSimulation", dict(
         modelIdentifier=model_identifier, needsExecutionTool="false", canHandleVariableCommunicationStepSize="true",
         canInterpolateInputs="false", maxOutputDerivativeOrder="0", canRunAsynchronuously="false",
@@ -493,8 +512,7 @@ def model_description_fmi3(table: PlantTable, model_identifier: str, token: str)
     used = {v.unit for v in variables if v.unit}
     root = ET.Element("fmiModelDescription", dict(
         fmiVersion="3.0", modelName=model_identifier, instantiationToken=token, description=table.description,
-        author=table.author, license=table.license, version=table.version, generationTool=GENERATION_TOOL,
-        variableNamingConvention="structured"))
+        **header_attributes(table), variableNamingConvention="structured"))
     ET.SubElement(root, "CoSimulation", dict(
         modelIdentifier=model_identifier, needsExecutionTool="false", canBeInstantiatedOnlyOncePerProcess="false",
         canGetAndSetFMUState="true", canSerializeFMUState="true", providesDirectionalDerivatives="false",
