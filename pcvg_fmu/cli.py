@@ -176,7 +176,7 @@ def cmd_build(args) -> int:
         built = build_all(args.out, tuple(args.joints), kinds=kinds,
                           progress=lambda k, n, name: _log(f"[{k}/{n}] {name}.fmu"), friction=args.friction,
                           friction_joint=args.friction_joint, native=False if args.python_only else None,
-                          note=_log, start_values=values)
+                          note=_log, start_values=values, all_reals=args.all_reals)
     except ValueError as exc:
         if values is None:
             raise
@@ -691,6 +691,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--python-only", action="store_true", help="only the pythonfmu FMUs, not their native (C) twins")
     p.add_argument("--start-values", help="JSON with a 'controller' section (pcvg tune's tuned.json) baked into the "
                                           "controller FMUs that have those parameters")
+    p.add_argument("--all-reals", action="store_true", help="also the native FMI 2 controllers with every variable a "
+                                                           "Real (<id>_fmi2_reals.fmu: Booleans as 0.0/1.0, for ROS 2 "
+                                                           "fmi_adapter)")
     p.add_argument("--cross-check", metavar="DIR", help="also write the FMI Cross-Check tree of the native FMUs "
                                                         "(fmus/<fmi>/cs/linux64/pcvg-fmu/<version>/<Model>/) under DIR")
     p.set_defaults(func=cmd_build)

@@ -288,12 +288,13 @@ def start_values_for(kind: str, n_joints: int, values: dict) -> dict:
 
 
 def fmu_specs(joints=(2, 6), kinds=BUILD_ORDER, plants=("two_link", "elfin3"), reference=True, friction=None,
-              friction_joint=None, python=True, native=(2, 3), start_values=None) -> list:
+              friction_joint=None, python=True, native=(2, 3), start_values=None, all_reals=False) -> list:
     """The specs of the FMUs to build: ``kinds`` x ``joints`` controllers, then ``plants`` and the reference.
 
     ``python``: the pythonfmu FMUs; ``native``: the FMI versions of the native (C) twins to add, ``()`` for
     none.  ``start_values``: controller start values (``pcvg tune``'s ``controller`` section) baked into the
-    controller FMUs that have every one of those parameters.
+    controller FMUs that have every one of those parameters.  ``all_reals``: also the FMI 2 native controllers
+    with every variable a Real (``<id>_fmi2_reals.fmu``, for bridges such as ROS 2 fmi_adapter).
     """
     from .native_build import NativeControllerSpec
 
@@ -306,6 +307,8 @@ def fmu_specs(joints=(2, 6), kinds=BUILD_ORDER, plants=("two_link", "elfin3"), r
             if python:
                 specs.append(ControllerSpec(k, n, values))
             specs += [NativeControllerSpec(k, n, fmi, values) for fmi in native]
+            if all_reals and 2 in native:
+                specs.append(NativeControllerSpec(k, n, 2, values, all_reals=True))
     if python:
         specs += [PlantSpec(p) for p in plants]
     specs += [NativePlantSpec(p, fmi) for p in plants for fmi in native]
@@ -343,7 +346,8 @@ def ensure_fmus(fmu_dir=DEFAULT_OUT, kinds=KIND_ORDER, joints=(2,), plants=("two
 
 
 def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=BUILD_ORDER, plants=True, progress=None,
-              friction=None, friction_joint=None, native=None, note=None, start_values=None) -> list[Path]:
+              friction=None, friction_joint=None, native=None, note=None, start_values=None,
+              all_reals=False) -> list[Path]:
     """Build the controller FMUs for ``joints`` x ``kinds`` and (``plants``) the plant and reference FMUs into ``out``.
 
     ``friction``: a friction parameters JSON (``pcvg identify-friction``) whose
@@ -361,7 +365,7 @@ def build_all(out=DEFAULT_OUT, joints=(2, 6), kinds=BUILD_ORDER, plants=True, pr
         raise ValueError(f"the start values ({', '.join(sorted(start_values)[:4])}, ...) fit no controller of "
                          f"{', '.join(kinds)} for {', '.join(map(str, joints))} joints")
     specs = fmu_specs(joints, kinds, tuple(PLANTS) if plants else (), bool(plants), friction, friction_joint,
-                      native=(2, 3) if native else (), start_values=start_values)
+                      native=(2, 3) if native else (), start_values=start_values, all_reals=all_reals)
     built = []
     for k, spec in enumerate(specs, start=1):
         if progress:

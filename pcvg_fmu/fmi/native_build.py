@@ -31,7 +31,7 @@ from . import ccompiler, packaging
 from .margins import margins_section
 from .naming import UNITS, model_identifier
 
-__all__ = ["NATIVE_DIR", "NATIVE_SOURCES", "Value", "controller_values", "fmi3_variables", "config_header",
+__all__ = ["NATIVE_DIR", "NATIVE_SOURCES", "ALL_REALS_SUFFIX", "all_reals", "non_real_values", "Value", "controller_values", "fmi3_variables", "config_header",
            "model_description", "NativeControllerSpec", "HOST_NOTE", "STATE_VERSION"]
 
 NATIVE_DIR = Path(__file__).resolve().parent.parent / "native"
@@ -354,6 +354,23 @@ def _doc_rows(values, variables, fmi: int):
 
 
 # ------------------------------------------------------------------ the build
+#: The model identifier's suffix of a controller FMU whose every variable is a Real.
+ALL_REALS_SUFFIX = "_reals"
+
+
+def non_real_values(values) -> list[Value]:
+    """The values of an FMI 2 controller FMU that are not Reals (today: the Boolean outputs)."""
+    return [v for v in values if v.boolean]
+
+
+def all_reals(values) -> list[Value]:
+    """``values`` with every Boolean output a Real output: 1.0 for true, 0.0 for false (same value reference)."""
+    from dataclasses import replace
+
+    return [replace(v, boolean=False, unit="1", description=f"{v.description} (1.0 = true, 0.0 = false)")
+            if v.boolean else v for v in values]
+
+
 def _digest(extra: str) -> str:
     core = Path(__file__).resolve().parent.parent / "core"
     files = [NATIVE_DIR / f for f in (*NATIVE_SOURCES, *GLUE.values())]
@@ -369,20 +386,30 @@ class NativeControllerSpec:
     n_joints: int
     fmi: int = 2
     start_values: tuple = ()
+    #: Every variable a Real (FMI 2 only): the Boolean outputs (``saturated[i]``, ``inside[i]``, ...) as 0.0 / 1.0,
+    #: for FMU bridges that read every variable as a Real (ROS 2 fmi_adapter).  Model identifier ``..._reals``.
+    all_reals: bool = False
+
+    def __post_init__(self):
+        if self.all_reals and self.fmi != 2:
+            raise ValueError("all_reals: the FMI 2 twin only (FMI 3 bridges read Booleans as Booleans)")
 
     @property
     def model_identifier(self) -> str:
-        return model_identifier(self.kind, self.n_joints, native=self.fmi)
+        return model_identifier(self.kind, self.n_joints, native=self.fmi) + (ALL_REALS_SUFFIX if self.all_reals else "")
 
     @property
     def digest(self) -> str:
-        return _digest(json.dumps(dict(self.start_values), sort_keys=True) + f"{self.kind}{self.n_joints}{self.fmi}")
+        return _digest(json.dumps(dict(self.start_values), sort_keys=True) + f"{self.kind}{self.n_joints}{self.fmi}"
+                       + ("reals" if self.all_reals else ""))
 
     def build(self, out: Path) -> Path:
         kind = get_kind(self.kind)
         ident, digest = self.model_identifier, self.digest
         token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"pcvg-fmu:{ident}:{digest}")) + "}"
         values = controller_values(self.kind, self.n_joints, dict(self.start_values))
+        if self.all_reals:
+            values = all_reals(values)
         variables = (fmi2_variables if self.fmi == 2 else fmi3_variables)(values)
         sources = (*NATIVE_SOURCES, "pcvg_config.h", GLUE[self.fmi])
         out = Path(out)
