@@ -60,3 +60,26 @@ def pytest_unconfigure(config):
         shutil.rmtree(folder, ignore_errors=True)
         if os.environ.get(EXTRACT_DIR_ENV) == folder:
             del os.environ[EXTRACT_DIR_ENV]
+
+
+# docs/compatibility.md: the outcome of each test that proves a line of the page (tests/compat_hosts.py),
+# kept in pytest's cache, which tests/test_compatibility_page.py checks against the page's rows.
+_COMPAT_OUTCOMES: dict = {}
+
+
+def pytest_runtest_logreport(report):
+    from compat_hosts import proving_tests
+
+    if report.nodeid.split("[")[0] not in proving_tests():
+        return
+    if report.when == "call" or (report.when == "setup" and not report.passed):
+        reason = report.longrepr[2] if report.skipped and isinstance(report.longrepr, tuple) else ""
+        _COMPAT_OUTCOMES[report.nodeid] = {"outcome": report.outcome, "reason": str(reason)[:500]}
+
+
+def pytest_sessionfinish(session):
+    from compat_hosts import CACHE_KEY
+
+    cache = getattr(session.config, "cache", None)
+    if _COMPAT_OUTCOMES and cache is not None:
+        cache.set(CACHE_KEY, {**cache.get(CACHE_KEY, {}), **_COMPAT_OUTCOMES})

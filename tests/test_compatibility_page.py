@@ -1,0 +1,36 @@
+"""docs/compatibility.md is what tests/compat_hosts.py renders from its rows and the installed versions, every
+row names tests that exist, and no proving test's recorded outcome contradicts its row."""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import compat_hosts as ch
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_the_page_is_generated_from_the_rows():
+    assert ch.PAGE.read_text(encoding="utf-8") == ch.render(), (
+        "docs/compatibility.md is stale: PYTHONPATH=. python tests/compat_hosts.py --write")
+
+
+def test_every_proving_test_exists():
+    for node in ch.proving_tests():
+        path, name = node.split("::")
+        tree = ast.parse((ROOT / path).read_text(encoding="utf-8"))
+        names = {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
+        assert name in names, node
+
+
+def test_recorded_outcomes_agree_with_the_rows(request):
+    assert ch.contradictions(request.config.cache.get(ch.CACHE_KEY, {})) == []
+
+
+def test_a_contradicting_record_is_caught():
+    """On made-up records: a failed proof of a working host, and Ecos's FMI 3 test passing (its row stale)."""
+    ecos3 = "tests/test_native_hosts.py::test_ecos_with_the_fmi3_controller"
+    c_host = "tests/test_native_hosts.py::test_c_host_loop_equals_our_master_with_the_pythonfmu_fmus[pid]"
+    assert ch.contradictions({ecos3: {"outcome": "skipped", "reason": "reads ... every variable as a scalar"}}) == []
+    found = ch.contradictions({ecos3: {"outcome": "passed", "reason": ""}, c_host: {"outcome": "failed", "reason": ""}})
+    assert len(found) == 2 and "may work now" in found[0] + found[1] and "no longer holds" in found[0] + found[1]
