@@ -11,7 +11,8 @@ What is in them:
   the controller on the native two-link plant in our master (:class:`pcvg_fmu.fmi.master.Cosimulation`),
   the paper's reference, the plant starting at the paper's q(0) = (0.5, 0.5) -- its ``q`` and the
   reference at every communication point.  The controller keeps its own start values.
-- Plants (two-link and Elfin3): a torque step per joint (:data:`TORQUE_STEP`) from :data:`STEP_TIME` on.
+- Plants (two-link and Elfin3): a torque step per joint (:data:`TORQUE_STEP`) from :data:`STEP_TIME` on; the
+  disturbance inputs ``tau_ext[i]`` held at 0 (every input has a column).
 - ``_ref.csv``: the FMU alone in our master, fed the ``_in.csv`` table by a Python block.  The FMI 3 twin
   gets the FMI 2 twin's reference (the twins are equal bit for bit; the test proves the FMI 3 FMU against it).
 - Timing: :data:`STOP_TIME` / :data:`STEP_SIZE` = 1000 steps, and the FMUs' default-experiment step is
@@ -214,10 +215,13 @@ def closed_loop_input(fmu_dir, kind: str) -> dict:
     return out
 
 
-def torque_input(n_joints: int) -> dict:
+def torque_input(n_joints: int, other_inputs=()) -> dict:
+    """The plants' input: the torque step on ``tau[i]``; ``other_inputs`` (the disturbance torques) held at 0."""
     grid = _grid()
-    return {"time": grid, **{f"tau[{i + 1}]": np.where(grid > STEP_TIME, TORQUE_STEP[i], 0.0)
-                             for i in range(n_joints)}}
+    table = {"time": grid, **{f"tau[{i + 1}]": np.where(grid > STEP_TIME, TORQUE_STEP[i], 0.0)
+                              for i in range(n_joints)}}
+    table.update({name: np.zeros_like(grid) for name in other_inputs if name not in table})
+    return table
 
 
 def _joints(fmu) -> int:
@@ -225,6 +229,13 @@ def _joints(fmu) -> int:
 
     return sum(v.name.startswith("tau[") and v.causality == "input"
                for v in read_model_description(str(fmu)).modelVariables)
+
+
+def _real_inputs(fmu) -> list[str]:
+    from fmpy import read_model_description
+
+    return [v.name for v in read_model_description(str(fmu)).modelVariables
+            if v.causality == "input" and v.type == "Real"]
 
 
 def _reference_signals(fmu) -> list[str]:
@@ -357,7 +368,7 @@ def write_cross_check(root, fmu_dir, fmi_versions=(2, 3), log=None) -> list[Path
             if model.role == "controller":
                 inputs[key] = closed_loop_input(fmu_dir, model.name)
             else:
-                inputs[key] = torque_input(_joints(twin2))
+                inputs[key] = torque_input(_joints(twin2), _real_inputs(twin2))
             signals = _reference_signals(twin2)
             refs[key] = _run_fed(twin2, inputs[key], signals)
         folder = model_dir(root, model, version)
