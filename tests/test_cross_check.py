@@ -42,6 +42,8 @@ def test_layout(tree):
         assert all(len(line.split(",")) == 2 and "#" not in line for line in opt)
         ref = xc.flatten(xc.read_table(folder / f"{m.identifier}_ref.csv"))
         assert len(ref.dtype.names) - 1 <= xc.MAX_SIGNALS
+        header = (folder / f"{m.identifier}_ref.csv").read_text().splitlines()[0]
+        assert header.startswith('"time",') and all(c.startswith('"') for c in header.split(","))
         for suffix in ("_ref.csv", "_in.csv"):
             assert (folder / f"{m.identifier}{suffix}").stat().st_size <= 1_000_000
         assert "Compliance Checker is not installable" in (folder / "README.md").read_text()
@@ -73,6 +75,25 @@ def test_importer_passes(tree, model):
             # the new input, our master after (the output at t for the input at t); one sample, inside the band
             allowed = {int(np.ceil(xc.STEP_TIME / xc.STEP_SIZE))} if name.startswith("ddq") else set()
             assert set(np.flatnonzero(~close)) <= allowed, name
+
+
+def test_the_whole_tree_validates_as_a_vendor_repository(tree):
+    """fmpy's validate_vendor_repo over the tree (it validates the FMI 1.0 / 2.0 folders; 3.0 has none)."""
+    from fmpy.cross_check.validate_vendor_repo import validate_repo
+
+    fmus, results, problems = validate_repo(str(tree[0]))
+    assert (fmus, results, problems) == (10, 0, [])
+
+
+def test_every_input_has_a_column(tree):
+    from fmpy import read_model_description
+
+    for m in MODELS:
+        folder = tree[1][m.identifier]
+        md = read_model_description(str(folder / f"{m.identifier}.fmu"))
+        inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+        header = (folder / f"{m.identifier}_in.csv").read_text().splitlines()[0]
+        assert {c.strip('"') for c in header.split(",")[1:]} == inputs
 
 
 def test_default_experiment_step_gives_the_same_run(tree):

@@ -121,10 +121,11 @@ def _format(x) -> str:
 
 
 def write_table(path, data: np.ndarray) -> None:
-    """CSV as the rules ask: a header of variable names, comma separated, no quotes; an FMI 3 array is one
-    column whose elements are separated by spaces (fmpy's convention)."""
+    """CSV as the rules ask (Appendix B): a header of the variable names in double quotes, then unquoted
+    numbers, comma separated; an FMI 3 array is one column whose elements are separated by spaces (fmpy's
+    convention)."""
     names = data.dtype.names
-    lines = [",".join(names)]
+    lines = [",".join(f'"{n}"' for n in names)]
     for row in data:
         cells = []
         for k in names:
@@ -346,6 +347,7 @@ Exported by pcvg-fmu {version}: {what}.
   holds fmpy {_fmpy_version()}'s model-description validation, fmpy's `validate_test_fmu` on this folder,
   pcvg-fmu's own FMU check (FMI 2.0 only) and a run of this folder's files in fmpy judged by the rules'
   criterion (`fmpy.cross_check.validate_result`). It is not the Compliance Checker's output.
+- Reproduce this folder: `pcvg build --cross-check DIR` (pcvg-fmu {version}; `pcvg_fmu.fmi.cross_check`).
 {fmi3}"""
 
 
