@@ -106,6 +106,15 @@ def test_default_experiment_step_gives_the_same_run(tree):
         d = read_model_description(str(folder / f"{m.identifier}.fmu")).defaultExperiment
         assert float(d.stepSize) == xc.STEP_SIZE
         assert xc.STOP_TIME / float(d.stepSize) <= 1000 + 1e-9
+    # and a run that leaves the step to fmpy (the default experiment's) is the run of StepSize
+    from fmpy import simulate_fmu
+
+    m = xc.CrossCheckModel("controller", "ppc_vgfeso", 2)
+    folder = tree[1][m.identifier]
+    ref = xc.read_table(folder / f"{m.identifier}_ref.csv")
+    res = simulate_fmu(str(folder / f"{m.identifier}.fmu"), stop_time=xc.STOP_TIME,
+                       input=xc.read_table(folder / f"{m.identifier}_in.csv"), output=list(ref.dtype.names[1:]))
+    assert len(res) == len(ref) and all(np.array_equal(res[n], ref[n]) for n in ref.dtype.names)
 
 
 def test_wrong_reference_fails(tree, tmp_path):
