@@ -28,7 +28,7 @@ def test_every_header_says_who_when_and_under_what_license(fmu_dir):
         assert f"{package_version()}" in md.generationTool, (fmu.name, md.generationTool)
         assert md.author in ("pcvg-fmu", "plant_models"), fmu.name
         assert md.license == "MIT" and md.copyright.startswith("Copyright (c)") and md.author in md.copyright
-        if fmu.name.endswith(("_fmi2.fmu", "_fmi3.fmu")):
+        if fmu.name.endswith(("_fmi2.fmu", "_fmi3.fmu", "_fmi2_reals.fmu")):
             assert "native C build" in md.generationTool
         else:
             assert md.generationTool.startswith("PythonFMU")     # what rewind and io.check_fmu_file read
