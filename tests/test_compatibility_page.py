@@ -10,9 +10,28 @@ import compat_hosts as ch
 ROOT = Path(__file__).resolve().parent.parent
 
 
+def _versions_masked(text: str) -> str:
+    """The page with every version that a row shows replaced by ``<v>`` (a table's second cell, and the
+    ``(distribution version)`` of the bullets)."""
+    import re
+
+    dists = sorted({r.version_of for r in ch.ROWS}, key=len, reverse=True)
+    alt = "|".join(re.escape(d) for d in dists)
+    text = re.sub(rf"^(\| [^|]+ \| (?:{alt})) [^|]+ \|", r"\1 <v> |", text, flags=re.M)
+    return re.sub(rf"\(((?:{alt})) [^)]+\):", r"(\1 <v>):", text)
+
+
 def test_the_page_is_generated_from_the_rows():
-    assert ch.PAGE.read_text(encoding="utf-8") == ch.render(), (
+    """Rows, results and proofs exactly; the versions shown are those of the machine that wrote the page (a
+    newer package elsewhere is reported, not failed: the proving tests' outcomes are what is checked)."""
+    import warnings
+
+    page = ch.PAGE.read_text(encoding="utf-8")
+    assert _versions_masked(page) == ch.render(lambda of: "<v>"), (
         "docs/compatibility.md is stale: PYTHONPATH=. python tests/compat_hosts.py --write")
+    if page != ch.render():
+        warnings.warn("docs/compatibility.md shows other versions than this machine has: regenerate it with "
+                      "PYTHONPATH=. python tests/compat_hosts.py --write")
 
 
 def test_every_proving_test_exists():
