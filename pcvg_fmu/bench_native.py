@@ -16,7 +16,7 @@ In one run, :func:`bench_native` measures
   floor and faster than libcosim.
 
 The helpers below (extracting an FMU's binary, the host's configuration file, compiling and running the
-host, the empty FMU) are shared with tests/test_native_hosts.py and tests/test_native_reliability.py.
+host, the empty FMU) are shared with tests/native/test_native_hosts.py and tests/native/test_native_reliability.py.
 """
 from __future__ import annotations
 
@@ -388,7 +388,7 @@ def paper_host_params(kind: str) -> tuple[dict, dict]:
             {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep})
 
 
-#: libcosim run as its own process (libcosim and fmpy in one process is what tests/osp_closed_loop.py avoids).
+#: libcosim run as its own process (libcosim and fmpy in one process is what tests/fmi/osp_closed_loop.py avoids).
 #: argv[1] is a JSON job: controller, plant, n, stop, params {"controller": {...}, "plant": {...}}, and
 #: optionally reference [decay, omega] (the paper's, set each step through an override manipulator, from
 #: Python: one step() per macro step) and out (a file for the rows t, q[1..n], tau[1..n] after each step).

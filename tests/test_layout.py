@@ -80,6 +80,26 @@ def test_no_import_cycle():
             visit(n, [n])
 
 
+def test_tests_mirror_the_layout():
+    """tests/<name>/ tests pcvg_fmu/<name> (a package or a module); tests/plant_models/ the plant side.
+
+    Only this file and conftest.py stand at the root; every folder is a package (``tests.<name>``), so two
+    folders may hold modules of one name and a helper is imported as ``tests.<folder>._helper``.
+    """
+    tests = ROOT / "tests"
+    assert sorted(p.name for p in tests.glob("*.py")) == ["__init__.py", "conftest.py", "test_layout.py"]
+    folders = sorted(p for p in tests.iterdir() if p.is_dir() and not p.name.startswith((".", "__")))
+    assert folders
+    for folder in folders:
+        name = folder.name
+        mirrored = (name == "plant_models" or (ROOT / "pcvg_fmu" / name).is_dir()
+                    or (ROOT / "pcvg_fmu" / f"{name}.py").is_file())
+        assert mirrored, f"tests/{name}/ mirrors nothing in pcvg_fmu/ or plant_models/"
+        assert (folder / "__init__.py").is_file(), f"tests/{name}/ is not a package"
+        assert list(folder.glob("test_*.py")), f"tests/{name}/ holds no test module"
+        assert not [p for p in folder.iterdir() if p.is_dir() and not p.name.startswith((".", "__"))], name
+
+
 def test_build_scripts_are_thin_entries():
     for path in (ROOT / "build_scripts").glob("*.py"):
         tree = ast.parse(path.read_text())

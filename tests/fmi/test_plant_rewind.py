@@ -14,19 +14,15 @@ M_11 = 0.32 kg m^2 (b0 = 3.125) with exit 0.
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-
-from _rewind_plant import INERTIA, build_plant  # noqa: E402
-
-from pcvg_fmu.fmi.rewind import FMU_STATE, RE_INSTANTIATE, same_bits  # noqa: E402
-from pcvg_fmu.identification.inertia import PULSE_SPREAD_TOLERANCE, inertia_from_pulses  # noqa: E402
-from pcvg_fmu.io import InputError  # noqa: E402
-from pcvg_fmu.studies.inertia_experiment import MULTIPLES, check_pulse_agreement, identify_inertia  # noqa: E402
+from pcvg_fmu.fmi.rewind import FMU_STATE, RE_INSTANTIATE, same_bits
+from pcvg_fmu.identification.inertia import PULSE_SPREAD_TOLERANCE, inertia_from_pulses
+from pcvg_fmu.io import InputError
+from pcvg_fmu.studies.inertia_experiment import MULTIPLES, check_pulse_agreement, identify_inertia
+from tests.fmi._rewind_plant import INERTIA, build_plant
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,7 @@ from pcvg_fmu.core.friction import FrictionModel
 from pcvg_fmu.core.params import ParameterError, flat_params
 from pcvg_fmu.fmi import ccompiler
 
-NATIVE = Path(__file__).resolve().parents[1] / "pcvg_fmu" / "native"
+NATIVE = Path(__file__).resolve().parents[2] / "pcvg_fmu" / "native"
 KIND = {"ppc_vgfeso": 0, "ppc_vgfeso_as": 3, "adrc": 1, "pid": 2}
 NSIGNALS = 22
 #: The PPC-VGFESO family: friction rows, zr_weight, funnel signals.

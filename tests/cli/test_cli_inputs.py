@@ -219,7 +219,7 @@ def test_bad_identify_friction_data(tmp_path, case):
 # --------------------------------------------------------------------------- what stays exit 1, and the helper
 def test_a_failing_simulation_still_exits_1(fmus, tmp_path):
     # a reference beyond the controller's input contract (|q_ref| <= 1e3) from t = 0.02 s: the FMU refuses the
-    # step mid-run (a bad start value is an input error now, refused before the run: tests/test_user_mistakes.py)
+    # step mid-run (a bad start value is an input error now, refused before the run: tests/cli/test_user_mistakes.py)
     r = _simulate(fmus, tmp_path, "--reference", "0 if t < 0.02 else 2e3", controller=fmus / "PcvgPpcVgfeso2.fmu")
     assert r.returncode == 1, r.stderr
     assert "FMU error" in r.stderr and "Traceback" not in r.stderr

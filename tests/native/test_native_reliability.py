@@ -102,7 +102,7 @@ def test_ten_thousand_instantiate_free_cycles_keep_rss_flat(env, target, tmp_pat
 
 
 # ------------------------------------------------------------------ fuzz (fmpy)
-#: Values a hostile user types: extremes, specials, signs, and ordinary numbers (as tests/test_fuzz_fmus.py).
+#: Values a hostile user types: extremes, specials, signs, and ordinary numbers (as tests/fmi/test_fuzz_fmus.py).
 VALUES = st.one_of(st.sampled_from([0.0, -0.0, 1.0, -1.0, 1e300, -1e300, math.inf, -math.inf, math.nan, 1e-300,
                                     5e-324, 1e-3, 0.5, 2.0, 100.0, 1e4, 1e6]),
                    st.floats(allow_nan=True, allow_infinity=True, width=64))

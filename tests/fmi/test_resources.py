@@ -18,7 +18,7 @@ import pytest
 
 from pcvg_fmu.fmi.master import EXTRACT_DIR_ENV, Cosimulation, CosimError, extracted_folders
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 #: Issue 13: 1000 cycles keep RSS within 20 MB; a test of fewer cycles gets the same share.
 RSS_BUDGET_MB_PER_CYCLE = 20.0 / 1000

@@ -24,7 +24,7 @@ from plant_models.elfin3 import (DATA_FILE, DEFAULT_MAX_SUBSTEP, GRAVITY, N_JOIN
                                  rpy_matrix, snap_quarter_turn)
 from plant_models.friction import NO_FRICTION, JointFriction
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SHARED_DATA = REPO.parent / "shared" / "data" / "elfin3.json"
 
 # Hand derivation from the json at q = 0: frame 2 is Rx(pi/2); frame 3 is placed at

@@ -22,7 +22,7 @@ import pytest
 
 from plant_models.fmi.specs import PLANTS, PlantFmuSpec
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 PACKAGE = REPO / "plant_models"
 #: Parameters whose rule holds only together with another parameter: the values that make it apply.
 CONTEXT = {"elfin3": {"payload_mass_after": {"payload_step_time": 1.0}}}
