@@ -83,11 +83,11 @@ def test_no_import_cycle():
 def test_tests_mirror_the_layout():
     """tests/<name>/ tests pcvg_fmu/<name> (a package or a module); tests/plant_models/ the plant side.
 
-    Only this file and conftest.py stand at the root; every folder is a package (``tests.<name>``), so two
+    Only this file, test_docs.py (the README and docs/) and conftest.py stand at the root; every folder is a package (``tests.<name>``), so two
     folders may hold modules of one name and a helper is imported as ``tests.<folder>._helper``.
     """
     tests = ROOT / "tests"
-    assert sorted(p.name for p in tests.glob("*.py")) == ["__init__.py", "conftest.py", "test_layout.py"]
+    assert sorted(p.name for p in tests.glob("*.py")) == ["__init__.py", "conftest.py", "test_docs.py", "test_layout.py"]
     folders = sorted(p for p in tests.iterdir() if p.is_dir() and not p.name.startswith((".", "__")))
     assert folders
     for folder in folders:
