@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["plot_errors_in_funnel", "plot_observer_errors", "plot_torques", "plot_joint_errors",
-           "plot_cartesian_errors", "COLORS", "LABELS"]
+           "plot_cartesian_errors", "COLORS", "LABELS", "CAPTIONS"]
 
 from .core.controllers import KINDS
 
@@ -13,6 +13,20 @@ COLORS = {**{k: kind.color for k, kind in KINDS.items()}, "leso": "tab:blue"}
 LABELS = {k: kind.label for k, kind in KINDS.items()}
 #: Split between the "transient" and "steady-state" panels (s).
 TRANSIENT_END = 1.0
+#: The steady-state panels of Figure 2 span this many times the funnel's final half-width either way.
+STEADY_SPAN = 1.6
+#: What each figure of the studies shows, by file name: the captions of a study's report.html.
+CAPTIONS = {
+    "fig2_errors_in_funnel.png": "Figure 2: the tracking error e = q \u2212 q_ref of each controller and joint against the "
+                                 "prescribed bounds; left the transient (the first second), right the steady state "
+                                 "at the scale of the funnel's end, with each controller's largest |e| there.",
+    "fig3_observer_errors.png": "Figure 3: the estimation error f \u2212 x\u03023 of the lumped uncertainty, PPC-VGFESO's "
+                                "variable-gain observer against a constant-gain LESO on the same run; left the "
+                                "start-up, right the rest.",
+    "fig4_torques.png": "Figure 4: the joint torques \u03c4 of each controller, with the torque limits.",
+    "fig11_cartesian_errors.png": "Figure 11: the end-point error |p \u2212 p_d| (mm, log scale) of each controller in "
+                                  "each Cartesian case, over the scoring window.",
+}
 
 
 def _pyplot():
@@ -28,7 +42,7 @@ def _save(fig, path):
     from .io import atomic_path
 
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
+        fig.savefig(tmp, dpi=120, format="png", pil_kwargs={"optimize": True})   # the same pixels, ~5 % fewer bytes
 
 
 def plot_errors_in_funnel(results: dict, funnel, path, transient_end: float = TRANSIENT_END) -> None:
@@ -46,14 +60,20 @@ def plot_errors_in_funnel(results: dict, funnel, path, transient_end: float = TR
         for col, (lo, hi) in enumerate(((0.0, transient_end), (transient_end, t[-1]))):
             ax = axes[j, col]
             w = (t >= lo) & (t <= hi)
+            peaks = []
             for name, res in results.items():
                 e = res.column("q", j + 1) - res.column("q_ref", j + 1)
                 ax.plot(t[w], e[w], color=COLORS.get(name), lw=1.0, label=LABELS.get(name, name))
+                peaks.append(f"{LABELS.get(name, name)} {float(np.max(np.abs(e[w]))):.2g}")
             ax.plot(t[w], upper[w, j], "k--", lw=0.9, label="prescribed bounds")
             ax.plot(t[w], lower[w, j], "k--", lw=0.9)
             if col == 1:
-                span = 4 * float(np.max(upper[w, j]))
+                # Scaled to the funnel's end, not to its start or to the worst curve: a law that keeps to
+                # the funnel shows against it; a curve beyond the panel is clipped, its peak is in the text.
+                span = STEADY_SPAN * max(float(upper[w, j][-1]), -float(lower[w, j][-1]))
                 ax.set_ylim(-span, span)
+                ax.text(0.99, 0.97, "max |e| (rad): " + ", ".join(peaks), transform=ax.transAxes, fontsize=7.5,
+                        ha="right", va="top", bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1.5})
             ax.set_title(f"joint {j + 1}: {'transient' if col == 0 else 'steady state'}")
             ax.set_xlabel("t (s)")
             ax.set_ylabel("e (rad)")

@@ -2,7 +2,7 @@
 
 :func:`write_report` gathers what a controls engineer shares about a run into
 one file that opens offline in any browser and can be mailed as it is: the
-study's figures and (for the Elfin3 Cartesian study) the animation of
+study's figures (``figN_...`` in the order of N, each with its caption) and (for the Elfin3 Cartesian study) the animation of
 :func:`pcvg_fmu.animation.elfin_animation`, embedded as ``data:`` URIs; the
 metrics of ``metrics.json`` as tables (per controller and joint, as
 :func:`pcvg_fmu.analysis.metrics.metrics_table`, plus the Cartesian Me / Ae
@@ -10,7 +10,7 @@ and every other entry); the parameters of each controller under their FMI
 names (:func:`pcvg_fmu.core.params.flat_params`), with units and a copyable
 ``--start-values`` section; Theorem 1's diagnostic
 (:func:`pcvg_fmu.analysis.theorem1.theorem1_diagnostic`); and the stability
-margins when given (``margins=None``: the section says "not computed").
+margins when given, as tables (``margins=None``: the section says "not computed").
 
 The page has no script and no reference outside itself: every text is
 escaped, and a Content-Security-Policy (``default-src 'none'; img-src data:;
@@ -199,6 +199,15 @@ def _pairs(items, folder: Path) -> list[tuple[Path, str]]:
         path = path if path.is_absolute() else folder / path
         out.append((path, caption if caption is not None else _caption_of(path)))
     return out
+
+
+def _in_figure_order(figures: list[tuple[Path, str]]) -> list[tuple[Path, str]]:
+    """``figN_...`` files by N (Figure 2, 3, 4 whatever order they were written in), then the others as given."""
+    def key(item):
+        m = re.match(r"fig(\d+)", item[0].name)
+        return (0, int(m.group(1))) if m else (1, 0)
+
+    return sorted(figures, key=key)                      # stable: one figure number keeps the given order
 
 
 def _figure(path: Path, caption: str, ident: str) -> str:
@@ -478,6 +487,46 @@ def _theorem1_section(theorem1) -> str:
     return "".join(parts)
 
 
+#: The per-joint margins of :func:`pcvg_fmu.analysis.margins.study_margins`: (key, header, unit, format).
+_MARGIN_COLUMNS = (("delay_margin_ms", "delay margin", "ms", "{:.3g}"),
+                   ("delay_margin_samples", "delay margin", "samples", "{:.3g}"),
+                   ("small_signal_delay_margin_ms", "small-signal delay margin", "ms", "{:.3g}"),
+                   ("gain_margin_down", "gain margin K from", "", "{:.3g}"),
+                   ("gain_margin_up", "gain margin K to", "", "{:.3g}"),
+                   ("spectral_radius", "spectral radius at design", "", "{:.4f}"))
+_PARALLEL_MASTER = "parallel (Jacobi) master"
+
+
+def _margins_tables(data: Mapping) -> str | None:
+    """The margins of every controller as two tables (per joint; one step of a parallel master), or None when
+    ``data`` is not shaped like :func:`~pcvg_fmu.analysis.margins.study_margins`' (then a generic view)."""
+    if not data or not all(isinstance(v, Mapping) for v in data.values()):
+        return None
+    known = {c[0] for c in _MARGIN_COLUMNS}
+    rows, verdicts = [], []
+    for kind, entry in data.items():
+        label = _e(_controller_label(kind))
+        if set(entry) == {"not computed"}:
+            verdicts.append([(label, None), (_e(f"not computed: {entry['not computed']}"), "text")])
+            continue
+        joints = {k: v for k, v in entry.items() if k != _PARALLEL_MASTER}
+        if not joints or not all(isinstance(v, Mapping) and set(v) <= known for v in joints.values()):
+            return None
+        for joint, values in joints.items():
+            rows.append([(label, None), (_e(str(joint).removeprefix("joint ")), None)]
+                        + [(_e(_number(values.get(key), fmt)), None) for key, _, _, fmt in _MARGIN_COLUMNS])
+        verdict = entry.get(_PARALLEL_MASTER)
+        if isinstance(verdict, str):
+            verdicts.append([(label, None), (_e(verdict), "bad" if verdict.startswith("warning") else "good")])
+    out = []
+    if rows:
+        out.append(_table(["controller", "joint"] + [(h, u) for _, h, u, _ in _MARGIN_COLUMNS], rows,
+                          "Delay and gain margins per joint"))
+    if verdicts:
+        out.append(_table(["controller", "one communication step of delay (a parallel master)"], verdicts))
+    return "".join(out)
+
+
 def _margins_section(margins) -> str:
     if margins is None:
         return ('<p class="muted">Not computed: this study does not compute stability margins (no margins were '
@@ -487,7 +536,10 @@ def _margins_section(margins) -> str:
     if isinstance(margins, Mapping) and isinstance(margins.get("note"), str):
         parts.append(f"<p>{_e(margins['note'])}</p>")
         data = {k: v for k, v in margins.items() if k != "note"}
-    if isinstance(data, Mapping) and data and all(isinstance(v, Mapping) for v in data.values()) and \
+    tables = _margins_tables(data) if isinstance(data, Mapping) else None
+    if tables is not None:
+        parts.append(tables)
+    elif isinstance(data, Mapping) and data and all(isinstance(v, Mapping) for v in data.values()) and \
             not all(all(_is_scalar(x) or _short_list(x) for x in v.values()) for v in data.values()):
         for key, value in data.items():           # one table per controller (or per case)
             parts.append(f"<h3>{_e(_controller_label(key))}</h3>")
@@ -511,7 +563,7 @@ def render_report(title, metrics, figures, params=None, theorem1=None, margins=N
     if theorem1 is not None and not isinstance(theorem1, Mapping):
         raise TypeError(f"theorem1: expected a theorem1_diagnostic dict (or {{label: dict}}), "
                         f"got {type(theorem1).__name__}")
-    figs = _pairs(figures, folder)
+    figs = _in_figure_order(_pairs(figures, folder))
     anims = _pairs(animation, folder)
     taken: set = set()
     toc: list[tuple[int, str, str]] = []
@@ -597,6 +649,7 @@ def write_report(folder, title, metrics, figures, params=None, theorem1=None, ma
         Image files (PNG, GIF, JPEG), each a path or a ``(path, caption)``
         pair; relative paths are taken in ``folder``.  The caption defaults to
         the file name (``fig2_errors_in_funnel.png`` -> "Figure 2: errors in funnel").
+        ``figN_...`` files are shown in the order of N, then the others as given.
     params : mapping, optional
         ``{controller: parameters}``: a parameter dataclass (shown through
         :func:`pcvg_fmu.core.params.flat_params`) or a flat ``{FMI name: value}``.

@@ -73,7 +73,7 @@ def test_the_readmes_picture_is_committed_and_small():
     assert pictures
     for picture in pictures:
         assert picture.startswith("docs/"), picture            # not results/: git-ignored, absent in a clone
-        assert (ROOT / picture).stat().st_size < 200 * 1024
+        assert (ROOT / picture).stat().st_size < 200_000
         tracked = subprocess.run(["git", "ls-files", "--error-unmatch", picture], cwd=ROOT, capture_output=True)
         if tracked.returncode == 128 and b"not a git repository" in tracked.stderr:
             continue                                            # an unpacked source tree, not a clone

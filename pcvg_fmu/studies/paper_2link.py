@@ -103,10 +103,11 @@ def write_outputs(results: dict, metrics: dict, case: PaperTwoLinkCase, out_dir)
     path = out / "metrics.json"
     write_json(metrics, path)
     written.append(path)
-    figs = [(out / "fig2_errors_in_funnel.png", lambda p: plot_errors_in_funnel(results, funnel, p)),
-            (out / "fig4_torques.png", lambda p: plot_torques(results, case.controller_params()["ppc_vgfeso"].torque_limit, p))]
+    figs = [(out / "fig2_errors_in_funnel.png", lambda p: plot_errors_in_funnel(results, funnel, p))]
     if "ppc_vgfeso" in results and "leso_x3_hat[1]" in results["ppc_vgfeso"].names():
         figs.append((out / "fig3_observer_errors.png", lambda p: plot_observer_errors(results["ppc_vgfeso"], p)))
+    figs.append((out / "fig4_torques.png",
+                 lambda p: plot_torques(results, case.controller_params()["ppc_vgfeso"].torque_limit, p)))
     for path, draw in figs:
         draw(path)
         written.append(path)
@@ -143,11 +144,14 @@ def write_study_report(folder, metrics: dict, case: PaperTwoLinkCase, paths) -> 
     """``report.html`` of the study into the result folder being written (so its manifest lists it)."""
     from ..analysis.margins import study_margins
     from ..analysis.theorem1 import theorem1_diagnostic
+    from ..plots import CAPTIONS
     from ..report import write_report
 
     params = case.controller_params()
     title = f"{metrics.get('scenario') or case.name}: the paper's Section 4 two-link study ({metrics.get('engine')})"
-    return write_report(folder.path, title, metrics, [p for p in paths if Path(p).suffix == ".png"],
+    figures = [(p, CAPTIONS.get(Path(p).name, Path(p).stem.replace("_", " ")))
+               for p in paths if Path(p).suffix == ".png"]
+    return write_report(folder.path, title, metrics, figures,
                         params=params, theorem1=theorem1_diagnostic(params["ppc_vgfeso"]),
                         margins=study_margins(params),
                         command=folder.command)

@@ -41,7 +41,7 @@ import numpy as np
 from ..io import InputError
 
 __all__ = ["Axis", "parse_axis", "parse_axes", "design_points", "DESIGNS", "NAMED_AXES", "apply_point",
-           "FRICTION_AMPLITUDES"]
+           "FRICTION_AMPLITUDES", "AXIS_UNITS"]
 
 DESIGNS = ("grid", "lhs", "random")
 #: Named axes and the rule their values obey (the text of the error when they do not).
@@ -54,6 +54,9 @@ NAMED_AXES = {
     "q0": (lambda v: True, "an angle in rad"),
     "q0_offset": (lambda v: True, "an angle in rad"),
 }
+#: The unit of each named axis, for the maps' labels (a factor multiplies the plant's or the controller's value).
+AXIS_UNITS = {"payload": "kg", "fric_scale": "\u00d7 nominal", "b0_scale": "\u00d7 nominal",
+              "loop_delay": "communication steps", "disturbance": "\u00d7 nominal", "q0": "rad", "q0_offset": "rad"}
 #: Plant parameters that ``fric_scale`` multiplies (amplitudes; the shape rates stay).
 FRICTION_AMPLITUDES = ("friction_stiction", "friction_coulomb", "friction_viscous")
 _DIRECT = re.compile(r"^(plant|controller)\.([A-Za-z_][A-Za-z0-9_]*)(\[[0-9,]+\])?$")

@@ -124,6 +124,18 @@ def _title(kind):
     return get_kind(kind).title
 
 
+def _label(axis: str) -> str:
+    """An axis name with its unit: ``payload (kg)``; a ``plant.``/``controller.`` name as given."""
+    from .design import AXIS_UNITS
+
+    return f"{axis} ({AXIS_UNITS[axis]})" if axis in AXIS_UNITS else axis
+
+
+#: What a map's cells show, by metric: (the quantity, how a cell sums up its runs).
+_SHOWN = {"inside": ("fraction of samples inside the funnel", "each cell the mean over the axes not shown"),
+          "max_error": ("max |e| after the settling time", "each cell the worst run over the axes not shown")}
+
+
 def plot_maps(rows, plan, out) -> list:
     """Write the maps of a sweep's ``rows`` (text values, as :func:`~pcvg_fmu.sweep.runner.read_table` gives)."""
     from pathlib import Path
@@ -138,12 +150,15 @@ def plot_maps(rows, plan, out) -> list:
         mine = [r for r in rows if r["controller"] == kind]
         if not mine:
             continue
-        title = f"{_title(kind)}: {len(mine)} runs ({plan.design}; each cell averages over the axes not shown)"
+        runs = f"{len(mine)} runs, {plan.design} design"
         if pairs:
-            written.append(_corner(plt, mine, names, plan.design, "inside", title, out / f"map_{kind}.png"))
-            written.append(_corner(plt, mine, names, plan.design, "max_error", title, out / f"map_{kind}_error.png"))
+            for metric, name in (("inside", f"map_{kind}.png"), ("max_error", f"map_{kind}_error.png")):
+                what, how = _SHOWN[metric]
+                title = f"{_title(kind)}: {what}\n{runs}; {how}"
+                written.append(_corner(plt, mine, names, plan.design, metric, title, out / name))
         else:
-            written.append(_curves(plt, mine, names[0], plan.design, title, out / f"map_{kind}.png"))
+            written.append(_curves(plt, mine, names[0], plan.design, f"{_title(kind)}: {runs}",
+                                   out / f"map_{kind}.png"))
     if pairs and len(plan.controllers) > 1:
         written.append(_compare(plt, rows, plan, pairs[0], out / "map_compare.png"))
     return written
@@ -182,11 +197,11 @@ def _corner(plt, rows, names, design, metric, title, path):
             if metric == "inside" and d <= 3:
                 _annotate(ax, ca, cb, values, lambda v: f"{v:.2f}")
             if r == d - 1:
-                ax.set_xlabel(names[c])
+                ax.set_xlabel(_label(names[c]))
             if c == 0:
-                ax.set_ylabel(names[r + 1])
+                ax.set_ylabel(_label(names[r + 1]))
     fig.colorbar(mesh, ax=axes, label=label, shrink=0.6)
-    fig.suptitle(title)
+    fig.suptitle(title, fontsize=10 if d == 1 else 11)
     return _save(plt, fig, path)
 
 
@@ -201,7 +216,7 @@ def _curves(plt, rows, a, design, title, path):
                             for k in range(len(x))], "o-")
     axes[0, 1].set_ylabel("max |e| after t_s (rad)")
     for ax in axes[0]:
-        ax.set_xlabel(a)
+        ax.set_xlabel(_label(a))
         ax.grid(alpha=0.3)
     fig.suptitle(title)
     return _save(plt, fig, path)
@@ -221,10 +236,11 @@ def _compare(plt, rows, plan, pair, path):
         m1 = _mesh(axes[1, c], ca, cb, worst, cmap="viridis", norm=norm)
         axes[0, c].set_title(_title(k))
         for ax in axes[:, c]:
-            ax.set_xlabel(a)
+            ax.set_xlabel(_label(a))
             if c == 0:
-                ax.set_ylabel(b)
+                ax.set_ylabel(_label(b))
     fig.colorbar(m0, ax=list(axes[0]), label="fraction inside the funnel")
     fig.colorbar(m1, ax=list(axes[1]), label="max |e| after t_s (rad)")
-    fig.suptitle(f"where the funnel holds: {a} x {b} ({len(rows)} runs)")
+    fig.suptitle(f"where the funnel holds: {_label(a)} \u00d7 {_label(b)}\n({len(rows)} runs; top: the mean fraction "
+                 "inside, bottom: the worst max |e| after the settling time)")
     return _save(plt, fig, path)

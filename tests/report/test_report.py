@@ -5,6 +5,7 @@ import html
 import io
 import json
 import os
+import re
 import shutil
 import subprocess
 import time
@@ -185,6 +186,36 @@ def test_given_margins_are_tabulated(tmp_path):
     assert "Not computed" not in text
     for cell in ("loop broken at the plant input", "gain_margin_db", "PPC-VGFESO", "12.25", "45.5"):
         assert cell in text, cell
+
+
+def test_a_studys_margins_are_one_table_of_numbers(tmp_path):
+    from pcvg_fmu.analysis.margins import study_margins
+    from pcvg_fmu.studies.scenarios import PaperTwoLinkCase
+
+    report = write_report(tmp_path, "m", _metrics(), [], margins=study_margins(PaperTwoLinkCase().controller_params()))
+    raw = report.read_text(encoding="utf-8").split('id="margins"')[-1]
+    cells = [html.unescape(c) for c in re.findall(r"<t[dh][^>]*>(.*?)</t[dh]>", raw)]
+    assert "delay margin<span class=\"unit\">ms</span>" in cells and "spectral radius at design" in cells
+    assert not [c for c in cells if " = " in c and not c.startswith("warning")], "a key = value cell"
+    assert raw.count("<tr><th>PPC-VGFESO</th><td>") == 2 and "0.394" in cells and "13.4" in cells
+    assert re.search(r'<td class="bad">warning: the delay margin of joint 2', raw)
+
+
+def test_figures_are_in_figure_order_with_their_captions(tmp_path):
+    names = ["fig2_errors_in_funnel.png", "fig4_torques.png", "fig3_observer_errors.png", "extra.png"]
+    figures = [(_png(tmp_path / n, "k"), f"caption of {n}") if n != "extra.png" else _png(tmp_path / n, "k")
+               for n in names]
+    raw = write_report(tmp_path, "f", _metrics(), figures).read_text(encoding="utf-8")
+    captions = [html.unescape(c) for c in re.findall(r"<figcaption>(.*?) <span", raw)]
+    assert captions == ["caption of fig2_errors_in_funnel.png", "caption of fig3_observer_errors.png",
+                        "caption of fig4_torques.png", "extra"]
+
+
+def test_the_paper_studys_figures_have_real_captions():
+    from pcvg_fmu.plots import CAPTIONS
+
+    for name in ("fig2_errors_in_funnel.png", "fig3_observer_errors.png", "fig4_torques.png"):
+        assert CAPTIONS[name].startswith(f"Figure {name[3]}: ") and len(CAPTIONS[name]) > 40
 
 
 def test_a_figure_that_is_not_an_image_is_named(tmp_path):

@@ -185,6 +185,31 @@ def test_cells_average_inside_and_keep_the_worst_error():
     assert worst[0, 0] == 0.004 and math.isinf(worst[0, 1]) and count.tolist() == [[2, 1], [0, 1]]
 
 
+def test_the_maps_name_units_and_their_titles_fit(tmp_path, monkeypatch):
+    """map_*_error.png's title was clipped and ``payload`` had no unit."""
+    import types
+
+    from pcvg_fmu.sweep import maps
+
+    figures = []
+    monkeypatch.setattr(maps, "_save", lambda plt, fig, path: figures.append((path.name, fig)) or path)
+    rows = [{"controller": k, "payload": str(p), "fric_scale": str(f), "inside": "1.0", "max_error": "0.001"}
+            for k in ("ppc_vgfeso", "pid") for p in (0, 4, 8) for f in (0.5, 2.0)]
+    plan = types.SimpleNamespace(design="grid", controllers=("ppc_vgfeso", "pid"),
+                                 axes=("payload=0:8", "fric_scale=0.5:2"))
+    maps.plot_maps(rows, plan, tmp_path)
+    assert [n for n, _ in figures] == ["map_ppc_vgfeso.png", "map_ppc_vgfeso_error.png", "map_pid.png",
+                                       "map_pid_error.png", "map_compare.png"]
+    for name, fig in figures:
+        renderer = fig.canvas.get_renderer()
+        box, page = fig._suptitle.get_window_extent(renderer), fig.bbox
+        assert page.x0 <= box.x0 and box.x1 <= page.x1 and box.y1 <= page.y1, name
+        labels = [ax.get_xlabel() for ax in fig.axes if ax.get_visible()] + [ax.get_ylabel() for ax in fig.axes]
+        assert "payload (kg)" in labels and "fric_scale (\u00d7 nominal)" in labels, (name, labels)
+    assert "worst run" in dict(figures)["map_pid_error.png"]._suptitle.get_text()
+    assert "mean" in dict(figures)["map_pid.png"]._suptitle.get_text()
+
+
 def _args(*argv):
     parser = argparse.ArgumentParser(prog="pcvg")
     add_parser(parser.add_subparsers(dest="command"))

@@ -9,6 +9,7 @@ like the pure-Python loop's.
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 
@@ -169,11 +170,26 @@ def _write_elfin_report(study, results, metrics, written, folder) -> list[Path]:
                           "error in the prescribed funnel and the end-point error")
         paths.append(gif)
     title = f"{STUDY_TITLES[study]} ({metrics.get('engine')})"
-    paths.append(write_report(folder.path, title, metrics, [p for p in written if p.suffix == ".png"],
+    figures = [(p, _figure_caption(p)) for p in written if p.suffix == ".png"]
+    paths.append(write_report(folder.path, title, metrics, figures,
                               params=params, theorem1=theorem1_diagnostic(params["ppc_vgfeso"]),
                               margins=study_margins(params),
                               animation=animation, command=folder.command))
     return paths
+
+
+def _figure_caption(path: Path) -> str:
+    """The report's caption of a figure that :func:`_write_elfin` draws, from its file name."""
+    from ...plots import CAPTIONS
+
+    if m := re.fullmatch(r"fig(\d+)_case(\d+)_(transient|steady)\.png", path.name):
+        fig, n, label = int(m.group(1)), int(m.group(2)), m.group(3)
+        return (f"Figure {fig}: Case {n} ({elfin_case(n).title}), the {label} tracking error of joints "
+                f"{', '.join(map(str, FIGURE_JOINTS))} of each controller against the prescribed bounds.")
+    if m := re.fullmatch(r"fig11_cartesian_errors_(\w+)_drive\.png", path.name):
+        return (f"Figure 11 under the {m.group(1)} drive: the end-point error |p \u2212 p_d| (mm, log scale) of each "
+                "controller in each Cartesian case, with the gains tuned under that drive.")
+    return CAPTIONS.get(path.name) or path.stem.replace("_", " ")
 
 
 def _write_elfin(study, numbers, results, engine, out: Path, real=None, drive: str = "ideal"):
