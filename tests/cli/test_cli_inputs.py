@@ -31,13 +31,10 @@ def _one_line_error(r, *needles):
 
 
 @pytest.fixture(scope="module")
-def fmus(tmp_path_factory):
-    """The two-joint controller FMUs and the plant FMUs, built once."""
-    from pcvg_fmu.fmi.build import build_all
-
-    out = tmp_path_factory.mktemp("fmus2")
-    build_all(out, joints=(2,))
-    return out
+def fmus(fmu_dir):
+    """The session's FMUs (tests/conftest.py), the two-joint controllers and the plants among them: only read
+    here (a test that changes an FMU changes a copy)."""
+    return fmu_dir
 
 
 def _rewrite(src, dst, drop=(), replace=None):

@@ -29,13 +29,10 @@ def _pcvg(*args, cwd, timeout=300):
 
 
 @pytest.fixture(scope="module")
-def fmus(tmp_path_factory):
-    """The two-joint controller FMUs and the plant FMUs, built once."""
-    from pcvg_fmu.fmi.build import build_all
-
-    out = tmp_path_factory.mktemp("fmus2")
-    build_all(out, joints=(2,))
-    return out
+def fmus(fmu_dir):
+    """The session's FMUs (tests/conftest.py), the two-joint controllers and the plants among them: only read
+    here (a test that changes an FMU changes a copy)."""
+    return fmu_dir
 
 
 @pytest.fixture
@@ -144,6 +141,7 @@ def _timed_demo(fmus, cwd, out):
     return time.monotonic() - t0
 
 
+@pytest.mark.slow
 def test_kill_9_leaves_no_partial_files_fast(fmus, tmp_path, cached_study):
     """Three kills early in the demo; then a successful run removes what they left."""
     out = tmp_path / "demo"
@@ -233,6 +231,7 @@ def test_kill_9_at_random_points_of_the_demo(fmus, tmp_path):
 
 
 # --------------------------------------------------------------------------- 5.4 a reused folder
+@pytest.mark.slow
 def test_a_reused_folder_is_replaced_as_a_whole(tmp_path, cached_study):
     out = tmp_path / "paper"
     out.mkdir()

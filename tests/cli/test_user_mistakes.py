@@ -165,6 +165,7 @@ def test_a_bad_start_value_is_refused_by_the_other_engines_too(fmu_dir, tmp_path
 
 
 # ------------------------------------------------------------------------------------- 6. pcvg build
+@pytest.mark.slow
 def test_pcvg_build_builds_the_saturation_aware_fmus_it_documents(tmp_path):
     r = _pcvg("build", "--joints", 2, "--out", tmp_path / "fmus", cwd=tmp_path, timeout=600)
     assert r.returncode == 0, r.stderr

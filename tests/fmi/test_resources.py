@@ -56,6 +56,7 @@ print(json.dumps(figures))
 """
 
 
+@pytest.mark.slow
 def test_cycles_release_memory_and_folders(fmu_dir, tmp_path):
     n = 200
     proc, folder = _run_fresh(CYCLES_SCRIPT, tmp_path, n, 50, fmu_dir)
@@ -171,6 +172,7 @@ print(json.dumps(report))
 """
 
 
+@pytest.mark.slow
 def test_instantiate_again_after_close_every_fmu(fmu_dir, tmp_path):
     fmus = sorted(p.stem for p in Path(fmu_dir).glob("*.fmu") if not p.stem.endswith("_fmi3"))
     assert {"Elfin3Arm", "PcvgElfinReference", "PcvgPpcVgfeso6", "TwoLinkArm"} <= set(fmus)

@@ -139,6 +139,7 @@ def test_host_and_native_binaries_need_no_libpython(env):
             assert lib.startswith(allowed), f"{binary} needs {lib}:\n{out}"
 
 
+@pytest.mark.slow                     # 3-4 s per law: the pythonfmu FMUs in a C host
 @pytest.mark.parametrize("kind", KINDS)
 def test_c_host_loop_equals_our_master_with_the_pythonfmu_fmus(env, kind, tmp_path):
     _need_plant(env)

@@ -27,8 +27,9 @@ from pcvg_fmu.bench_native import compile_host, extract_fmu, host_config, run_ho
 from pcvg_fmu.fmi.ccompiler import find_compiler
 from pcvg_fmu.fmi.naming import fmu_file
 
-pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler: the native FMUs and the C host "
-                                "cannot be built")
+pytestmark = [pytest.mark.slow,   # soaks, 10^4 cycles and fuzzing: long by design (python -m pytest -m slow)
+              pytest.mark.skipif(find_compiler() is None, reason="no C compiler: the native FMUs and the C host "
+                                 "cannot be built")]
 
 hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings  # noqa: E402

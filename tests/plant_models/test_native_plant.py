@@ -42,6 +42,9 @@ from plant_models.native.build import (NativeBuildUnavailable, build_native_plan
                                        model_identifier, native_sources)
 
 NAMES = ("two_link", "elfin3")
+#: The same, with the six-joint arm's long runs (10-20 s each here) marked slow: the two-link arm checks the code
+#: path in the fast suite, both arms run in `python -m pytest -m slow`.
+NAMES_ELFIN_SLOW = ("two_link", pytest.param("elfin3", marks=pytest.mark.slow))
 STEP = 1e-3
 DURATION = 10.0
 #: Nondefault parameters of each plant: a payload step inside a step, other friction and disturbance,
@@ -287,7 +290,7 @@ def _simulate(path, name, params):
 
 
 @pytest.mark.parametrize("case", ["default", "other"])
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", NAMES_ELFIN_SLOW)
 def test_native_and_python_fmus_agree_over_ten_seconds(name, case, native, python_fmus):
     params = OTHER_PARAMETERS[name] if case == "other" else {}
     started = time.perf_counter()
@@ -513,7 +516,7 @@ def _probe_values(var):
     return sorted(values, key=lambda v: (math.isnan(v), v))
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", NAMES_ELFIN_SLOW)
 def test_parameter_rules_accept_and_refuse_what_the_python_slave_does(name, unzipped, tmp_path):
     spec = PLANTS[name]
     module, _, cls_name = spec.slave.partition(":")
@@ -946,7 +949,7 @@ def test_both_fmu_kinds_carry_the_drive_presets_and_document_them(name, native, 
         assert "drive_presets.json" in doc and "gear_stiffness[1]" in doc
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", NAMES_ELFIN_SLOW)
 def test_native_and_python_fmus_agree_bit_for_bit_under_the_real_drive_preset(name, native, python_fmus):
     """Ten seconds with every imperfection on (the FMU's own preset): every output equal, bit for bit."""
     presets = _drive_presets(native[name])["real"]
