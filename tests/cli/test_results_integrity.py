@@ -249,6 +249,7 @@ def test_a_reused_folder_is_replaced_as_a_whole(tmp_path, cached_study):
     assert _siblings(out) == []
 
 
+@pytest.mark.slow
 def test_a_run_that_fails_while_writing_keeps_the_older_complete_set(tmp_path, cached_study, monkeypatch):
     import pcvg_fmu.plots as plots
 
@@ -338,6 +339,7 @@ def test_files_are_written_with_the_umask_mode(tmp_path, mask):
         os.umask(old)
 
 
+@pytest.mark.slow
 def test_result_sets_are_written_with_the_umask_mode(tmp_path, cached_study):
     old = os.umask(0o022)
     try:

@@ -152,6 +152,7 @@ def test_a_folder_of_another_sweep_is_not_overwritten(fmu_dir, plant_fmu, tmp_pa
     assert run_sweep(other, tmp_path, workers=1, maps=False, restart=True).summary["ran_now"] == 2
 
 
+@pytest.mark.slow
 def test_process_pool_and_dask_cluster_give_identical_tables(fmu_dir, plant_fmu, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     plan = _plan(fmu_dir, plant_fmu, ["payload=0:8", "fric_scale=0.5:2", "loop_delay=0,1"], samples=6,

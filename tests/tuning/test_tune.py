@@ -192,6 +192,7 @@ def paper_tuning(two_link, tmp_path_factory):
     return code, json.loads(out.read_text()), friction
 
 
+@pytest.mark.slow
 def test_paper_case_tuned_set_is_admissible(paper_tuning):
     code, tuned, _ = paper_tuning
     assert code == 0
@@ -206,6 +207,7 @@ def test_paper_case_tuned_set_is_admissible(paper_tuning):
     assert c["observer_start"] == 1.0 and c["b0[1]"] == pytest.approx(1 / 2.8609, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_paper_case_tuned_set_is_at_least_as_good_as_the_papers(paper_tuning, two_link):
     """On the whole 10 s paper case, in the tuner's scenarios (nominal, b0 x 0.7, x 1.4), the tuned set tracks
     at least as well as the paper's Section 4 set (its own b0 = 0.5, 1 and friction model)."""
@@ -228,6 +230,7 @@ def _evaluate_args_flat(args):
 
 
 # ------------------------------------------------------------------------------ dask against the process pool
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_process_pools_result(two_link):
     distributed = pytest.importorskip("dask.distributed", reason="install dask[distributed] (the test extra)")
     kw = dict(reference="paper", duration=1.5, budget=12, seed=5, friction=None, controller_fmu=two_link[0],
