@@ -62,13 +62,13 @@ def pytest_unconfigure(config):
             del os.environ[EXTRACT_DIR_ENV]
 
 
-# docs/compatibility.md: the outcome of each test that proves a line of the page (tests/compat_hosts.py),
-# kept in pytest's cache, which tests/test_compatibility_page.py checks against the page's rows.
+# docs/compatibility.md: the outcome of each test that proves a line of the page (tests/fmi/compat_hosts.py),
+# kept in pytest's cache, which tests/fmi/test_compatibility_page.py checks against the page's rows.
 _COMPAT_OUTCOMES: dict = {}
 
 
 def pytest_runtest_logreport(report):
-    from compat_hosts import proving_tests
+    from tests.fmi.compat_hosts import proving_tests
 
     if report.nodeid.split("[")[0] not in proving_tests():
         return
@@ -78,7 +78,7 @@ def pytest_runtest_logreport(report):
 
 
 def pytest_sessionfinish(session):
-    from compat_hosts import CACHE_KEY
+    from tests.fmi.compat_hosts import CACHE_KEY
 
     cache = getattr(session.config, "cache", None)
     if _COMPAT_OUTCOMES and cache is not None:

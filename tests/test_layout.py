@@ -80,6 +80,26 @@ def test_no_import_cycle():
             visit(n, [n])
 
 
+def test_tests_mirror_the_layout():
+    """tests/<name>/ tests pcvg_fmu/<name> (a package or a module); tests/plant_models/ the plant side.
+
+    Only this file, test_docs.py (the README and docs/) and conftest.py stand at the root; every folder is a package (``tests.<name>``), so two
+    folders may hold modules of one name and a helper is imported as ``tests.<folder>._helper``.
+    """
+    tests = ROOT / "tests"
+    assert sorted(p.name for p in tests.glob("*.py")) == ["__init__.py", "conftest.py", "test_docs.py", "test_layout.py"]
+    folders = sorted(p for p in tests.iterdir() if p.is_dir() and not p.name.startswith((".", "__")))
+    assert folders
+    for folder in folders:
+        name = folder.name
+        mirrored = (name == "plant_models" or (ROOT / "pcvg_fmu" / name).is_dir()
+                    or (ROOT / "pcvg_fmu" / f"{name}.py").is_file())
+        assert mirrored, f"tests/{name}/ mirrors nothing in pcvg_fmu/ or plant_models/"
+        assert (folder / "__init__.py").is_file(), f"tests/{name}/ is not a package"
+        assert list(folder.glob("test_*.py")), f"tests/{name}/ holds no test module"
+        assert not [p for p in folder.iterdir() if p.is_dir() and not p.name.startswith((".", "__"))], name
+
+
 def test_build_scripts_are_thin_entries():
     for path in (ROOT / "build_scripts").glob("*.py"):
         tree = ast.parse(path.read_text())
@@ -183,3 +203,55 @@ def test_a_math_error_names_the_expression_and_the_time():
         f(2.0)
     with pytest.raises(ValueError, match=r"'1/t' at t = 0 s"):
         compile_expression("1/t")
+
+
+# ------------------------------------------------------------------ the library never imports the studies
+# Issue 21, item 3: the studies (pcvg_fmu.studies) are consumers of the library; only the command line and the
+# benchmarks import them.  Read from the sources (function-local imports included), as import_graph.py --strict.
+_PACKAGE = ROOT / "pcvg_fmu"
+#: The modules allowed to import the studies: the command line and the benchmarks.
+_STUDY_CONSUMERS = ("pcvg_fmu.cli", "pcvg_fmu.bench")
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(ROOT).with_suffix("")
+    return ".".join(rel.parts[:-1] if rel.name == "__init__" else rel.parts)
+
+
+def _imported(path: Path, name: str):
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                up = package.split(".")
+                base = ".".join(up[: len(up) - node.level + 1] + ([base] if base else []))
+            yield base
+            yield from (f"{base}.{a.name}" for a in node.names)
+
+
+def test_no_library_module_imports_a_study():
+    offenders = {}
+    for path in sorted(_PACKAGE.rglob("*.py")):
+        name = _module_name(path)
+        if name.startswith(_STUDY_CONSUMERS) or name.startswith("pcvg_fmu.studies"):
+            continue
+        used = sorted({m for m in _imported(path, name) if m == "pcvg_fmu.studies" or m.startswith("pcvg_fmu.studies.")})
+        if used:
+            offenders[name] = used
+    assert offenders == {}
+
+
+def test_the_experiments_on_a_plant_are_identification_and_the_gains_are_data():
+    from pcvg_fmu import gains
+    from pcvg_fmu.identification import friction_experiment, inertia_experiment
+    from pcvg_fmu.references.elfin import case_reference
+    from pcvg_fmu.studies.elfin.cases import elfin_case
+
+    assert callable(friction_experiment.run_friction_experiment) and callable(inertia_experiment.identify_inertia)
+    assert gains.GAINS_FILE.is_file() and set(gains.elfin_controller_params()) == {"ppc_vgfeso", "adrc", "pid"}
+    # the study's cases are built on the library's references: the same numbers
+    for n in (1, 3):
+        assert elfin_case(n).reference().evaluate(1.234) == case_reference(n).evaluate(1.234)

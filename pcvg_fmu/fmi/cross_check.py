@@ -190,13 +190,13 @@ def _run_fed(fmu, table: dict, outputs, parameters=None) -> dict:
 
 def closed_loop_input(fmu_dir, kind: str) -> dict:
     """q of a closed loop of controller ``kind`` (FMI 2 twin) on the native two-link plant, with the reference."""
-    from ..studies.scenarios import PaperTwoLinkCase
+    from ..references.trajectories import PaperTwoLinkReference
     from .build import NativePlantSpec
     from .master import Cosimulation
     from .naming import fmu_file
 
     fmu_dir = Path(fmu_dir)
-    reference = PaperTwoLinkCase().reference()
+    reference = PaperTwoLinkReference()            # the paper's Section 4 reference
     plant = fmu_dir / f"{NativePlantSpec('two_link', 2).model_identifier}.fmu"
     with Cosimulation(STEP_SIZE) as sim:
         sim.add_fmu("controller", fmu_file(fmu_dir, kind, 2, native=2))
