@@ -43,7 +43,12 @@ def test_every_proving_test_exists():
 
 
 def test_recorded_outcomes_agree_with_the_rows(request):
-    assert ch.contradictions(request.config.cache.get(ch.CACHE_KEY, {})) == []
+    import pytest
+
+    cache = getattr(request.config, "cache", None)
+    if cache is None:
+        pytest.skip("pytest's cache is off (-p no:cacheprovider): no recorded outcomes to compare")
+    assert ch.contradictions(cache.get(ch.CACHE_KEY, {})) == []
 
 
 def test_a_contradicting_record_is_caught():
