@@ -17,13 +17,6 @@ def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def _positive_finite(option: str, value: float) -> float:
-    from .fmi.loops import check_run_length
-
-    check_run_length(value, None, (option, ""))
-    return value
-
-
 def _report(metrics, written) -> None:
     from .analysis.metrics import metrics_table
 
@@ -74,7 +67,7 @@ def cmd_build(args) -> int:
         read_friction_file(args.friction)
     values, kinds = None, BUILD_ORDER
     if args.start_values:
-        from .fmi.loops import load_start_values
+        from .fmi.start_values import load_start_values
 
         from .io import load_json_file
 
@@ -107,14 +100,12 @@ def cmd_build(args) -> int:
 
 def _start_values(args, n_joints=None) -> dict:
     """``{"controller": {...}, "plant": {...}, "reference": {...}}`` from --start-values, --friction and --set."""
-    from .fmi.loops import friction_start_values
-    from .fmi.start_values import gather_start_values
+    from .fmi.build import friction_start_values
+    from .fmi.start_values import gather_start_values, set_values
 
-    targets = gather_start_values(args.start_values)
+    targets = gather_start_values(args.start_values)            # the file, then the friction, then --set
     if getattr(args, "friction", None):
         targets["controller"].update(friction_start_values(args.friction, n_joints, args.friction_joint))
-    from .fmi.start_values import set_values
-
     return set_values(args.set, targets)
 
 
@@ -211,7 +202,7 @@ def cmd_simulate(args) -> int:
     result = simulate(args.controller, args.plant, reference, args.stop_time,
                       args.step, controller_values=cvals, plant_values=pvals, order=args.order or "gauss-seidel",
                       out=args.out, progress=_progress(args), reference_fmu=ref_fmu, reference_values=rvals,
-                      reference_label=f"--reference {args.reference}")
+                      reference_label=f"--reference {args.reference}", models=models)
     _print_run(result.data, n, args.out)
     return 0
 
@@ -289,7 +280,7 @@ def cmd_experiment(args) -> int:
 
 def cmd_identify_inertia(args) -> int:
     from .fmi.joints import check_joints, count_part, fmu_part
-    from .fmi.loops import checked_fmu
+    from .fmi.loops import check_positive, checked_fmu
     from .identification.inertia_experiment import identify_inertia, inertia_report
     from .io import InputError, check_writable_folder, parse_numbers, write_json
 
@@ -301,7 +292,7 @@ def cmd_identify_inertia(args) -> int:
                  count_part(len(pose), "pose", "--pose", f"{len(pose)} angles") if pose else None,
                  count_part(len(pulse), "pulse", "--pulse", f"{len(pulse)} amplitudes")
                  if pulse and len(pulse) > 1 else None)
-    _positive_finite("--duration", args.duration)
+    check_positive("--duration", args.duration)
     try:
         est = identify_inertia(args.plant, pose, pulse if pulse is None or len(pulse) > 1 else pulse[0],
                                duration=args.duration)
@@ -330,11 +321,10 @@ def cmd_theorem1(args) -> int:
 def cmd_margin(args) -> int:
     from .analysis.margins import format_margins, parallel_master_warning
     from .core.controllers.registry import get_kind
-    from .fmi.loops import load_start_values
     from .fmi.joints import check_joints, count_part, fmu_part, values_part
-    from .fmi.margins import controller_values, kind_of_fmu, margins_of
     from .fmi.loops import checked_fmu
-    from .fmi.start_values import set_values
+    from .fmi.margins import controller_values, kind_of_fmu, margins_of
+    from .fmi.start_values import load_start_values, set_values
     from .io import InputError, parse_numbers, write_json
 
     fmu = None

@@ -138,17 +138,24 @@ def cosimulate_case(case, kind: str, fmu_dir=None, progress=None, label: str | N
 MAX_STEPS = 10 ** 8
 
 
-def check_run_length(stop_time, step_size, what=("--stop-time", "--step")) -> None:
-    """A run's stop time and communication step: finite and > 0, the step no longer than the run, at most
-    :data:`MAX_STEPS` steps; :class:`~pcvg_fmu.io.InputError` naming the option otherwise (``None``: not given)."""
+def check_positive(option: str, value) -> None:
+    """``value`` (of ``option``, named in the message) a finite number > 0, else :class:`~pcvg_fmu.io.InputError`."""
     import math
 
     from ..io import InputError
 
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise InputError(f"{option} {value!r}: must be a finite number > 0")
+
+
+def check_run_length(stop_time, step_size, what=("--stop-time", "--step")) -> None:
+    """A run's stop time and communication step: finite and > 0, the step no longer than the run, at most
+    :data:`MAX_STEPS` steps; :class:`~pcvg_fmu.io.InputError` naming the option otherwise (``None``: not given)."""
+    from ..io import InputError
+
     for option, value in zip(what, (stop_time, step_size)):
-        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
-                                  or not math.isfinite(value) or value <= 0):
-            raise InputError(f"{option} {value!r}: must be a finite number > 0")
+        if value is not None:
+            check_positive(option, value)
     if stop_time is None or step_size is None:
         return
     if step_size > stop_time:
@@ -194,11 +201,13 @@ def check_study_fmus(fmu_dir, joints, plants, native=False, log=None) -> None:
 def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: float = 1e-3, *,
              controller_values: dict | None = None, plant_values: dict | None = None, order: str = "gauss-seidel",
              out=None, progress=None, reference_fmu=None, reference_values: dict | None = None,
-             n_joints: int | None = None, reference_label: str | None = None) -> ClosedLoopResult:
+             n_joints: int | None = None, reference_label: str | None = None,
+             models: dict | None = None) -> ClosedLoopResult:
     """`pcvg simulate`: any controller FMU on any plant FMU; writes ``out`` (CSV) when given.
 
     Before anything runs, the joint counts of controller, plant and reference (FMU or Python reference, named
-    ``reference_label`` in a message) are compared (:func:`pcvg_fmu.fmi.joints.loop_joints`):
+    ``reference_label`` in a message) are compared (:func:`pcvg_fmu.fmi.joints.loop_joints`; ``models``: the
+    FMUs' model descriptions by role, when the caller has read them):
     :class:`~pcvg_fmu.fmi.joints.JointCountError` names the parts that differ.
 
     Before the run, ``out``'s folder is checked writable (:class:`pcvg_fmu.io.InputError`
@@ -221,7 +230,7 @@ def simulate(controller_fmu, plant_fmu, reference, stop_time: float, step_size: 
     paths = {"controller": controller_fmu, "plant": plant_fmu}
     if reference_fmu is not None:
         paths["reference"] = reference_fmu
-    models = {comp: read_model_description(str(p)) for comp, p in paths.items()}
+    models = {comp: (models or {}).get(comp) or read_model_description(str(p)) for comp, p in paths.items()}
     n = loop_joints(controller_fmu, plant_fmu, reference_fmu if reference is None else reference,
                     reference_label=reference_label, models=models)
     check_start_values({"controller": controller_values, "plant": plant_values, "reference": reference_values},

@@ -26,17 +26,19 @@ def kind_of_fmu(path) -> tuple[str, int] | None:
     return None
 
 
-def controller_values(kind: str, n: int, fmu=None, values: dict | None = None) -> dict:
-    """The flat parameter values of the controller: the FMU's start values (``fmu``) or the parameter
-    defaults of ``kind`` for ``n`` joints, then ``values`` on top (give the build's start values there:
-    :func:`pcvg_fmu.fmi.build.default_start_values`)."""
+def controller_values(kind: str, n: int, fmu=None, values: dict | None = None, model_description=None) -> dict:
+    """The flat parameter values of the controller: the FMU's start values (``fmu``, or its ``model_description``
+    when read already) or the parameter defaults of ``kind`` for ``n`` joints, then ``values`` on top (give the
+    build's start values there: :func:`pcvg_fmu.fmi.build.default_start_values`)."""
     from ..core.controllers.registry import default_params
     from ..core.params import flat_params
 
-    if fmu is not None:
-        from fmpy import read_model_description
+    if fmu is not None or model_description is not None:
+        md = model_description
+        if md is None:
+            from fmpy import read_model_description
 
-        md = read_model_description(str(fmu))
+            md = read_model_description(str(fmu))
         flat = {v.name: float(v.start) for v in md.modelVariables
                 if v.causality == "parameter" and v.type in ("Real", "Float64") and v.start is not None}
     else:
@@ -95,16 +97,6 @@ def _margins_section(kind: str, n_joints: int, start_values: tuple) -> str:
     return "\n\nStability margins of the start values (pcvg margin):\n" + text
 
 
-def _sample_period(fmu, values: dict) -> float | None:
-    from fmpy import read_model_description
-
-    if "sample_period" in (values or {}):
-        return float(values["sample_period"])
-    md = read_model_description(str(fmu))
-    var = next((v for v in md.modelVariables if v.name == "sample_period"), None)
-    return float(var.start) if var is not None and var.start is not None else None
-
-
 def step_report(controller_fmu, values: dict | None, step: float,
                 order: str = "gauss-seidel") -> tuple[list[str], list[str]]:
     """What the communication ``step`` means for ``controller_fmu``: ``(notes, warnings)``, printed before a run.
@@ -118,9 +110,14 @@ def step_report(controller_fmu, values: dict | None, step: float,
     at the funnel's end), and a warning is given when it exceeds the margin.  A step that divides the sample
     period gives the same torques as a step at the sample period (no note).
     """
+    from fmpy import read_model_description
+
     notes, warnings = [], []
     values = dict(values or {})
-    ts = _sample_period(controller_fmu, values)
+    md = read_model_description(str(controller_fmu))
+    var = next((v for v in md.modelVariables if v.name == "sample_period"), None)
+    ts = float(values["sample_period"]) if "sample_period" in values else (
+        float(var.start) if var is not None and var.start is not None else None)
     if ts is None or not ts > 0:
         return notes, warnings
     ratio = step / ts
@@ -147,7 +144,7 @@ def step_report(controller_fmu, values: dict | None, step: float,
         return notes, warnings
     kind, n = found
     try:
-        params, rows = margins_of(kind, n, controller_values(kind, n, controller_fmu, values))
+        params, rows = margins_of(kind, n, controller_values(kind, n, values=values, model_description=md))
     except (ValueError, ArithmeticError, OSError):       # advice, not the run: a failure to compute stays silent
         return notes, warnings
     if stale <= 0:                          # a parallel master at the sample period: one step of torque delay

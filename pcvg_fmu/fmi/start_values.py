@@ -51,23 +51,25 @@ def _bound(text):
         return None
 
 
-def _controller_rules(path, values: dict, md) -> None:
-    """Our controller FMUs: the law's own parameter rules (:func:`pcvg_fmu.core.controllers.registry.params_from_flat`)."""
-    from .margins import kind_of_fmu
-
-    found = kind_of_fmu(path)
-    if found is None:
-        return
-    kind, n = found
+def _law_rules(kind: str, n: int, flat: dict, label: str) -> None:
+    """The law's own parameter rules (:func:`pcvg_fmu.core.controllers.registry.params_from_flat`) on ``flat``;
+    :class:`~pcvg_fmu.io.InputError` starting with ``label`` otherwise."""
     from ..core.controllers.registry import params_from_flat
 
-    flat = {v.name: float(v.start) for v in md.modelVariables
-            if v.causality == "parameter" and v.type in ("Real", "Float64") and v.start is not None}
-    flat.update(values)
     try:
         params_from_flat(kind, n, flat)
     except (ValueError, TypeError) as exc:
-        raise InputError(f"start values: {path}: {' '.join(str(exc).split())}") from None
+        raise InputError(f"{label}: {' '.join(str(exc).split())}") from None
+
+
+def _controller_rules(path, values: dict, md) -> None:
+    """Our controller FMUs (by file name): ``values`` over the FMU's start values, by the law's rules."""
+    from .margins import controller_values, kind_of_fmu
+
+    found = kind_of_fmu(path)
+    if found is not None:
+        kind, n = found
+        _law_rules(kind, n, controller_values(kind, n, values=values, model_description=md), f"start values: {path}")
 
 
 def check_start_values(start_values, models: dict, paths: dict, reals_only: bool = False) -> dict:
@@ -123,15 +125,10 @@ def check_start_values(start_values, models: dict, paths: dict, reals_only: bool
 def check_law_values(kind: str, n_joints: int, values: dict | None, label: str) -> None:
     """Controller values for a law of ``kind`` (``pcvg tune``, ``pcvg sweep``: the FMU is chosen later) checked by
     the law's own rules over its defaults; :class:`~pcvg_fmu.io.InputError` naming ``label`` otherwise."""
-    from ..core.controllers.registry import default_params, params_from_flat
-    from ..core.params import flat_params
+    from .margins import controller_values
 
-    if not values:
-        return
-    try:
-        params_from_flat(kind, n_joints, {**flat_params(default_params(kind, n_joints)), **values})
-    except (ValueError, TypeError) as exc:
-        raise InputError(f"{label}: {kind}: {' '.join(str(exc).split())}") from None
+    if values:
+        _law_rules(kind, n_joints, controller_values(kind, n_joints, values=values), f"{label}: {kind}")
 
 
 def check_fmu_values(path, section: str, values: dict | None) -> None:

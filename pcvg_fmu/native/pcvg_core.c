@@ -624,7 +624,20 @@ static void take_start(pcvg_core *c, double t, const double *e)
     c->start_taken = 1;
 }
 
-/* pcvg_fmu.core.controllers.ppc_vgfeso.start_profile via PPCVGFESO._shift: 1 with s, s'/T, s''/T^2 while the
+/* The stated funnel of a joint (5b): the designed bounds rho2 mu and -rho1 mu, shifted by the start offset sg
+ * while the joint's start-up runs (act); the unshifted expressions otherwise, as the Python writes them. */
+static void stated_funnel(double mu, double rho1, double rho2, int act, double sg, double *up, double *lo)
+{
+    if (act) {
+        *up = (rho2 * mu) + sg;
+        *lo = ((-rho1) * mu) + sg;
+    } else {
+        *up = rho2 * mu;
+        *lo = (-rho1) * mu;
+    }
+}
+
+/* pcvg_fmu.core.controllers.ppc_vgfeso.start_profile via PPCVGFESO._shifts: 1 with s, s'/T, s''/T^2 while the
  * start-up runs at the law's time t, else 0. */
 static int start_shift(const pcvg_core *c, double t, double *s, double *ds, double *dds)
 {
@@ -674,22 +687,13 @@ static void step_ppc(pcvg_core *c, double t, const double *q, const double *q_re
         double e = q[i] - q_ref[i], z, r;
         double chi1 = chi_of(c, ST_CHI1, i), em, sg = 0.0;
         int inside, act = shifting && sigma0[i] != 0.0;
-        if (act) {
+        if (act)
             sg = sigma0[i] * sh_s;
-            em = (e - sg) - chi1;
-        } else {
-            em = e - chi1;
-        }
+        em = act ? (e - sg) - chi1 : e - chi1;
         transform_scalar(em, mu, rho1, rho2, &z, &r, &inside);
         alpha[i] = (((((-k1) * z) * r) + dq_ref[i]) - (aux_rate(c, PPC_AUX_C1, i) * chi1)) + ((em * dmu) / mu);
         s_e[i] = e;
-        if (act) {
-            s_up[i] = (rho2 * mu) + sg;
-            s_lo[i] = ((-rho1) * mu) + sg;
-        } else {
-            s_up[i] = rho2 * mu;
-            s_lo[i] = (-rho1) * mu;
-        }
+        stated_funnel(mu, rho1, rho2, act, sg, &s_up[i], &s_lo[i]);
         s_sg[i] = sg;
         s_z[i] = z;
         s_r[i] = r;
@@ -791,21 +795,12 @@ static void step_ppc_delayed(pcvg_core *c, double t, const double *q, const doub
         double mu = decay + mu_inf, dmu = (-l) * decay, e = s_e[i], dqr = dqrs[i], z, r, sg = 0.0, em;
         double chi1 = chi_of(c, ST_CHI1, i);
         int inside, act = shifting && sigma0[i] != 0.0;
-        if (act) {
+        if (act)
             sg = sigma0[i] * sh_s;
-            em = (e - sg) - chi1;
-        } else {
-            em = e - chi1;
-        }
+        em = act ? (e - sg) - chi1 : e - chi1;
         transform_scalar(em, mu, rho1, rho2, &z, &r, &inside);
         alpha[i] = (((((-(k1 * scale)) * z) * r) + dqr) - (aux_rate(c, PPC_AUX_C1, i) * chi1)) + ((em * dmu) / mu);
-        if (act) {
-            s_up[i] = (rho2 * mu) + sg;
-            s_lo[i] = ((-rho1) * mu) + sg;
-        } else {
-            s_up[i] = rho2 * mu;
-            s_lo[i] = (-rho1) * mu;
-        }
+        stated_funnel(mu, rho1, rho2, act, sg, &s_up[i], &s_lo[i]);
         s_sg[i] = sg;
         s_z[i] = z;
         s_r[i] = r;

@@ -36,7 +36,7 @@ CFLAGS = ("-std=c99", "-pedantic", "-O2", "-ffp-contract=off", "-fno-fast-math",
           "-Wall", "-Wextra")
 #: The framework's sources, shared by every plant (plant_models/native/).
 FRAMEWORK_SOURCES = ("plant_core.c", "plant_rk4.c", "plant_drive.c")
-FRAMEWORK_HEADERS = ("plant.h", "plant_core.h", "plant_rk4.h", "plant_drive.h")
+FRAMEWORK_HEADERS = ("plant_fp.h", "plant.h", "plant_core.h", "plant_rk4.h", "plant_drive.h")
 #: FMI version -> the framework's entry-point source, and the FMI header it needs.
 ENTRY_POINTS = {2: "plant_fmi2.c", 3: "plant_fmi3.c"}
 FMI_HEADERS = {2: "fmi2Functions.h", 3: "fmi3Functions.h"}

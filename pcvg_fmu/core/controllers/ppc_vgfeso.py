@@ -97,8 +97,15 @@ class PPCVGFESO(Controller):
         #: Auxiliary system state chi1 (rad), chi2 (rad/s) per joint: the funnel's shift.
         self.chi1 = [0.0] * self.n_joints
         self.chi2 = [0.0] * self.n_joints
-        #: The start-up shift, taken at the law's first sample: None before it, then (t0, T, sigma0 per joint).
-        self.start = None
+        self._set_start(None)
+
+    def _set_start(self, start) -> None:
+        """The start-up shift, taken at the law's first sample: None before it, then (t0, T, sigma0 per joint);
+        ``_shifting`` (derived from it, kept so that a step need not look at every sigma0) says whether a joint
+        took an offset."""
+        #: The start-up shift: None before the law's first sample, then (t0, T, sigma0 per joint).
+        self.start = start
+        self._shifting = start is not None and any(start[2])
 
     def _take_start(self, t, errors):
         """The start offset sigma0 of every joint and the common start-up time T, from the law's first errors at t."""
@@ -115,17 +122,19 @@ class PPCVGFESO(Controller):
                     need = math.sqrt((START_PEAK * abs(off)) / ((share * b0) * lim))
                     if need > T:
                         T = need
-        self.start = (t, T, sigma0)
+        self._set_start((t, T, sigma0))
 
-    def _shift(self, t):
-        """(sigma0 per joint, s, s'/T, s''/T^2) while the start-up runs at t, else None."""
-        t0, T, sigma0 = self.start
-        if not any(sigma0):                         # no joint took an offset (the paper's start): nothing to do
+    def _shifts(self, t):
+        """Per joint, the start-up shift (sigma, sigma', sigma'') at the law's time t, or None for a joint without an
+        offset; None for every joint when none took one (the paper's start) or from t0 + T on."""
+        if not self._shifting:
             return None
+        t0, T, sigma0 = self.start
         x = (t - t0) / T
         if not x < 1.0:
             return None
-        return (sigma0,) + start_profile(x, T)
+        s, ds, dds = start_profile(x, T)
+        return [None if sg0 == 0.0 else (sg0 * s, sg0 * ds, sg0 * dds) for sg0 in sigma0]
 
     def _relax(self, i, e, mu, rho1, rho2, b0, tau, u, sg=None):
         """PPC-VGFESO-AS: the aux signals of joint i, then the auxiliary system advanced over one sample.  ``e`` is the
@@ -153,7 +162,7 @@ class PPCVGFESO(Controller):
             obs.start(q)
         if self.start is None:
             self._take_start(t, [a - b for a, b in zip(q, q_ref)])
-        shift = self._shift(t)
+        shifts = self._shifts(t)
         x1, x2, x3 = obs.x1, obs.x2, obs.x3
         alpha = [0.0] * self.n_joints
         zr_terms = []
@@ -162,16 +171,11 @@ class PPCVGFESO(Controller):
             decay = (mu0 - mu_inf) * math.exp(-l * t)
             mu, dmu = decay + mu_inf, -l * decay
             e = q[i] - q_ref[i]
-            if shift is not None and shift[0][i] != 0.0:          # the start-up shift of this joint (5b)
-                sg0 = shift[0][i]
-                sg, dsg, ddsg = sg0 * shift[1], sg0 * shift[2], sg0 * shift[3]
-                em = (e - sg) - chi1[i]
-            else:
-                sg = None
-                em = e - chi1[i]
+            sh = shifts[i] if shifts else None                    # the start-up shift of this joint (5b)
+            em = e - chi1[i] if sh is None else (e - sh[0]) - chi1[i]
             z, r, inside = transform_scalar(em, mu, rho1, rho2)
             alpha[i] = -k1 * z * r + dq_ref[i] - c1 * chi1[i] + em * dmu / mu
-            zr_terms.append((z, r, e, mu, inside, sg) if sg is None else (z, r, e, mu, inside, (sg, dsg, ddsg)))
+            zr_terms.append((z, r, e, mu, inside, sh))
         a1dot = td.update(alpha)
         for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2), (z, r, e, mu, inside, sh) in zip(
                 self._joints, zr_terms):
@@ -233,19 +237,14 @@ class PPCVGFESO(Controller):
             predicted.append(((q[i] + ts * travel) - qr, dqr, p2, p3))
         if self.start is None:                      # the law's first sample is at t_p: the start is taken there
             self._take_start(tp, [pr[0] for pr in predicted])
-        shift = self._shift(tp)
+        shifts = self._shifts(tp)
         terms = []
         for (i, mu0, mu_inf, l, rho1, rho2, k1, k2, b0, lim, w0, wT, tL, g, c1, c2), (e, dqr, p2, p3) in zip(
                 self._joints, predicted):
             decay = (mu0 - mu_inf) * math.exp(-l * tp)
             mu, dmu = decay + mu_inf, -l * decay
-            if shift is not None and shift[0][i] != 0.0:
-                sg0 = shift[0][i]
-                sh = (sg0 * shift[1], sg0 * shift[2], sg0 * shift[3])
-                em = (e - sh[0]) - self.chi1[i]
-            else:
-                sh = None
-                em = e - self.chi1[i]
+            sh = shifts[i] if shifts else None
+            em = e - self.chi1[i] if sh is None else (e - sh[0]) - self.chi1[i]
             z, r, inside = transform_scalar(em, mu, rho1, rho2)
             alpha[i] = -(k1 * scale) * z * r + dqr - c1 * self.chi1[i] + em * dmu / mu
             terms.append((z, r, e, mu, inside, p2, p3, sh))
@@ -291,7 +290,7 @@ class PPCVGFESO(Controller):
         chi1, chi2 = state.get("aux", ([0.0] * self.n_joints, [0.0] * self.n_joints))
         self.chi1, self.chi2 = [float(x) for x in chi1], [float(x) for x in chi2]
         start = state.get("start")
-        self.start = None if start is None else (float(start[0]), float(start[1]), [float(x) for x in start[2]])
+        self._set_start(None if start is None else (float(start[0]), float(start[1]), [float(x) for x in start[2]]))
 
 
 class PPCVGFESOAS(PPCVGFESO):
