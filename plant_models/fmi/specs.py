@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from .units import ELFIN3_UNITS, TWO_LINK_UNITS
 
-__all__ = ["PlantFmuSpec", "PLANTS"]
+__all__ = ["PlantFmuSpec", "PLANTS", "arm_spec"]
 
 
 @dataclass(frozen=True)
@@ -107,7 +107,7 @@ PLANTS: dict[str, PlantFmuSpec] = {
         slave="fmi.elfin3:Elfin3Slave",
         modules=("friction.py", "integrators.py", "elfin3/params.py", "elfin3/kernels.py", "elfin3/arm.py",
                  "drive.py", "drive_presets.py", "fmi/base.py", "fmi/limits.py", "fmi/units.py", "fmi/drive_params.py",
-                 "fmi/elfin3.py"),
+                 "arms/description.py", "arms/elfin3.py", "fmi/arm.py", "fmi/elfin3.py"),
         data_files=("data/elfin3.json",),
         units=ELFIN3_UNITS,
         title="Elfin3 six-joint arm plant",
@@ -117,3 +117,27 @@ PLANTS: dict[str, PlantFmuSpec] = {
         equations=ELFIN3_EQUATIONS,
     ),
 }
+
+ARM_EQUATIONS = """(M(q) + diag(gear^2 J_rotor)) ddq + C(q, dq) dq + G(q) = sat(tau) - F(dq) + tau_ext
+  M by the composite-rigid-body algorithm, C dq + G by recursive Newton-Euler, over the joint frames of
+  {source} (base {base}, tip {tip}; each joint moves along its local z after the fixed rotation that turns the
+  file's axis onto z; fixed and locked joints merged into their moving link)
+  joints, base to tip: {joints}
+  F(v) = s (tanh(a v) - tanh(b v)) + c tanh(k v) + d v per joint (c, d from <dynamics friction damping>)
+  payload: point mass at the tool point {tool} of the last joint frame, optional step at payload_step_time
+  q output rounded to 2 pi / (encoder counts x gear) when quantise_encoder = 1; RK4 substeps <= max_substep"""
+
+
+def arm_spec(arm) -> PlantFmuSpec:
+    """The spec of the plant FMU of an arm over the engine (:class:`plant_models.arms.ArmDescription`): it has
+    no pythonfmu twin, so nothing is bundled."""
+    joints = ", ".join(f"{name} ({kind})" for name, kind in zip(arm.joint_names, arm.joint_types))
+    return PlantFmuSpec(
+        name=arm.name, model_identifier=arm.name, slave="", modules=(), data_files=(), units=ELFIN3_UNITS,
+        title=f"{arm.name}: a {arm.n}-joint arm plant",
+        summary=f"The serial arm of {arm.source} as an FMI co-simulation FMU (plant_models, the one rigid-body "
+                "engine): inputs tau, tau_ext; outputs q, dq, the tool point x, y, z and q_link.",
+        equations=ARM_EQUATIONS.format(source=arm.source, base=arm.base_link or "the root", tip=arm.tip_link or "-",
+                                       joints=joints, tool=arm.tool_point)
+        + DRIVE_EQUATIONS.format(quantise=" -> quantisation (quantise_encoder)",
+                                 inertia="gear^2 rotor_inertia[i], then no longer in M", preset=_preset_text("elfin3")))

@@ -42,6 +42,9 @@ ENTRY_POINTS = {2: "plant_fmi2.c", 3: "plant_fmi3.c"}
 FMI_HEADERS = {2: "fmi2Functions.h", 3: "fmi3Functions.h"}
 #: The Python files whose text shapes the FMU besides the plant's own modules.
 GENERATOR_FILES = ("native/generate.py", "native/build.py")
+#: The modules that make an arm's variables (an arm over the engine has no pythonfmu twin).
+ARM_MODULES = ("arms/description.py", "fmi/arm.py", "fmi/base.py", "fmi/limits.py", "fmi/units.py",
+               "fmi/drive_params.py", "drive.py", "drive_presets.py")
 
 
 class NativeBuildUnavailable(RuntimeError):
@@ -52,10 +55,17 @@ class NativeCompileError(RuntimeError):
     """The compiler refused the sources; the message holds its command and output."""
 
 
-def model_identifier(name: str, fmi_version: int = 2) -> str:
-    """``TwoLinkArm_fmi2`` for the plant ``two_link``: the Python FMU's identifier and the FMI version."""
+def _is_arm(plant) -> bool:
+    return not isinstance(plant, str)
+
+
+def model_identifier(name, fmi_version: int = 2) -> str:
+    """``TwoLinkArm_fmi2`` for the plant ``two_link``: the Python FMU's identifier and the FMI version (an
+    :class:`~plant_models.arms.ArmDescription`: its name and the FMI version)."""
     from ..fmi.specs import PLANTS
 
+    if _is_arm(name):
+        return f"{name.name}_fmi{fmi_version}"
     try:
         return f"{PLANTS[name].model_identifier}_fmi{fmi_version}"
     except KeyError:
@@ -117,12 +127,13 @@ def _platform(fmi_version: int = 2) -> tuple[str, str]:
     return f"{machine}-{system}", suffix
 
 
-def _c_files(name: str, fmi_version: int) -> tuple[list[str], list[str]]:
-    """(C sources, headers) in plant_models/native/ that the FMU of ``name`` is compiled from."""
-    from .generate import NATIVE_MODELS
+def _c_files(name, fmi_version: int) -> tuple[list[str], list[str]]:
+    """(C sources, headers) in plant_models/native/ that the FMU of ``name`` (or of an ArmDescription) is
+    compiled from."""
+    from .generate import ENGINE, NATIVE_MODELS
 
     try:
-        model = NATIVE_MODELS[name]
+        model = ENGINE if _is_arm(name) else NATIVE_MODELS[name]
     except KeyError:
         raise ValueError(f"no native model of plant {name!r}: choose from {sorted(NATIVE_MODELS)}") from None
     try:
@@ -132,7 +143,7 @@ def _c_files(name: str, fmi_version: int) -> tuple[list[str], list[str]]:
     return [*FRAMEWORK_SOURCES, entry, model.source], [*FRAMEWORK_HEADERS, model.header]
 
 
-def native_sources(name: str, fmi_version: int | None = None) -> list[Path]:
+def native_sources(name, fmi_version: int | None = None) -> list[Path]:
     """Every file the native FMU of plant ``name`` is made from, for a staleness digest.
 
     The C sources and headers (of ``fmi_version``, or of every FMI version when None), the generator and
@@ -145,13 +156,18 @@ def native_sources(name: str, fmi_version: int | None = None) -> list[Path]:
     for version in sorted(ENTRY_POINTS) if fmi_version is None else [fmi_version]:
         sources, headers = _c_files(name, version)
         files += [NATIVE_DIR / f for f in (*sources, *headers)]
-    spec = PLANTS[name]
-    files += [PLANT_DIR / f for f in (*GENERATOR_FILES, "fmi/specs.py", *spec.modules, *spec.data_files)]
+    if _is_arm(name):       # the arm's own figures enter the digest through its description (see _digest)
+        files += [PLANT_DIR / f for f in (*GENERATOR_FILES, "fmi/specs.py", *ARM_MODULES)]
+    else:
+        spec = PLANTS[name]
+        files += [PLANT_DIR / f for f in (*GENERATOR_FILES, "fmi/specs.py", *spec.modules, *spec.data_files)]
     return list(dict.fromkeys(files))
 
 
-def _digest(files) -> str:
+def _digest(files, arm=None) -> str:
     h = hashlib.sha256()
+    if arm is not None:
+        h.update(repr(arm).encode() + b"\0")
     for f in files:
         h.update(str(Path(f).relative_to(PLANT_DIR)).encode() + b"\0" + Path(f).read_bytes())
     return h.hexdigest()
@@ -164,13 +180,14 @@ def _compile(cc: str, sources, output: Path, include_dirs) -> None:
         raise NativeCompileError(f"{' '.join(cmd)}\n{proc.stdout}{proc.stderr}")
 
 
-def build_native_plant(name: str, out_dir, resources: dict | None = None, fmi_version: int = 2) -> Path:
-    """Build the native FMU of plant ``name`` ("two_link", "elfin3") into ``out_dir``; return its path.
+def build_native_plant(name, out_dir, resources: dict | None = None, fmi_version: int = 2) -> Path:
+    """Build the native FMU of plant ``name`` ("two_link", "elfin3", or an arm) into ``out_dir``; return its path.
 
     Parameters
     ----------
-    name : str
-        A plant of ``plant_models.fmi.specs.PLANTS``.
+    name : str or ArmDescription
+        A plant of ``plant_models.fmi.specs.PLANTS``, or a :class:`plant_models.arms.ArmDescription` (from
+        :func:`plant_models.arms.urdf.read_urdf`): its FMU is ``<arm.name>_fmi<version>.fmu`` over the engine.
     out_dir : path-like
         Folder of the FMU ``<model identifier>.fmu`` (created if missing); the file is replaced atomically.
     resources : dict, optional
@@ -195,13 +212,14 @@ def build_native_plant(name: str, out_dir, resources: dict | None = None, fmi_ve
     from . import generate
 
     cc = find_compiler()
+    arm = name if _is_arm(name) else None
     identifier = model_identifier(name, fmi_version)
     sources, own_headers = _c_files(name, fmi_version)
     headers = fmi_headers(fmi_version)
     platform, suffix = _platform(fmi_version)
     guid = str(uuid.uuid5(uuid.NAMESPACE_URL, f"{generate.GENERATION_TOOL}/{identifier}/"
-                                              f"{_digest(native_sources(name, fmi_version))}"))
-    table = generate.plant_table(name)
+                                              f"{_digest(native_sources(name, fmi_version), arm)}"))
+    table = generate.arm_table(name) if arm is not None else generate.plant_table(name)
     files: dict[str, bytes] = {}
     with tempfile.TemporaryDirectory(prefix="plant_native_build_") as tmp:
         src = Path(tmp) / "sources"
@@ -224,7 +242,8 @@ def build_native_plant(name: str, out_dir, resources: dict | None = None, fmi_ve
         files["documentation/index.html"] = generate.documentation_html(table, identifier, fmi_version).encode("utf-8")
     from ..drive_presets import FILE_NAME, presets_json
 
-    resources = {FILE_NAME: presets_json(name), **(resources or {})}
+    presets = '{"ideal": {}}\n' if arm is not None else presets_json(name)   # no drive figures of an arbitrary arm
+    resources = {FILE_NAME: presets, **(resources or {})}
     for rel, content in resources.items():
         rel = str(rel)
         if rel.startswith(("/", "\\")) or ".." in Path(rel).parts:

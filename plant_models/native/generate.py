@@ -68,9 +68,12 @@ class NativeModel:
     header: str
 
 
+#: The one rigid-body engine: every arm described by an ArmDescription (the Elfin3, any URDF arm).
+ENGINE = NativeModel("arm.c", "arm.h")
 #: plant name (a key of plant_models.fmi.specs.PLANTS) -> its C model.
-NATIVE_MODELS = {"two_link": NativeModel("two_link.c", "two_link.h"),
-                 "elfin3": NativeModel("elfin3.c", "elfin3.h")}
+NATIVE_MODELS = {"two_link": NativeModel("two_link.c", "two_link.h"), "elfin3": ENGINE}
+#: The engine's longest chain (DRIVE_MAX_JOINTS of plant_drive.h).
+ARM_MAX_JOINTS = 12
 
 
 @dataclass(frozen=True)
@@ -114,6 +117,8 @@ class PlantTable:
     version: str
     default_experiment: dict    # startTime, stopTime, stepSize (floats)
     variables: tuple[Variable, ...]
+    arm: object = None          # plant_models.arms.ArmDescription of an arm over the engine (arm.c), else None
+    python_twin: bool = True    # whether a pythonfmu FMU of the same variables exists
 
     def of(self, causality: str) -> list[Variable]:
         return [v for v in self.variables if v.causality == causality]
@@ -225,6 +230,23 @@ def plant_table(name: str) -> PlantTable:
         raise ValueError(f"unknown plant {name!r}: choose from {sorted(PLANTS)}") from None
     module, _, cls_name = spec.slave.partition(":")
     cls = getattr(importlib.import_module(f"plant_models.{module}"), cls_name)
+    return _slave_table(name, spec, cls, arm=getattr(cls, "ARM", None))
+
+
+def arm_table(arm) -> PlantTable:
+    """The variables of the plant FMU of an arm (:class:`plant_models.arms.ArmDescription`) over the engine:
+    the arm contract of :class:`plant_models.fmi.arm.ArmSlave` for its joints."""
+    from ..fmi.arm import arm_slave_class
+    from ..fmi.specs import arm_spec
+
+    if arm.n > ARM_MAX_JOINTS:
+        raise ValueError(f"{arm.source}: {arm.n} moving joints: the engine takes at most {ARM_MAX_JOINTS} "
+                         "(lock some with --joints)")
+    return _slave_table(arm.name, arm_spec(arm), arm_slave_class(arm), arm=arm, python_twin=False)
+
+
+def _slave_table(name, spec, cls, arm=None, python_twin=True) -> PlantTable:
+    cls_name = cls.__name__
     with tempfile.TemporaryDirectory(prefix="plant_native_") as resources:
         slave = cls(instance_name="build", resources=resources)
     variables = []
@@ -249,7 +271,7 @@ def plant_table(name: str) -> PlantTable:
                       version=cls.version,
                       default_experiment=dict(startTime=float(ex.start_time), stopTime=float(ex.stop_time),
                                               stepSize=float(ex.step_size)),
-                      variables=tuple(variables))
+                      variables=tuple(variables), arm=arm, python_twin=python_twin)
 
 
 # ------------------------------------------------------------------------------------------ plant_config.h
@@ -326,28 +348,31 @@ def _two_link_constants() -> list[str]:
             f"#define TWO_LINK_EVENT_TIME_TOLERANCE {_c_float(EVENT_TIME_TOLERANCE)}"]
 
 
-def _elfin3_constants() -> list[str]:
-    from ..elfin3.kernels import inertia_about_origin, rpy_matrix
-    from ..elfin3.params import PAYLOAD_TIME_TOL, Elfin3Params
-
-    p = Elfin3Params.from_json()
-    rows = [[x for row in rpy_matrix(rpy) for x in row] for rpy in p.origin_rpy]
-    links = [inertia_about_origin(m, c, i) for m, c, i in zip(p.link_mass, p.link_com, p.link_inertia)]
+def _arm_constants(arm, class_name: str, effort_finite: bool) -> list[str]:
+    """The engine's tables of one arm (:class:`plant_models.arms.ArmDescription`), written exactly."""
+    from ..elfin3.params import PAYLOAD_TIME_TOL
 
     def table(values):
         return _c_list(("{" + ", ".join(_c_float(x) for x in row) + "}" for row in values), per_line=1)
 
-    return ["/* plant_models.elfin3: Elfin3Params.from_json() (data/elfin3.json) through kernels.rpy_matrix and",
-            "   kernels.inertia_about_origin, as Elfin3Arm.__init__ computes them */",
-            f"#define ELFIN3_R0 {table(rows)}",
-            f"#define ELFIN3_ORIGIN_XYZ {table(p.origin_xyz)}",
-            "#define ELFIN3_HAS_OFFSET {" + ", ".join(str(int(any(x != 0.0 for x in xyz))) for xyz in p.origin_xyz)
-            + "}",
-            f"#define ELFIN3_LINKS {table(links)}",
-            "#define ELFIN3_GEAR_RATIO {" + ", ".join(_c_float(g) for g in p.gear_ratio) + "}",
-            "#define ELFIN3_ENCODER_RESOLUTION {" + ", ".join(_c_float(r) for r in p.encoder_resolution) + "}",
-            f"#define ELFIN3_TOOL_OFFSET_Z {_c_float(p.tool_offset_z)}",
-            f"#define ELFIN3_PAYLOAD_TIME_TOL {_c_float(PAYLOAD_TIME_TOL)}"]
+    def row(values):
+        return "{" + ", ".join(values) + "}"
+
+    return [f"/* the arm {arm.name} ({arm.source}): plant_models.arms.ArmDescription; joints base to tip: "
+            + ", ".join(arm.joint_names).replace("*/", "* /") + " */",
+            f"#define ARM_JOINTS {arm.n}",
+            f"#define ARM_CLASS {_c_string(class_name)}",
+            f"#define ARM_EFFORT_FINITE {int(effort_finite)}",
+            f"#define ARM_R0 {table(arm.fixed_rows)}",
+            f"#define ARM_ORIGIN_XYZ {table(arm.origin_xyz)}",
+            "#define ARM_HAS_OFFSET " + row(str(int(h)) for h in arm.has_offset),
+            "#define ARM_PRISMATIC " + row(str(int(t == "prismatic")) for t in arm.joint_types),
+            f"#define ARM_LINKS {table(arm.links)}",
+            "#define ARM_LINK_POINTERS " + row(f"LINKS[{i}]" for i in range(arm.n)),
+            "#define ARM_GEAR_RATIO " + row(_c_float(g) for g in arm.gear_ratio),
+            "#define ARM_ENCODER_RESOLUTION " + row(_c_float(r) for r in arm.encoder_resolution),
+            "#define ARM_TOOL_POINT " + row(_c_float(x) for x in arm.tool_point),
+            f"#define ARM_PAYLOAD_TIME_TOL {_c_float(PAYLOAD_TIME_TOL)}"]
 
 
 def _drive_constants() -> list[str]:
@@ -359,7 +384,6 @@ def _drive_constants() -> list[str]:
             f"#define DRIVE_RK4_STIFFNESS_LIMIT {_c_float(RK4_STIFFNESS_LIMIT)}"]
 
 
-_MODEL_CONSTANTS = {"two_link": _two_link_constants, "elfin3": _elfin3_constants}
 _CLASS = {"parameter": ("PLANT_PARAMETER", "P"), "input": ("PLANT_INPUT", "U"), "output": ("PLANT_OUTPUT", "Y"),
           "independent": ("PLANT_INDEPENDENT", "T")}
 
@@ -421,8 +445,16 @@ def config_header(table: PlantTable, model_identifier: str, guid: str, fmi_versi
               "#define PLANT_OUTPUT_FEEDTHROUGH " + _c_list((str(int(bool(v.deps))) for v in outputs), per_line=16),
               "/* plant_models.fmi.limits: {has limit, lo, hi, lo open, +inf accepted, -inf accepted, rule} */",
               "#define PLANT_PARAM_LIMITS " + _c_list((_limit_entry(v.name) for v in params), per_line=1), ""]
-    lines += _MODEL_CONSTANTS[table.name]() + _drive_constants()
-    lines += ["", f'#include "{NATIVE_MODELS[table.name].header}"', "", "#endif", ""]
+    if table.arm is not None:
+        # the Elfin3's parameter class refuses an infinite effort limit; a URDF arm's is inf where the file has none
+        lines += _arm_constants(table.arm, "Elfin3Arm" if table.name == "elfin3" else table.arm.name,
+                                effort_finite=table.name == "elfin3")
+        header = ENGINE.header
+    else:
+        lines += _two_link_constants()
+        header = NATIVE_MODELS[table.name].header
+    lines += _drive_constants()
+    lines += ["", f'#include "{header}"', "", "#endif", ""]
     return "\n".join(lines)
 
 
@@ -594,11 +626,14 @@ def documentation_html(table: PlantTable, model_identifier: str, fmi_version: in
         rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
             name, v.value_reference, v.causality, v.variability, v.unit or "", start, bounds, v.description))
             + "</tr>")
-    host = (f"This FMU is native: a C99 shared library (binaries/), built from the C sources in sources/ with "
-            f"libc and libm only. It needs no Python. It is the C twin of the pythonfmu FMU "
-            f"{spec.model_identifier} of plant_models (the same "
-            + ("variables and value references" if fmi_version == 2 else "variables, the per-joint ones as arrays,")
-            + " the same rules and results).")
+    host = ("This FMU is native: a C99 shared library (binaries/), built from the C sources in sources/ with "
+            "libc and libm only. It needs no Python. ")
+    if table.python_twin:
+        host += (f"It is the C twin of the pythonfmu FMU {spec.model_identifier} of plant_models (the same "
+                 + ("variables and value references" if fmi_version == 2 else "variables, the per-joint ones as arrays,")
+                 + " the same rules and results).")
+    else:
+        host += "Its variables are the arm contract of plant_models (the Elfin3 plant's, for this arm's joints)."
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(model_identifier)}</title>
 <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}

@@ -7,7 +7,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define DRIVE_MAX_JOINTS 6
+#define DRIVE_MAX_JOINTS 12      /* the engine's longest chain (plant_models.arms: ARM_MAX_JOINTS) */
 #define DRIVE_MAX_LATENCY 8
 
 /* DriveParams, and which features are on. */

@@ -6,7 +6,7 @@
 
 #include "plant_fp.h"   /* the floating-point contract every build needs */
 
-#define PLANT_RK4_MAX_STATES 30
+#define PLANT_RK4_MAX_STATES 60  /* 5 per joint (q, dq, theta, dtheta, vf) for 12 joints */
 
 /* A derivative f(t, x) -> dx for held inputs; ctx carries the model and the inputs. */
 typedef void (*plant_rhs)(const void *ctx, double t, const double *x, double *dx);

@@ -273,7 +273,7 @@ def test_native_sources_name_everything_the_fmu_is_made_of():
         assert {"plant_core.c", "plant_fmi2.c", "plant_rk4.c", "plant.h", "generate.py", "build.py", "limits.py",
                 "base.py", "specs.py", "integrators.py", "friction.py"} <= names
     assert {"two_link.c", "two_link.py"} <= {f.name for f in native_sources("two_link")}
-    assert {"elfin3.c", "kernels.py", "params.py", "elfin3.json"} <= {f.name for f in native_sources("elfin3")}
+    assert {"arm.c", "arm.h", "kernels.py", "params.py", "elfin3.json", "description.py"} <= {f.name for f in native_sources("elfin3")}
 
 
 def test_a_missing_compiler_is_named(tmp_path, monkeypatch):

@@ -1,14 +1,19 @@
-/* elfin3.c: plant_models.elfin3 (kernels.py: link_rotations, rnea, crba, solve_spd, add_point_mass;
- * arm.py: Elfin3Arm) in C99, operation for operation.
+/* arm.c: the one rigid-body engine of the plant FMUs: any serial chain of revolute and prismatic joints
+ * (plant_models.arms.ArmDescription, from a URDF file or the Elfin3's data), in C99 with no allocation and no
+ * globals but the chain's generated constant tables.
  *
  *     (M(q) + diag(Jr)) ddq + C(q, dq) dq + G(q) = sat(tau) - F(dq) + tau_ext
  *
  * M by the composite-rigid-body algorithm, C dq + G by recursive Newton-Euler in link coordinates, the
- * acceleration by a Cholesky solve; a payload point mass at the tool that may step once; q reported as the
- * encoders see it when quantise_encoder = 1; the tool point by a homogeneous-transform chain.
- * The parameter rules are those of Elfin3Slave._params and Elfin3Params beyond the generic limits.
- * The drive imperfections (plant_models.drive) follow Elfin3Arm._derivative_drive and the measurement
- * channel (true angle -> noise -> quantisation -> latency), operation for operation.
+ * acceleration by a Cholesky solve (measured faster here than an articulated-body pass at these sizes: see
+ * pcvg bench --plant); every joint moves along its local z axis after a fixed rotation (the description
+ * rotates a URDF axis onto z).  For the Elfin3 (all joints revolute) the operations are those of
+ * plant_models.elfin3 (kernels.py: link_rotations, rnea, crba, solve_spd, add_point_mass; arm.py:
+ * Elfin3Arm), operation for operation, so that the native plant agrees with the Python plant to the bit.
+ * A payload point mass at the tool point may step once; q is reported as the encoders see it when
+ * quantise_encoder = 1; the tool point comes from a homogeneous-transform chain.  The drive imperfections
+ * (plant_models.drive) follow Elfin3Arm._derivative_drive and its measurement channel (true angle -> noise ->
+ * quantisation -> latency).
  */
 #include <math.h>
 #include <stdio.h>
@@ -17,14 +22,16 @@
 #include "plant.h"
 #include "plant_rk4.h"
 
-#define N ELFIN3_JOINTS
+#define N ARM_JOINTS
 
-static const double R0[N][9] = ELFIN3_R0;                  /* rpy_matrix(origin_rpy), rows first */
-static const double OFFSETS[N][3] = ELFIN3_ORIGIN_XYZ;     /* origin_xyz */
-static const int HAS_OFFSET[N] = ELFIN3_HAS_OFFSET;
-static const double LINKS[N][10] = ELFIN3_LINKS;           /* inertia_about_origin of each link, no payload */
-static const double GEAR[N] = ELFIN3_GEAR_RATIO;
-static const double RESOLUTION[N] = ELFIN3_ENCODER_RESOLUTION;
+static const double R0[N][9] = ARM_R0;                  /* the fixed rotation of each joint frame, rows first */
+static const double OFFSETS[N][3] = ARM_ORIGIN_XYZ;     /* the joint frame's origin in its parent */
+static const int HAS_OFFSET[N] = ARM_HAS_OFFSET;         /* origin away from the parent's (prismatic: always) */
+static const int PRISMATIC[N] = ARM_PRISMATIC;           /* 1: the joint slides along its z; 0: it turns */
+static const double LINKS[N][10] = ARM_LINKS;           /* inertia_about_origin of each link, no payload */
+static const double GEAR[N] = ARM_GEAR_RATIO;
+static const double RESOLUTION[N] = ARM_ENCODER_RESOLUTION;
+static const double TOOL[3] = ARM_TOOL_POINT;           /* the tool point in the last joint frame */
 
 /* kernels.add_point_mass(inertial, mass, point) */
 static void add_point_mass(const double *in, double mass, const double *pt, double *out)
@@ -42,29 +49,43 @@ static void add_point_mass(const double *in, double mass, const double *pt, doub
     out[9] = in[9] - mass * py * pz;
 }
 
-/* kernels.link_rotations(fixed_rows, q): R_i = R0_i Rz(q_i), rows first. */
-static void link_rotations(const double *q, double rot[N][9])
+/* The joint frames at q (kernels.link_rotations for the revolute joints): R_i = R0_i Rz(q_i) for a revolute
+ * joint, R0_i for a prismatic one, rows first; the origin of frame i in frame i - 1, off_i = origin_xyz_i,
+ * plus q_i times R0_i's z column for a prismatic joint. */
+static void link_frames(const double *q, double rot[N][9], double off[N][3])
 {
     int i;
     for (i = 0; i < N; i++) {
         const double *b = R0[i];
-        double c = cos(q[i]), s = sin(q[i]);
-        rot[i][0] = c * b[0] + s * b[1];
-        rot[i][1] = c * b[1] - s * b[0];
-        rot[i][2] = b[2];
-        rot[i][3] = c * b[3] + s * b[4];
-        rot[i][4] = c * b[4] - s * b[3];
-        rot[i][5] = b[5];
-        rot[i][6] = c * b[6] + s * b[7];
-        rot[i][7] = c * b[7] - s * b[6];
-        rot[i][8] = b[8];
+        if (PRISMATIC[i]) {
+            int k;
+            for (k = 0; k < 9; k++) rot[i][k] = b[k];
+            off[i][0] = OFFSETS[i][0] + q[i] * b[2];
+            off[i][1] = OFFSETS[i][1] + q[i] * b[5];
+            off[i][2] = OFFSETS[i][2] + q[i] * b[8];
+        } else {
+            double c = cos(q[i]), s = sin(q[i]);
+            rot[i][0] = c * b[0] + s * b[1];
+            rot[i][1] = c * b[1] - s * b[0];
+            rot[i][2] = b[2];
+            rot[i][3] = c * b[3] + s * b[4];
+            rot[i][4] = c * b[4] - s * b[3];
+            rot[i][5] = b[5];
+            rot[i][6] = c * b[6] + s * b[7];
+            rot[i][7] = c * b[7] - s * b[6];
+            rot[i][8] = b[8];
+            off[i][0] = OFFSETS[i][0];
+            off[i][1] = OFFSETS[i][1];
+            off[i][2] = OFFSETS[i][2];
+        }
     }
 }
 
 /* kernels.rnea: (M + diag(Jr)) ddq + C dq + G, moments about the link origins, gravity as an upward
- * acceleration of the base. */
-static void rnea(const double *const links[N], const double *rotor, double rot[N][9], const double *dq,
-                 const double *ddq, double gravity, double *tau)
+ * acceleration of the base.  A revolute joint's torque is the moment about its z, a prismatic joint's force
+ * the force along it. */
+static void rnea(const double *const links[N], const double *rotor, double rot[N][9], double off[N][3],
+                 const double *dq, const double *ddq, double gravity, double *tau)
 {
     double wx = 0.0, wy = 0.0, wz = 0.0, dwx = 0.0, dwy = 0.0, dwz = 0.0;
     double ax = 0.0, ay = 0.0, az = gravity;
@@ -81,7 +102,7 @@ static void rnea(const double *const links[N], const double *rotor, double rot[N
         double m = L[0], hx = L[1], hy = L[2], hz = L[3], ixx = L[4], iyy = L[5], izz = L[6], ixy = L[7],
                ixz = L[8], iyz = L[9];
         if (HAS_OFFSET[i]) {
-            double px = OFFSETS[i][0], py = OFFSETS[i][1], pz = OFFSETS[i][2];
+            double px = off[i][0], py = off[i][1], pz = off[i][2];
             cx = wy * pz - wz * py;
             cy = wz * px - wx * pz;
             cz = wx * py - wy * px;
@@ -100,14 +121,29 @@ static void rnea(const double *const links[N], const double *rotor, double rot[N
         uy = a01 * wx + a11 * wy + a21 * wz;
         uz = a02 * wx + a12 * wy + a22 * wz;
         v = dq[i];
-        ex = a00 * dwx + a10 * dwy + a20 * dwz + uy * v;
-        ey = a01 * dwx + a11 * dwy + a21 * dwz - ux * v;
-        dwz = a02 * dwx + a12 * dwy + a22 * dwz + ddq[i];
-        dwx = ex;
-        dwy = ey;
-        wx = ux;
-        wy = uy;
-        wz = uz + v;
+        if (PRISMATIC[i]) {
+            /* the slide adds its Coriolis term 2 w x (v z) and its acceleration along z */
+            ex = a00 * dwx + a10 * dwy + a20 * dwz;
+            ey = a01 * dwx + a11 * dwy + a21 * dwz;
+            dwz = a02 * dwx + a12 * dwy + a22 * dwz;
+            dwx = ex;
+            dwy = ey;
+            wx = ux;
+            wy = uy;
+            wz = uz;
+            ax = ax + 2.0 * wy * v;
+            ay = ay - 2.0 * wx * v;
+            az = az + ddq[i];
+        } else {
+            ex = a00 * dwx + a10 * dwy + a20 * dwz + uy * v;
+            ey = a01 * dwx + a11 * dwy + a21 * dwz - ux * v;
+            dwz = a02 * dwx + a12 * dwy + a22 * dwz + ddq[i];
+            dwx = ex;
+            dwy = ey;
+            wx = ux;
+            wy = uy;
+            wz = uz + v;
+        }
         /* force m a_com = m a + dw x h + w x (w x h) */
         cx = wy * hz - wz * hy;
         cy = wz * hx - wx * hz;
@@ -129,12 +165,12 @@ static void rnea(const double *const links[N], const double *rotor, double rot[N
     nx = forces[last][3];
     ny = forces[last][4];
     nz = forces[last][5];
-    tau[last] = nz + rotor[last] * ddq[last];
+    tau[last] = (PRISMATIC[last] ? fz : nz) + rotor[last] * ddq[last];
     for (i = last - 1; i >= 0; i--) {
         const double *r = rot[i + 1];
         double a00 = r[0], a01 = r[1], a02 = r[2], a10 = r[3], a11 = r[4], a12 = r[5], a20 = r[6], a21 = r[7],
                a22 = r[8];
-        double px = OFFSETS[i + 1][0], py = OFFSETS[i + 1][1], pz = OFFSETS[i + 1][2];
+        double px = off[i + 1][0], py = off[i + 1][1], pz = off[i + 1][2];
         double gx = a00 * fx + a01 * fy + a02 * fz;
         double gy = a10 * fx + a11 * fy + a12 * fz;
         double gz = a20 * fx + a21 * fy + a22 * fz;
@@ -149,13 +185,39 @@ static void rnea(const double *const links[N], const double *rotor, double rot[N
         fx = lx + gx;
         fy = ly + gy;
         fz = lz + gz;
-        tau[i] = nz + rotor[i] * ddq[i];
+        tau[i] = (PRISMATIC[i] ? fz : nz) + rotor[i] * ddq[i];
+    }
+}
+
+/* The spatial force (f, n about the origin) of a unit motion of joint i on the composite body (m, h, I) about
+ * frame i's origin: a unit turn about z gives f = z x h, n = I z; a unit slide along z gives f = m z,
+ * n = h x z. */
+static void unit_motion_force(int i, double cm, double chx, double chy, double cxz, double cyz, double czz,
+                              double *f)
+{
+    if (PRISMATIC[i]) {
+        f[0] = 0.0;
+        f[1] = 0.0;
+        f[2] = cm;
+        f[3] = chy;
+        f[4] = -chx;
+        f[5] = 0.0;
+    } else {
+        f[0] = -chy;
+        f[1] = chx;
+        f[2] = 0.0;
+        f[3] = cxz;
+        f[4] = cyz;
+        f[5] = czz;
     }
 }
 
 /* kernels.crba: M + diag(Jr), one sweep from the tool to the base carrying the composite body and the
- * spatial forces of unit motions of the joints further out. */
-static void crba(const double *const links[N], const double *rotor, double rot[N][9], double mass[N][N])
+ * spatial forces of unit motions of the joints further out; entry (i, j) is the component of joint j's
+ * force along joint i's motion (the moment about z of a revolute joint i, the force along z of a prismatic
+ * one). */
+static void crba(const double *const links[N], const double *rotor, double rot[N][9], double off[N][3],
+                 double mass[N][N])
 {
     double pending[N][6];
     const double *comp = links[N - 1];
@@ -164,19 +226,14 @@ static void crba(const double *const links[N], const double *rotor, double rot[N
     int i, j;
 
     memset(mass, 0, sizeof(double) * N * N);
-    mass[N - 1][N - 1] = czz + rotor[N - 1];
-    pending[N - 1][0] = -chy;
-    pending[N - 1][1] = chx;
-    pending[N - 1][2] = 0.0;
-    pending[N - 1][3] = cxz;
-    pending[N - 1][4] = cyz;
-    pending[N - 1][5] = czz;
+    mass[N - 1][N - 1] = (PRISMATIC[N - 1] ? cm : czz) + rotor[N - 1];
+    unit_motion_force(N - 1, cm, chx, chy, cxz, cyz, czz, pending[N - 1]);
     for (i = N - 2; i >= 0; i--) {
         const double *r = rot[i + 1];
         double a00 = r[0], a01 = r[1], a02 = r[2], a10 = r[3], a11 = r[4], a12 = r[5], a20 = r[6], a21 = r[7],
                a22 = r[8];
         int offset = HAS_OFFSET[i + 1];
-        double px = OFFSETS[i + 1][0], py = OFFSETS[i + 1][1], pz = OFFSETS[i + 1][2];
+        double px = off[i + 1][0], py = off[i + 1][1], pz = off[i + 1][2];
         double hx, hy, hz, t00, t01, t02, t10, t11, t12, t20, t21, t22, jxx, jyy, jzz, jxy, jxz, jyz;
         const double *L = links[i];
         if (i) {
@@ -200,14 +257,20 @@ static void crba(const double *const links[N], const double *rotor, double rot[N
                 f[3] = ex;
                 f[4] = ey;
                 f[5] = ez;
-                mass[i][j] = mass[j][i] = ez;
+                mass[i][j] = mass[j][i] = PRISMATIC[i] ? gz : ez;
             }
         } else {
             for (j = 1; j < N; j++) {
                 const double *f = pending[j];
                 double fx = f[0], fy = f[1], fz = f[2], nx = f[3], ny = f[4], nz = f[5];
-                double ez = a20 * nx + a21 * ny + a22 * nz;
-                if (offset) ez += px * (a10 * fx + a11 * fy + a12 * fz) - py * (a00 * fx + a01 * fy + a02 * fz);
+                double ez;
+                if (PRISMATIC[0]) {
+                    ez = a20 * fx + a21 * fy + a22 * fz;
+                } else {
+                    ez = a20 * nx + a21 * ny + a22 * nz;
+                    if (offset)
+                        ez += px * (a10 * fx + a11 * fy + a12 * fz) - py * (a00 * fx + a01 * fy + a02 * fz);
+                }
                 mass[0][j] = mass[j][0] = ez;
             }
         }
@@ -254,13 +317,8 @@ static void crba(const double *const links[N], const double *rotor, double rot[N
         cxy = L[7] + jxy;
         cxz = L[8] + jxz;
         cyz = L[9] + jyz;
-        mass[i][i] = czz + rotor[i];
-        pending[i][0] = -chy;
-        pending[i][1] = chx;
-        pending[i][2] = 0.0;
-        pending[i][3] = cxz;
-        pending[i][4] = cyz;
-        pending[i][5] = czz;
+        mass[i][i] = (PRISMATIC[i] ? cm : czz) + rotor[i];
+        unit_motion_force(i, cm, chx, chy, cxz, cyz, czz, pending[i]);
     }
 }
 
@@ -309,7 +367,7 @@ static void chain_links(const plant_model *m, const double *links[N])
 /* Elfin3Params.payload_mass_at(t) != payload_mass */
 static int payload_after_at(const plant_model *m, double t)
 {
-    return m->has_step && t >= m->step_time - ELFIN3_PAYLOAD_TIME_TOL;
+    return m->has_step && t >= m->step_time - ARM_PAYLOAD_TIME_TOL;
 }
 
 /* The held torque of one step and the chain it acts on (Elfin3Arm._tau_total, Elfin3Arm._chain). */
@@ -319,16 +377,16 @@ typedef struct {
     double tau_total[N];
     double applied[N], ext[N];      /* Elfin3Arm._tau_applied, _tau_ext */
     int failed;             /* a pivot was not > 0 (the Python raises ValueError) */
-} elfin3_rhs_ctx;
+} arm_rhs_ctx;
 
 /* Elfin3Arm._derivative(t, x) */
-static void elfin3_rhs(const void *context, double t, const double *x, double *dx)
+static void arm_rhs(const void *context, double t, const double *x, double *dx)
 {
-    elfin3_rhs_ctx *ctx = (elfin3_rhs_ctx *)context;
+    arm_rhs_ctx *ctx = (arm_rhs_ctx *)context;
     const plant_model *m = ctx->m;
-    static const double zero[N] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    static const double zero[N];
     const double *q = x, *dq = x + N;
-    double rhs[N], bias[N], rot[N][9], mass[N][N];
+    double rhs[N], bias[N], rot[N][9], off[N][3], mass[N][N];
     int i;
 
     (void)t;
@@ -337,23 +395,23 @@ static void elfin3_rhs(const void *context, double t, const double *x, double *d
         double v = dq[i];
         rhs[i] = ctx->tau_total[i] - (f[0] * (tanh(f[1] * v) - tanh(f[2] * v)) + f[3] * tanh(f[4] * v) + f[5] * v);
     }
-    link_rotations(q, rot);
-    rnea(ctx->links, m->rotor, rot, dq, zero, m->gravity, bias);
+    link_frames(q, rot, off);
+    rnea(ctx->links, m->rotor, rot, off, dq, zero, m->gravity, bias);
     for (i = 0; i < N; i++) rhs[i] = rhs[i] - bias[i];
-    crba(ctx->links, m->rotor, rot, mass);
+    crba(ctx->links, m->rotor, rot, off, mass);
     if (solve_spd(mass, rhs, dx + N)) ctx->failed = 1;
     for (i = 0; i < N; i++) dx[i] = dq[i];
 }
 
 /* Elfin3Arm._derivative_drive(t, x) */
-static void elfin3_rhs_drive(const void *context, double t, const double *x, double *dx)
+static void arm_rhs_drive(const void *context, double t, const double *x, double *dx)
 {
-    elfin3_rhs_ctx *ctx = (elfin3_rhs_ctx *)context;
+    arm_rhs_ctx *ctx = (arm_rhs_ctx *)context;
     const plant_model *m = ctx->m;
     const plant_drive *d = &m->drive;
-    static const double zero[N] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    static const double zero[N];
     const double *q = x, *dq = x + N;
-    double rhs[N], bias[N], rot[N][9], mass[N][N], ddq[N];
+    double rhs[N], bias[N], rot[N][9], off[N][3], mass[N][N], ddq[N];
     int i;
 
     (void)t;
@@ -387,10 +445,10 @@ static void elfin3_rhs_drive(const void *context, double t, const double *x, dou
             rhs[i] = drive + ctx->ext[i] - fric;
         }
     }
-    link_rotations(q, rot);
-    rnea(ctx->links, m->rotor, rot, dq, zero, m->gravity, bias);
+    link_frames(q, rot, off);
+    rnea(ctx->links, m->rotor, rot, off, dq, zero, m->gravity, bias);
     for (i = 0; i < N; i++) rhs[i] = rhs[i] - bias[i];
-    crba(ctx->links, m->rotor, rot, mass);
+    crba(ctx->links, m->rotor, rot, off, mass);
     if (solve_spd(mass, rhs, ddq)) ctx->failed = 1;
     for (i = 0; i < N; i++) {
         dx[i] = dq[i];
@@ -416,7 +474,6 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
     static const int fr[6][N] = {PLANT_P_FRICTION_STICTION, PLANT_P_FRICTION_STRIBECK_FAST,
                                  PLANT_P_FRICTION_STRIBECK_SLOW, PLANT_P_FRICTION_COULOMB,
                                  PLANT_P_FRICTION_COULOMB_RATE, PLANT_P_FRICTION_VISCOUS};
-    static const double tool[3] = {0.0, 0.0, ELFIN3_TOOL_OFFSET_Z};
     char a[40], b[40];
     double flag = p[P_QUANTISE_ENCODER];
     int i, k;
@@ -427,12 +484,14 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
         return 1;
     }
     /* Elfin3Params.__post_init__, in its order, beyond plant_models.fmi.limits */
+#if ARM_EFFORT_FINITE
     for (i = 0; i < N; i++) {
         if (!isfinite(p[effort[i]])) {
             snprintf(msg, size, "effort_limit[%d] = %s: must be finite", i + 1, plant_repr(p[effort[i]], a, sizeof a));
             return 1;
         }
     }
+#endif
     for (i = 0; i < N; i++) {
         double s = p[fr[0][i]], fast = p[fr[1][i]], slow = p[fr[2][i]];
         if (s > 0.0 && fast < slow) {
@@ -454,8 +513,8 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
     m->gravity = p[P_GRAVITY];
     m->max_substep = p[P_MAX_SUBSTEP];
     /* Elfin3Arm.__init__ */
-    add_point_mass(LINKS[N - 1], p[P_PAYLOAD_MASS], tool, m->last_before);
-    if (m->has_step) add_point_mass(LINKS[N - 1], p[P_PAYLOAD_MASS_AFTER], tool, m->last_after);
+    add_point_mass(LINKS[N - 1], p[P_PAYLOAD_MASS], TOOL, m->last_before);
+    if (m->has_step) add_point_mass(LINKS[N - 1], p[P_PAYLOAD_MASS_AFTER], TOOL, m->last_after);
     for (i = 0; i < N; i++) {
         m->rotor[i] = GEAR[i] * GEAR[i] * p[rotor[i]];
         for (k = 0; k < 6; k++) m->friction[i][k] = p[fr[k][i]];
@@ -494,12 +553,12 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
     m->memory = m->drive.memory ? (m->drive.any_elastic ? 4 * N : 2 * N) : -1;
     m->nx = m->memory >= 0 ? m->memory + N : m->motor >= 0 ? 4 * N : 2 * N;
     if (m->motor >= 0) {        /* theta0 = q0 + G(q0) / K (Elfin3Arm.gravity_torque) */
-        static const double zero[N] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+        static const double zero[N];
         const double *links[N];
-        double rot[N][9], g[N];
+        double rot[N][9], off[N][3], g[N];
         chain_links(m, links);
-        link_rotations(m->x, rot);
-        rnea(links, m->rotor, rot, zero, zero, m->gravity, g);
+        link_frames(m->x, rot, off);
+        rnea(links, m->rotor, rot, off, zero, zero, m->gravity, g);
         for (i = 0; i < N; i++) {
             m->x[2 * N + i] = m->drive.elastic[i] ? m->x[i] + g[i] / m->drive.k[i] : m->x[i];
             m->x[3 * N + i] = m->x[N + i];
@@ -514,10 +573,10 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
     }
     if (m->drive.any_elastic || m->drive.law == 1) {   /* Elfin3Arm._inverse_mass_diagonal, substep_problem */
         const double *links[N];
-        double rot[N][9], mass[N][N], minv[N];
+        double rot[N][9], off[N][3], mass[N][N], minv[N];
         chain_links(m, links);
-        link_rotations(m->x, rot);
-        crba(links, m->rotor, rot, mass);
+        link_frames(m->x, rot, off);
+        crba(links, m->rotor, rot, off, mass);
         for (i = 0; i < N; i++) {
             double e[N], col[N];
             int j;
@@ -530,7 +589,7 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
     return 0;
 }
 
-/* Elfin3Arm.forward_kinematics(q) over Elfin3Arm.link_poses(q): kernels.matmul3 sums from 0 as Python's
+/* The tool point (Elfin3Arm.forward_kinematics(q) over Elfin3Arm.link_poses(q)): kernels.matmul3 sums from 0 as Python's
  * sum() does (Python 3.12 and later sum floats with compensation: there x, y, z agree to rounding). */
 static void matmul3(const double a[3][3], const double b[3][3], double out[3][3])
 {
@@ -555,6 +614,12 @@ static void tool_position(const double *q, double *p)
             offset[r] = rot[r][0] * OFFSETS[i][0] + rot[r][1] * OFFSETS[i][1] + rot[r][2] * OFFSETS[i][2];
         }
         for (r = 0; r < 3; r++) origin[r] = origin[r] + offset[r];
+        if (PRISMATIC[i]) {     /* slide along the new z */
+            matmul3((const double (*)[3])rot, (const double (*)[3])fixed, tmp);
+            memcpy(rot, tmp, sizeof rot);
+            for (r = 0; r < 3; r++) origin[r] = origin[r] + rot[r][2] * q[i];
+            continue;
+        }
         rz[0][0] = c;
         rz[0][1] = -s;
         rz[0][2] = 0.0;
@@ -567,8 +632,43 @@ static void tool_position(const double *q, double *p)
         matmul3((const double (*)[3])rot, (const double (*)[3])fixed, tmp);
         matmul3((const double (*)[3])tmp, (const double (*)[3])rz, rot);
     }
-    for (r = 0; r < 3; r++)
-        p[r] = origin[r] + (rot[r][0] * 0.0 + rot[r][1] * 0.0 + rot[r][2] * ELFIN3_TOOL_OFFSET_Z);
+    for (r = 0; r < 3; r++) p[r] = origin[r] + (rot[r][0] * TOOL[0] + rot[r][1] * TOOL[1] + rot[r][2] * TOOL[2]);
+}
+
+/* The engine's dynamics for arm_probe.c (tests and benchmarks; hidden in an FMU). */
+const double *const ARM_LINK_TABLE[ARM_JOINTS] = ARM_LINK_POINTERS;
+
+void arm_mass_matrix(const double *const links[N], const double *rotor, const double *q, double mass[N][N])
+{
+    double rot[N][9], off[N][3];
+    link_frames(q, rot, off);
+    crba(links, rotor, rot, off, mass);
+}
+
+void arm_bias(const double *const links[N], const double *rotor, const double *q, const double *dq,
+              const double *ddq, double gravity, double *tau)
+{
+    double rot[N][9], off[N][3];
+    link_frames(q, rot, off);
+    rnea(links, rotor, rot, off, dq, ddq, gravity, tau);
+}
+
+int arm_forward_dynamics(const double *const links[N], const double *rotor, const double *q, const double *dq,
+                         const double *tau, double gravity, double *ddq)
+{
+    static const double zero[N];
+    double rot[N][9], off[N][3], bias[N], rhs[N], mass[N][N];
+    int i;
+    link_frames(q, rot, off);
+    rnea(links, rotor, rot, off, dq, zero, gravity, bias);
+    for (i = 0; i < N; i++) rhs[i] = tau[i] - bias[i];
+    crba(links, rotor, rot, off, mass);
+    return solve_spd(mass, rhs, ddq);
+}
+
+void arm_tool_position(const double *q, double *p)
+{
+    tool_position(q, p);
 }
 
 /* Elfin3Slave._publish: q as the encoders report it (Elfin3Arm.measured_q), dq, the tool point. */
@@ -594,9 +694,9 @@ void plant_model_publish(const plant_model *m, double *y)
 int plant_model_step(plant_model *m, const double *u, double dt, char *msg, size_t size)
 {
     static const int tau[N] = PLANT_U_TAU, tau_ext[N] = PLANT_U_TAU_EXT;
-    elfin3_rhs_ctx ctx;
-    plant_rhs rhs = m->drive.dynamics ? elfin3_rhs_drive : elfin3_rhs;
-    double x[ELFIN3_MAX_STATES], t0 = m->t, t_end = t0 + dt, t_split = m->step_time, total;
+    arm_rhs_ctx ctx;
+    plant_rhs rhs = m->drive.dynamics ? arm_rhs_drive : arm_rhs;
+    double x[ARM_MAX_STATES], t0 = m->t, t_end = t0 + dt, t_split = m->step_time, total;
     char a[40], b[40], c[40];
     int i, diverged;
 
@@ -612,7 +712,7 @@ int plant_model_step(plant_model *m, const double *u, double dt, char *msg, size
     ctx.m = m;
     ctx.failed = 0;
     memcpy(x, m->x, sizeof x);
-    if (m->has_step && t0 + ELFIN3_PAYLOAD_TIME_TOL < t_split && t_split < t_end - ELFIN3_PAYLOAD_TIME_TOL) {
+    if (m->has_step && t0 + ARM_PAYLOAD_TIME_TOL < t_split && t_split < t_end - ARM_PAYLOAD_TIME_TOL) {
         chain_links(m, ctx.links);
         plant_rk4_integrate(rhs, &ctx, t0, x, m->nx, t_split - t0, m->max_substep);
         m->after = payload_after_at(m, t_split);
@@ -627,7 +727,7 @@ int plant_model_step(plant_model *m, const double *u, double dt, char *msg, size
     diverged = ctx.failed || !isfinite(total);
     if (diverged) {
         m->after = payload_after_at(m, t0);
-        snprintf(msg, size, "Elfin3Arm.step: the state became non-finite between t = %s and %s s; max_substep = %s "
+        snprintf(msg, size, ARM_CLASS ".step: the state became non-finite between t = %s and %s s; max_substep = %s "
                  "s is too large for this motion (state left at t = %s)", plant_repr(t0, a, sizeof a),
                  plant_repr(t_end, b, sizeof b), plant_repr(m->max_substep, c, sizeof c), a);
         return 1;
