@@ -377,7 +377,26 @@ def cmd_margin(args) -> int:
     return 0
 
 
+def cmd_plant(args) -> int:
+    from plant_models.arms.make import make_plant_fmus, parse_joint_list, parse_tool_point
+
+    for path in make_plant_fmus(args.urdf, args.out, base=args.base, tip=args.tip, joints=parse_joint_list(args.joints),
+                                tool_point=parse_tool_point(args.tool_point), name=args.name,
+                                progress=lambda k, n, name: _log(f"[{k}/{n}] {name}.fmu")):
+        print(path)
+    return 0
+
+
 def cmd_bench(args) -> int:
+    if args.plant:
+        from .bench_plant import bench_plant
+
+        from .fmi.loops import checked_fmu
+
+        for fmu in args.plant:
+            checked_fmu(fmu)
+        bench_plant(args.plant)
+        return 0
     if args.sweep is not None:
         from .sweep.bench import main as bench_sweep
 
@@ -553,6 +572,19 @@ def build_parser() -> argparse.ArgumentParser:
                                                          "name)")
     p.set_defaults(func=cmd_margin)
 
+    p = sub.add_parser("plant", help="a plant FMU (FMI 2 and FMI 3, native, no run-time dependency) of any serial arm "
+                                     "from its URDF file, over the one rigid-body engine")
+    p.add_argument("--urdf", required=True, metavar="ARM.urdf", help="the robot description")
+    p.add_argument("--base", metavar="LINK", help="the chain's base link (default: the file's root link)")
+    p.add_argument("--tip", metavar="LINK", help="the chain's tip link (default: the end of the only chain of "
+                                                 "moving joints)")
+    p.add_argument("--joints", metavar="a,b,...", help="the joints that move (default: every joint from base to tip; "
+                                                       "the others are locked at 0)")
+    p.add_argument("--tool-point", metavar="x,y,z", help="the tool point in the tip link's frame (m, default its origin)")
+    p.add_argument("--name", help="the FMUs' name: NAME_fmi2.fmu, NAME_fmi3.fmu (default: from the robot's name)")
+    p.add_argument("--out", default="dist/fmus", help="output folder (default dist/fmus)")
+    p.set_defaults(func=cmd_plant)
+
     p = sub.add_parser("bench", help="benchmarks: controller step cost and closed-loop wall times")
     p.add_argument("--fmu", action="store_true", help="also the closed loop through FMUs")
     p.add_argument("--fmu-dir", **fmu_dir)
@@ -562,6 +594,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--native", action="store_true",
                    help="only the native FMUs: doStep in a C host, the FMI call floor, the closed loops in our "
                         "master, libcosim, a C host and with the Python FMUs, the Elfin3 Case 3 loop")
+    p.add_argument("--plant", nargs="+", metavar="FMU", help="only these plant FMUs (FMI 2): us per doStep at 1 ms in "
+                                                             "the C host, and per dynamics call for an arm over the engine")
     p.add_argument("--sweep", type=int, nargs="?", const=300, default=None, metavar="RUNS",
                    help="only pcvg sweep on 1 and 2 workers: wall time, runs/s, speed-up (default 300 runs of 10 s)")
     p.set_defaults(func=cmd_bench)
