@@ -12,8 +12,9 @@ from ``base`` to ``tip`` and brings it to the engine's conventions:
 * a joint's axis ``a`` is turned onto its local z: its engine frame is ``origin`` then ``R_rpy Ra`` with
   ``Ra e_z = a`` (identity when ``a = z``, an exact signed permutation when ``a`` is +-x, +-y or -z), and
   everything fixed to its child link is re-expressed through ``Ra^T``;
-* angles within ``ROUNDED_ANGLE_TOL`` (1e-4 rad) of a multiple of pi/2 are read as that multiple
-  (:func:`plant_models.elfin3.params.snap_quarter_turn`), so that the fixed rotations stay exact;
+* angles within ``SNAP_TOL`` (1e-9 rad: what writing pi/2 with ten digits, 1.570796327, leaves) of a multiple
+  of pi/2 are read as that multiple, so that the fixed rotations stay exact; a coarser rounding (1.5708) is
+  taken as written, as pinocchio takes it;
 * inertias are checked as the Elfin3's are (:func:`plant_models.elfin3.params._check_inertia`) and summed
   about each moving frame's origin (parallel-axis theorem).
 
@@ -31,7 +32,16 @@ from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 from ..elfin3.kernels import inertia_about_origin, matmul3, matvec3, rpy_matrix
-from ..elfin3.params import ROUNDED_ANGLE_TOL, _check_inertia, snap_quarter_turn
+from ..elfin3.params import QUARTER_TURN, _check_inertia
+
+#: An rpy angle this close (rad) to a multiple of pi/2 is read as that multiple.
+SNAP_TOL = 1.0e-9
+
+
+def snap_quarter_turn(angle: float) -> float:
+    """``angle``, or the multiple of pi/2 within :data:`SNAP_TOL` of it."""
+    turns = round(angle / QUARTER_TURN)
+    return turns * QUARTER_TURN if abs(angle - turns * QUARTER_TURN) <= SNAP_TOL else angle
 from .description import DEFAULT_COULOMB_RATE, PRISMATIC, REVOLUTE, ArmDescription
 
 __all__ = ["UrdfError", "read_urdf", "JOINT_KINDS", "MOVING_KINDS"]
@@ -580,7 +590,7 @@ def read_urdf(path, *, base: str | None = None, tip: str | None = None, joints: 
         if framed:
             notes.append(f"massless (mass 0 and zero inertia, read as a frame): {', '.join(framed)}")
     if reader.snapped:
-        notes.append(f"rpy within {ROUNDED_ANGLE_TOL:g} rad of a multiple of pi/2 read as that multiple: "
+        notes.append(f"rpy within {SNAP_TOL:g} rad of a multiple of pi/2 read as that multiple: "
                      f"{_short_list(reader.snapped)}")
     equal = [j.name for j in moving if j.limits_equal]
     if equal:

@@ -16,6 +16,7 @@ from its parameter class and kernels, written as ``repr`` of the floats (exact).
 """
 from __future__ import annotations
 
+import dataclasses
 import html
 import importlib
 import itertools
@@ -174,6 +175,14 @@ def _placeholder_description(members, shape) -> str:
     from ..fmi.base import ordinal
 
     first = members[0].description
+    names = None
+    if len(shape) == 1:     # "joint 1 (shoulder_pan_joint)": the joints' names move into a list at the end
+        found = [re.search(rf"joint {m.indices[0]} \(([^()]*)\)", m.description) for m in members]
+        if all(found):
+            names = [f.group(1) for f in found]
+            first = first.replace(f" ({names[0]})", "", 1)
+            members = [dataclasses.replace(m, description=m.description.replace(f" ({n})", "", 1))
+                       for m, n in zip(members, names)]
     template = first.replace("joint 1", "joint i") if shape else first
     if len(shape) == 2:
         template = template.replace("1st", "k-th")
@@ -183,6 +192,8 @@ def _placeholder_description(members, shape) -> str:
             expected = expected.replace("k-th", ordinal(m.indices[1]))
         if expected != m.description:
             raise ValueError(f"{m.name}: description {m.description!r} does not follow {template!r}")
+    if names is not None:
+        template += "; joints i = 1.." + str(len(names)) + ": " + ", ".join(names)
     return template + (" (element [i, k])" if len(shape) == 2 else "")
 
 
