@@ -170,7 +170,8 @@ def main(argv=None) -> int:
     if pins:
         head += f" | {'ABA':>7} {'RK4':>8} {'ABA lib':>7} {'RK4 lib':>8} | {'FD/ABA':>6} {'RK4/RK4':>7}"
     print(f"ns per call, median of {a.batches} batches x {a.calls} calls on {a.states} random states; "
-          "left: the engine (C, the FMUs' flags)" + ("; right: pinocchio (pin_bench, same arm as URDF)" if pins else ""))
+          "left: the engine (C, the FMUs' flags)"
+          + ("; right: pinocchio (pin_bench, the same arm as a URDF)" if pins else ""))
     print(head)
     print("-" * len(head))
     for r in rows:

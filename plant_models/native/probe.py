@@ -286,9 +286,9 @@ def _rpy(rows) -> tuple[float, float, float]:
 def arm_urdf(arm) -> str:
     """``arm`` (an :class:`~plant_models.arms.ArmDescription`) as a URDF text: one link per moving joint with
     its inertia at its centre of mass, each joint along its frame's z; the tool point is the fixed link
-    ``tool``.  Every joint is ``revolute`` or ``prismatic`` (a joint with no position limits gets +-1e3: a URDF
-    revolute joint needs limits, and a ``continuous`` one would be an angle as (cos, sin) in pinocchio); the
-    rotations pass through roll-pitch-yaw (a rounding off the description's numbers)."""
+    ``probe_tool_point``.  Every joint is ``revolute`` or ``prismatic`` (a joint with no position limits gets
+    +-1e3: a URDF revolute joint needs limits, and a ``continuous`` one would be an angle as (cos, sin) in
+    pinocchio); the rotations pass through roll-pitch-yaw (a rounding off the description's numbers)."""
     def f(x):
         return repr(float(x))
 
@@ -297,7 +297,7 @@ def arm_urdf(arm) -> str:
 
     base = arm.base_link or "base"
     names = [ln if ln and ln != base else f"link{i + 1}" for i, ln in enumerate(arm.link_names)]
-    lines = [f'<?xml version="1.0"?>', f'<robot name="{arm.name}">', f'  <link name="{base}"/>']
+    lines = ['<?xml version="1.0"?>', f'<robot name="{arm.name}">', f'  <link name="{base}"/>']
     parent = base
     for i in range(arm.n):
         m, hx, hy, hz, ixx, iyy, izz, ixy, ixz, iyz = arm.links[i]
@@ -319,9 +319,9 @@ def arm_urdf(arm) -> str:
                   f'    <origin xyz="{vec(arm.origin_xyz[i])}" rpy="{vec(_rpy(arm.fixed_rows[i]))}"/>',
                   '    <axis xyz="0 0 1"/>', limit, "  </joint>"]
         parent = names[i]
-    lines += ['  <link name="tool"/>', '  <joint name="tool_joint" type="fixed">', f'    <parent link="{parent}"/>',
-              '    <child link="tool"/>', f'    <origin xyz="{vec(arm.tool_point)}" rpy="0 0 0"/>', "  </joint>",
-              "</robot>", ""]
+    lines += ['  <link name="probe_tool_point"/>', '  <joint name="probe_tool_joint" type="fixed">',
+              f'    <parent link="{parent}"/>', '    <child link="probe_tool_point"/>',
+              f'    <origin xyz="{vec(arm.tool_point)}" rpy="0 0 0"/>', "  </joint>", "</robot>", ""]
     return "\n".join(lines)
 
 

@@ -10,9 +10,9 @@ Through its probe library (:class:`plant_models.native.probe.EngineProbe`, the F
   (cos, sin) in pinocchio), the double pendulum (joints about x), the Elfin3 (its description, as a
   pinocchio model built joint by joint) and synthetic chains with prismatic joints first, in the middle and
   last along axes off z (y, (1 1 0)/sqrt 2, -z, ...); a rotor term against pinocchio's armature;
-* the descriptions come from pinocchio's models (probe.arm_from_pinocchio), and from
-  plant_models.arms.urdf.read_urdf when it is there; a description written as a URDF (probe.arm_urdf) reads
-  back to the same tables;
+* the descriptions of the URDF files come from plant_models.arms.urdf.read_urdf, and from pinocchio's models
+  (probe.arm_from_pinocchio, the benchmark's fallback); a description written as a URDF (probe.arm_urdf)
+  reads back to the same tables;
 * the probe's RK4 step against a classical RK4 over ``pin.aba``; no compiler: NativeBuildUnavailable;
 * a closed loop (PD + gravity from pinocchio at every 1 ms step, 2 s) of the UR5's native FMU (FMI 2, fmpy)
   equals pinocchio + RK4 in Python at the FMU's substep (0.5 ms, torque held over the step) within 1e-8 rad.
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import sysconfig
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -86,16 +87,37 @@ def _synthetic_urdf(name) -> str:
     return "\n".join(parts + ["</robot>"])
 
 
-def _case(name):
-    """(pinocchio model, the arm's description, the tool point in pinocchio's last joint frame)."""
+def _read_urdf():
+    try:
+        from plant_models.arms.urdf import read_urdf
+    except ImportError:
+        pytest.skip("plant_models.arms.urdf (read_urdf) is not there yet")
+    return read_urdf
+
+
+def _case(name, source="urdf", folder=None):
+    """(pinocchio model, the arm's description, the tool point in pinocchio's last joint frame).
+
+    ``source``: "urdf", the description read_urdf makes of the file (its tool point TOOL in the tip link, the
+    last moving joint's child, whose frame is pinocchio's last joint frame); "pinocchio", the description of
+    pinocchio's model (probe.arm_from_pinocchio).  The Elfin3: its own description, and pinocchio's model of it
+    built joint by joint."""
+    if name not in URDF_ARMS and name not in SYNTHETIC:
+        arm = elfin3_description()
+        return pinocchio_model(arm), arm, arm.tool_point
     if name in URDF_ARMS:
-        model = _urdf_model(name)
+        model, path = _urdf_model(name), ROBOTS / URDF_ARMS[name][0]
+    else:
+        text = _synthetic_urdf(name)
+        model = pin.buildModelFromXML(text)
+        path = Path(folder or tempfile.mkdtemp(prefix="engine_pinocchio_")) / f"{name}.urdf"
+        path.write_text(text, encoding="utf-8")
+    if source == "pinocchio":
         return model, arm_from_pinocchio(model, name=name, tool_point=TOOL), TOOL
-    if name in SYNTHETIC:
-        model = pin.buildModelFromXML(_synthetic_urdf(name))
-        return model, arm_from_pinocchio(model, name=name, tool_point=TOOL), TOOL
-    arm = elfin3_description()
-    return pinocchio_model(arm), arm, arm.tool_point
+    joints = [model.names[i] for i in range(1, model.njoints)] if name in URDF_ARMS and URDF_ARMS[name][1] else None
+    arm = _read_urdf()(path, joints=joints, tool_point=TOOL, name=name)
+    assert arm.n == model.nv
+    return model, arm, TOOL
 
 
 def _states(arm, seed, count=STATES):
@@ -136,60 +158,35 @@ def _errors(model, arm, tool, probe=None, seed=0):
     return worst
 
 
-ARMS = (*URDF_ARMS, "elfin3", *SYNTHETIC)
+CASES = [*((name, source) for name in (*URDF_ARMS, *SYNTHETIC) for source in ("urdf", "pinocchio")),
+         ("elfin3", "own")]
 
 
-@pytest.mark.parametrize("name", ARMS)
-def test_engine_matches_pinocchio(name):
+@pytest.mark.parametrize("name, source", CASES)
+def test_engine_matches_pinocchio(name, source, tmp_path):
     _skip_without_compiler()
-    model, arm, tool = _case(name)
+    model, arm, tool = _case(name, source, tmp_path)
     if name in SYNTHETIC:
         assert PRISMATIC in arm.joint_types
     worst = _errors(model, arm, tool, seed=sum(map(ord, name)))
-    print(f"{name}: worst relative error over {STATES} states: " + ", ".join(f"{k} {v:.2e}" for k, v in worst.items()))
+    print(f"{name} ({source}): worst relative error over {STATES} states: "
+          + ", ".join(f"{k} {v:.2e}" for k, v in worst.items()))
     for key in ("mass", "bias", "rnea", "aba"):
         assert worst[key] <= TOLERANCE, (name, key, worst)
-    assert worst["tool"] <= 1e-12, (name, worst)
+    # read_urdf reads angles near quarter turns as quarter turns (ur5_robot.urdf's 1.57079632679 is 5e-12 off
+    # pi/2; pinocchio takes the file's numbers): the two models differ by that much
+    assert worst["tool"] <= (1e-10 if source == "urdf" else 1e-12), (name, worst)
 
 
 def test_rotor_term_matches_pinocchio_armature():
     """The rotor term on M's diagonal (the FMU's gear^2 rotor_inertia) is pinocchio's armature."""
     _skip_without_compiler()
-    model, arm, tool = _case("panda")
+    model, arm, tool = _case("panda", "pinocchio")
     rotor = np.linspace(0.05, 0.4, arm.n)
     model.armature = rotor.copy()
     worst = _errors(model, arm, tool, probe=EngineProbe(arm, rotor=rotor), seed=7)
     for key in ("mass", "rnea", "aba"):
         assert worst[key] <= TOLERANCE, (key, worst)
-
-
-def _read_urdf():
-    try:
-        from plant_models.arms.urdf import read_urdf
-    except ImportError:
-        pytest.skip("plant_models.arms.urdf (read_urdf) is not there yet")
-    return read_urdf
-
-
-@pytest.mark.parametrize("name", list(URDF_ARMS))
-def test_read_urdf_arms_match_pinocchio(name):
-    """The descriptions read_urdf makes of the files give pinocchio's joint-space dynamics."""
-    read_urdf = _read_urdf()
-    _skip_without_compiler()
-    path, locked = URDF_ARMS[name]
-    model = _urdf_model(name)
-    joints = [model.names[i] for i in range(1, model.njoints)] if locked else None
-    arm = read_urdf(ROBOTS / path, joints=joints, name=name)
-    assert arm.n == model.nv
-    probe = EngineProbe(arm)
-    data = model.createData()
-    zero = np.zeros(arm.n)
-    for q, dq, _, tau in _states(arm, seed=11, count=30):
-        qp = pinocchio_configuration(model, q)
-        mass = pin.crba(model, data, qp)
-        assert _rel(probe.mass_matrix(q), np.triu(mass) + np.triu(mass, 1).T) <= TOLERANCE
-        assert _rel(probe.bias(q, dq), pin.rnea(model, data, qp, dq, zero)) <= TOLERANCE
-        assert _rel(probe.forward_dynamics(q, dq, tau), pin.aba(model, data, qp, dq, tau)) <= TOLERANCE
 
 
 def test_the_converters_round_trip():
@@ -201,7 +198,7 @@ def test_the_converters_round_trip():
         assert back.joint_types == arm.joint_types
         for key, tol in (("origin_xyz", 1e-15), ("fixed_rows", 1e-15), ("links", 1e-15), ("tool_point", 1e-15)):
             assert np.abs(np.array(getattr(back, key)) - np.array(getattr(arm, key))).max() <= tol, key
-    model, synthetic, _ = _case("prismatic_middle")
+    model, synthetic, _ = _case("prismatic_middle", "pinocchio")
     for model in (pinocchio_model(synthetic), pin.buildModelFromXML(arm_urdf(synthetic))):
         again = arm_from_pinocchio(model)
         assert again.joint_types == synthetic.joint_types
@@ -211,7 +208,7 @@ def test_the_converters_round_trip():
 
 def test_probe_rk4_step_is_classical_rk4():
     _skip_without_compiler()
-    model, arm, _ = _case("ur5")
+    model, arm, _ = _case("ur5", "pinocchio")
     probe = EngineProbe(arm)
     data = model.createData()
     h = 5e-4
@@ -273,7 +270,7 @@ def test_ur5_fmu_closed_loop_matches_pinocchio_rk4(tmp_path, payload):
 
     from plant_models.native.build import build_native_plant
 
-    model, arm, tool = _case("ur5")
+    model, arm, tool = _case("ur5")           # read_urdf's description of ur5_robot.urdf
     n = arm.n
     if payload:
         model = model.copy()
