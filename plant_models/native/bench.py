@@ -89,6 +89,33 @@ def engine_speed(arm, batches: int = 11, calls: int = 20000, states: int = 1000,
     return result
 
 
+def fmu_dynamics_speed(fmu, work, batches: int = 5, calls: int = 5000) -> dict:
+    """ns per forward-dynamics call and per RK4 step of a native plant FMU's engine, compiled from the FMU's own
+    ``sources/`` (its generated tables) into ``work``; {} if the FMU is not an arm over the engine."""
+    import types
+    import zipfile
+
+    from .probe import EngineProbe, fmu_probe_library
+
+    work = Path(work)
+    with zipfile.ZipFile(fmu) as zf:
+        members = [m for m in zf.namelist() if m.startswith("sources/") and not m.endswith("/")]
+        if not members:
+            return {}
+        zf.extractall(work / "fmu", members)
+    library = fmu_probe_library(work / "fmu" / "sources", work / "probe")
+    if library is None:
+        return {}
+    import ctypes
+
+    n = ctypes.CDLL(str(library)).arm_probe_joints()
+    arm = types.SimpleNamespace(name=Path(fmu).stem, n=n, gravity=9.81, joint_types=("revolute",) * n,
+                                lower=(-math.pi,) * n, upper=(math.pi,) * n, velocity_limit=(math.inf,) * n)
+    probe = EngineProbe(arm, library=library)
+    result = engine_speed(arm, batches=batches, calls=calls, states=200, probe=probe)
+    return {"fd_ns": result["fd_ns"], "rk4_ns": result["rk4_ns"]}
+
+
 def _robots_dir() -> Path:
     import sysconfig
 

@@ -34,7 +34,7 @@ import numpy as np
 from .build import CFLAGS, FRAMEWORK_HEADERS, FRAMEWORK_SOURCES, NATIVE_DIR, PLANT_DIR, NativeBuildUnavailable, \
     _compile, find_compiler
 
-__all__ = ["EngineProbe", "probe_library", "cache_dir", "arm_urdf", "arm_from_pinocchio", "pinocchio_model",
+__all__ = ["EngineProbe", "probe_library", "fmu_probe_library", "cache_dir", "arm_urdf", "arm_from_pinocchio", "pinocchio_model",
            "pinocchio_configuration", "PROBE_SOURCES"]
 
 #: The C sources of the probe library: the engine, the framework it links against, the exporter.
@@ -113,6 +113,21 @@ def probe_library(arm, directory=None) -> Path:
     return path
 
 
+def fmu_probe_library(sources, directory) -> Path | None:
+    """The probe library compiled from a native plant FMU's own ``sources/`` folder (its generated
+    ``plant_config.h`` and engine) into ``directory``; None if the FMU is not an arm over the engine."""
+    sources, directory = Path(sources), Path(directory)
+    if not (sources / "arm.c").is_file() or not (sources / "plant_config.h").is_file():
+        return None
+    directory.mkdir(parents=True, exist_ok=True)
+    src = directory / "src"
+    shutil.copytree(sources, src, dirs_exist_ok=True)
+    shutil.copyfile(NATIVE_DIR / "arm_probe.c", src / "arm_probe.c")
+    path = directory / f"probe{_suffix()}"
+    _compile(find_compiler(), [src / f for f in PROBE_SOURCES], path, [src])
+    return path
+
+
 def _vector(x, n: int, what: str) -> np.ndarray:
     a = np.ascontiguousarray(x, dtype=float)
     if a.shape != (n,):
@@ -147,12 +162,12 @@ class EngineProbe:
     Vectors are per joint, base to tip (numpy arrays of shape ``(n,)``; the results are new arrays).
     """
 
-    def __init__(self, arm, rotor=None, gravity: float | None = None, directory=None):
+    def __init__(self, arm, rotor=None, gravity: float | None = None, directory=None, library=None):
         self.arm = arm
         self.n = n = arm.n
         self.gravity = float(arm.gravity if gravity is None else gravity)
         self.rotor = _vector(np.zeros(n) if rotor is None else rotor, n, "rotor")
-        self.path = probe_library(arm, directory)
+        self.path = Path(library) if library is not None else probe_library(arm, directory)
         lib = self._lib = ctypes.CDLL(str(self.path))
         signatures = {
             "arm_probe_joints": (c_int, []),
