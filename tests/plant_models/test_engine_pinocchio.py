@@ -342,3 +342,25 @@ def test_ur5_fmu_closed_loop_matches_pinocchio_rk4(tmp_path, payload):
     assert np.abs(q - q_ref).max() < 0.05         # the loop did move the arm to the reference
     assert worst <= 1e-8
     assert worst_tool <= 1e-8
+
+
+def test_the_two_link_urdf_is_the_paper_arm_of_the_closed_form_model():
+    """plant_models/data/two_link.urdf over the engine gives TwoLinkArm's M, C dq and G (its closed form)."""
+    from pathlib import Path
+
+    from plant_models.arms.urdf import read_urdf
+    from plant_models.native.probe import EngineProbe
+    from plant_models.two_link import TwoLinkArm, TwoLinkParams
+
+    arm = read_urdf(Path(__file__).resolve().parents[2] / "plant_models" / "data" / "two_link.urdf")
+    ref = TwoLinkArm(TwoLinkParams())
+    probe = EngineProbe(arm, gravity=ref.params.gravity)
+    rng = np.random.default_rng(7)
+    worst = 0.0
+    for _ in range(100):
+        q, dq = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-3, 3, 2)
+        m = np.array(ref.mass_matrix(q))
+        bias = np.array(ref.coriolis(q, dq)) + np.array(ref.gravity_torque(q))
+        worst = max(worst, np.abs(probe.mass_matrix(q) - m).max() / np.abs(m).max(),
+                    np.abs(probe.bias(q, dq) - bias).max() / max(np.abs(bias).max(), 1.0))
+    assert worst < 1e-12, worst
