@@ -21,7 +21,7 @@ from ..arms.description import ArmDescription
 from ..drive import DriveParams, stribeck_defaults
 from .base import PlantSlave
 from .drive_params import drive_parameters, drive_values
-from .units import ELFIN3_UNITS
+from .units import ARM_UNITS, PRISMATIC_UNIT
 
 __all__ = ["ArmSlave", "SCALAR_PARAMETERS", "PER_JOINT_PARAMETERS", "FRICTION_NAMES", "arm_slave_class"]
 
@@ -55,13 +55,17 @@ class ArmSlave(PlantSlave):
     author = "plant_models"
     license = "MIT"
     version = "0.1.0"
-    UNITS = ELFIN3_UNITS
+    UNITS = ARM_UNITS
     #: the arm (set by a subclass)
     ARM: ArmDescription = None
     #: the start pose (default: the description's q0)
     DEFAULT_Q0: tuple = None
     #: "joint {i}" -> the label in descriptions; the source's joint name is added in parentheses
     NAME_JOINTS = True
+
+    def _unit(self, i: int, unit: str) -> str:
+        """The unit of joint ``i``'s variable: a prismatic joint's lengths and forces instead of angles and torques."""
+        return PRISMATIC_UNIT.get(unit, unit) if self.ARM.joint_types[i - 1] == "prismatic" else unit
 
     def _label(self, i: int) -> str:
         name = self.ARM.joint_names[i - 1]
@@ -81,7 +85,7 @@ class ArmSlave(PlantSlave):
         for name, unit, desc, rule in PER_JOINT_PARAMETERS:
             for i in range(n):
                 self.p[f"{name}[{i + 1}]"] = float(per_joint[name][i])
-                table[f"{name}[{i + 1}]"] = (unit, desc.format(i=self._label(i + 1)), rule)
+                table[f"{name}[{i + 1}]"] = (self._unit(i + 1, unit), desc.format(i=self._label(i + 1)), rule)
         drive_table = drive_parameters(n, motor_inertia=False)
         self.u = {"tau": [0.0] * n, "tau_ext": [0.0] * n}
         self.y = {"q": list(q0), "dq": [0.0] * n, "tool": [0.0, 0.0, 0.0], "q_link": list(q0)}
@@ -92,7 +96,7 @@ class ArmSlave(PlantSlave):
         for name, desc in (("tau", "commanded joint torque (clipped at effort_limit)"),
                            ("tau_ext", "external disturbance torque")):
             for i in range(n):
-                self._add(f"{name}[{i + 1}]", Fmi2Causality.input, Fmi2Variability.continuous, "N.m",
+                self._add(f"{name}[{i + 1}]", Fmi2Causality.input, Fmi2Variability.continuous, self._unit(i + 1, "N.m"),
                           f"{desc}, {self._label(i + 1)}", getter=(lambda s=self.u[name], i=i: s[i]),
                           setter=self._item_setter(self.u[name], i), start=0.0)
         for name, unit, desc in (("q", "rad", "measured joint position (quantised if quantise_encoder = 1)"),
@@ -102,22 +106,25 @@ class ArmSlave(PlantSlave):
                         + ["gravity", "payload_mass", f"gear_stiffness[{i + 1}]", "encoder_side",
                            f"encoder_noise[{i + 1}]", "noise_seed", "measurement_latency"]
                         if name == "q" else [f"dq0[{i + 1}]", "measurement_latency"])
-                self._add(f"{name}[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, unit,
-                          f"{desc}, {self._label(i + 1)}", getter=(lambda s=self.y[name], i=i: s[i]), deps=[],
+                self._add(f"{name}[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous,
+                          self._unit(i + 1, unit), f"{desc}, {self._label(i + 1)}",
+                          getter=(lambda s=self.y[name], i=i: s[i]), deps=[],
                           init_deps=init)
         for k, axis in enumerate("xyz"):
             self._add(axis, Fmi2Causality.output, Fmi2Variability.continuous, "m",
                       f"tool point {axis} in the base frame", getter=(lambda k=k: self.y["tool"][k]), deps=[],
                       init_deps=[f"q0[{i + 1}]" for i in range(n)])
         for i in range(n):
-            self._add(f"q_link[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, "rad",
+            self._add(f"q_link[{i + 1}]", Fmi2Causality.output, Fmi2Variability.continuous, self._unit(i + 1, "rad"),
                       f"true link position (no encoder noise, quantisation, latency or motor side), "
                       f"{self._label(i + 1)}", getter=(lambda i=i: self.y["q_link"][i]), deps=[],
                       init_deps=[f"q0[{i + 1}]"])
         drive = DriveParams(n, **stribeck_defaults(arm.friction))
         for key, value in drive_values(drive, motor_inertia=False).items():
             self.p[key] = value
-            self._add_parameter(key, *drive_table[key])
+            unit, desc, rule = drive_table[key]
+            index = key.partition("[")[2].rstrip("]")
+            self._add_parameter(key, self._unit(int(index), unit) if index.isdigit() else unit, desc, rule)
 
     def _joint(self, name):
         return [self.p[f"{name}[{i + 1}]"] for i in range(self.n)]

@@ -20,6 +20,7 @@ from ..elfin3.params import N_JOINTS, Elfin3Params
 from ..friction import JointFriction
 from .arm import FRICTION_NAMES, ArmSlave
 from .drive_params import drive_from
+from .units import ELFIN3_UNITS
 
 __all__ = ["Elfin3Slave", "DEFAULT_Q0"]
 
@@ -35,6 +36,7 @@ class Elfin3Slave(ArmSlave):
                    "inertia through the gear, Stribeck friction, payload at the tool, encoder quantisation")
     ARM = elfin3_description()
     DEFAULT_Q0 = DEFAULT_Q0
+    UNITS = ELFIN3_UNITS
 
     def _params(self) -> Elfin3Params:
         p = self.p

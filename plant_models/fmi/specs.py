@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .units import ELFIN3_UNITS, TWO_LINK_UNITS
+from .units import ARM_UNITS, ELFIN3_UNITS, TWO_LINK_UNITS
 
 __all__ = ["PlantFmuSpec", "PLANTS", "arm_spec"]
 
@@ -133,7 +133,7 @@ def arm_spec(arm) -> PlantFmuSpec:
     no pythonfmu twin, so nothing is bundled."""
     joints = ", ".join(f"{name} ({kind})" for name, kind in zip(arm.joint_names, arm.joint_types))
     return PlantFmuSpec(
-        name=arm.name, model_identifier=arm.name, slave="", modules=(), data_files=(), units=ELFIN3_UNITS,
+        name=arm.name, model_identifier=arm.name, slave="", modules=(), data_files=(), units=ARM_UNITS,
         title=f"{arm.name}: a {arm.n}-joint arm plant",
         summary=f"The serial arm of {arm.source} as an FMI co-simulation FMU (plant_models, the one rigid-body "
                 "engine): inputs tau, tau_ext; outputs q, dq, the tool point x, y, z and q_link.",

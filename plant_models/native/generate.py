@@ -217,13 +217,19 @@ def fmi_variables(table, fmi_version: int = 2) -> list[FmiVariable]:
         shape = tuple(max(m.indices[d] for m in members) for d in range(dims.pop()))
         if [m.indices for m in members] != list(itertools.product(*(range(1, n + 1) for n in shape))):
             raise ValueError(f"{base}: the indices of its elements do not fill a {shape} array")
-        for attr in ("causality", "variability", "unit"):
+        for attr in ("causality", "variability"):
             if len({getattr(m, attr) for m in members}) != 1:
                 raise ValueError(f"{base}: its elements differ in {attr}")
         first = members[0]
         description = _placeholder_description(members, shape) if shape else first.description
+        unit = first.unit
+        if len({m.unit for m in members}) != 1:     # an arm with revolute and prismatic joints: one unit per element
+            if len(shape) != 1:
+                raise ValueError(f"{base}: its elements differ in unit")
+            unit = None
+            description += "; units per element: " + ", ".join(m.unit for m in members)
         out.append(FmiVariable(base if shape else first.name, len(out), first.causality, first.variability,
-                               description, first.unit, tuple(members), shape).check())
+                               description, unit, tuple(members), shape).check())
     return out
 
 
