@@ -1,5 +1,5 @@
-/* arm.h: the one rigid-body engine's arm (arm.c) as plain data: any serial chain of revolute and prismatic
- * joints described by plant_models.arms.ArmDescription.
+/* arm.h: the arm plant (arm.c, over the engine arm_engine.c) as plain data: any serial chain of revolute and
+ * prismatic joints described by plant_models.arms.ArmDescription.
  *
  * The chain's fixed figures (joint frames, link inertias about the link origins, joint types, gear ratios,
  * encoder resolution, tool point) are the generated constants ARM_* of plant_config.h; what depends on the
@@ -7,6 +7,7 @@
 #ifndef ARM_H
 #define ARM_H
 
+#include "arm_engine.h"
 #include "plant_drive.h"
 
 #define ARM_STATES (2 * ARM_JOINTS)
@@ -31,16 +32,5 @@ typedef struct {
     plant_channel channel;
     int after;                           /* 1: the payload after the step is in force */
 } plant_model;
-
-/* The dynamics of the chain at (q, dq) with the payload in force: for arm_probe.c (tests and benchmarks)
- * and the model itself.  `links` are the chain's links (the last one with the payload). */
-void arm_mass_matrix(const double *const links[ARM_JOINTS], const double *rotor, const double *q,
-                     double mass[ARM_JOINTS][ARM_JOINTS]);
-void arm_bias(const double *const links[ARM_JOINTS], const double *rotor, const double *q, const double *dq,
-              const double *ddq, double gravity, double *tau);
-int arm_forward_dynamics(const double *const links[ARM_JOINTS], const double *rotor, const double *q,
-                         const double *dq, const double *tau, double gravity, double *ddq);
-void arm_tool_position(const double *q, double *p);
-extern const double *const ARM_LINK_TABLE[ARM_JOINTS];
 
 #endif

@@ -42,6 +42,8 @@ ENTRY_POINTS = {2: "plant_fmi2.c", 3: "plant_fmi3.c"}
 FMI_HEADERS = {2: "fmi2Functions.h", 3: "fmi3Functions.h"}
 #: The Python files whose text shapes the FMU besides the plant's own modules.
 GENERATOR_FILES = ("native/generate.py", "native/build.py")
+#: The two-link plant's chain, for the engine (its link figures are the FMU's parameters).
+TWO_LINK_CHAIN = "data/two_link.urdf"
 #: The modules that make an arm's variables (an arm over the engine has no pythonfmu twin).
 ARM_MODULES = ("arms/description.py", "fmi/arm.py", "fmi/base.py", "fmi/limits.py", "fmi/units.py",
                "fmi/drive_params.py", "drive.py", "drive_presets.py")
@@ -130,7 +132,7 @@ def _platform(fmi_version: int = 2) -> tuple[str, str]:
 def _c_files(name, fmi_version: int) -> tuple[list[str], list[str]]:
     """(C sources, headers) in plant_models/native/ that the FMU of ``name`` (or of an ArmDescription) is
     compiled from."""
-    from .generate import ENGINE, NATIVE_MODELS
+    from .generate import ENGINE, ENGINE_HEADERS, ENGINE_SOURCES, NATIVE_MODELS
 
     try:
         model = ENGINE if _is_arm(name) else NATIVE_MODELS[name]
@@ -140,7 +142,9 @@ def _c_files(name, fmi_version: int) -> tuple[list[str], list[str]]:
         entry = ENTRY_POINTS[fmi_version]
     except KeyError:
         raise ValueError(f"fmi_version = {fmi_version!r}: choose from {sorted(ENTRY_POINTS)}") from None
-    return [*FRAMEWORK_SOURCES, entry, model.source], [*FRAMEWORK_HEADERS, model.header]
+    # every plant model is a contract over the one engine
+    return [*FRAMEWORK_SOURCES, entry, *ENGINE_SOURCES, model.source], [*FRAMEWORK_HEADERS, *ENGINE_HEADERS,
+                                                                         model.header]
 
 
 def native_sources(name, fmi_version: int | None = None) -> list[Path]:
@@ -161,6 +165,8 @@ def native_sources(name, fmi_version: int | None = None) -> list[Path]:
     else:
         spec = PLANTS[name]
         files += [PLANT_DIR / f for f in (*GENERATOR_FILES, "fmi/specs.py", *spec.modules, *spec.data_files)]
+        if name == "two_link":      # its chain (the engine's tables)
+            files += [PLANT_DIR / f for f in (TWO_LINK_CHAIN, "arms/urdf.py", "arms/description.py")]
     return list(dict.fromkeys(files))
 
 

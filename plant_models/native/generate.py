@@ -71,6 +71,9 @@ class NativeModel:
 
 #: The one rigid-body engine: every arm described by an ArmDescription (the Elfin3, any URDF arm).
 ENGINE = NativeModel("arm.c", "arm.h")
+#: The engine's own sources, compiled into every plant over it.
+ENGINE_SOURCES = ("arm_engine.c",)
+ENGINE_HEADERS = ("arm_engine.h",)
 #: plant name (a key of plant_models.fmi.specs.PLANTS) -> its C model.
 NATIVE_MODELS = {"two_link": NativeModel("two_link.c", "two_link.h"), "elfin3": ENGINE}
 #: The engine's longest chain (DRIVE_MAX_JOINTS of plant_drive.h).
@@ -358,11 +361,28 @@ def _families(prefix: str, variables) -> list[str]:
     return lines
 
 
-def _two_link_constants() -> list[str]:
-    from ..two_link import EVENT_TIME_TOLERANCE
+def two_link_chain():
+    """The two-link plant's chain for the engine: ``plant_models/data/two_link.urdf`` (its figures are
+    replaced by the FMU's parameters at initialisation)."""
+    from ..arms.urdf import read_urdf
+    from .build import PLANT_DIR, TWO_LINK_CHAIN
 
-    return ["/* plant_models.two_link */",
-            f"#define TWO_LINK_EVENT_TIME_TOLERANCE {_c_float(EVENT_TIME_TOLERANCE)}"]
+    return read_urdf(PLANT_DIR / TWO_LINK_CHAIN, name="TwoLinkArm")
+
+
+def _two_link_constants() -> list[str]:
+    from ..two_link import EVENT_TIME_TOLERANCE, TwoLinkParams
+
+    chain = two_link_chain()
+    l1 = TwoLinkParams().l1
+    along = tuple(x / l1 for x in chain.origin_xyz[1])
+    if chain.n != 2 or chain.has_offset[0] or sum(a * a for a in along) != 1.0:
+        raise ValueError(f"{chain.source}: not the two-link chain this plant expects (joint 2 at l1 along link 1)")
+    return (["/* plant_models.two_link: the chain of data/two_link.urdf; the links and joint 2's origin come from the",
+             "   parameters (TWO_LINK_ALONG: the links' length direction in their engine frames) */",
+             f"#define TWO_LINK_EVENT_TIME_TOLERANCE {_c_float(EVENT_TIME_TOLERANCE)}",
+             "#define TWO_LINK_ALONG {" + ", ".join(_c_float(a) for a in along) + "}"]
+            + _arm_constants(chain, "TwoLinkArm", effort_finite=False))
 
 
 def _arm_constants(arm, class_name: str, effort_finite: bool) -> list[str]:
@@ -385,7 +405,7 @@ def _arm_constants(arm, class_name: str, effort_finite: bool) -> list[str]:
             "#define ARM_HAS_OFFSET " + row(str(int(h)) for h in arm.has_offset),
             "#define ARM_PRISMATIC " + row(str(int(t == "prismatic")) for t in arm.joint_types),
             f"#define ARM_LINKS {table(arm.links)}",
-            "#define ARM_LINK_POINTERS " + row(f"LINKS[{i}]" for i in range(arm.n)),
+            "#define ARM_LINK_POINTERS " + row(f"ARM_LINK[{i}]" for i in range(arm.n)),
             "#define ARM_GEAR_RATIO " + row(_c_float(g) for g in arm.gear_ratio),
             "#define ARM_ENCODER_RESOLUTION " + row(_c_float(r) for r in arm.encoder_resolution),
             "#define ARM_TOOL_POINT " + row(_c_float(x) for x in arm.tool_point),

@@ -38,8 +38,8 @@ __all__ = ["EngineProbe", "probe_library", "fmu_probe_library", "cache_dir", "ar
            "pinocchio_configuration", "PROBE_SOURCES"]
 
 #: The C sources of the probe library: the engine, the framework it links against, the exporter.
-PROBE_SOURCES = ("arm.c", *FRAMEWORK_SOURCES, "arm_probe.c")
-PROBE_HEADERS = ("arm.h", *FRAMEWORK_HEADERS)
+PROBE_SOURCES = ("arm_engine.c", "arm.c", *FRAMEWORK_SOURCES, "arm_probe.c")
+PROBE_HEADERS = ("arm_engine.h", "arm.h", *FRAMEWORK_HEADERS)
 #: The Python files whose text shapes the library (the generated header and the compile).
 _PYTHON_FILES = ("native/generate.py", "native/build.py", "native/probe.py", "fmi/arm.py", "fmi/specs.py",
                  "fmi/drive_params.py", "fmi/limits.py", "arms/description.py", "drive.py")
@@ -117,14 +117,16 @@ def fmu_probe_library(sources, directory) -> Path | None:
     """The probe library compiled from a native plant FMU's own ``sources/`` folder (its generated
     ``plant_config.h`` and engine) into ``directory``; None if the FMU is not an arm over the engine."""
     sources, directory = Path(sources), Path(directory)
-    if not (sources / "arm.c").is_file() or not (sources / "plant_config.h").is_file():
+    contract = next((f for f in ("arm.c", "two_link.c") if (sources / f).is_file()), None)
+    if not (sources / "arm_engine.c").is_file() or contract is None or not (sources / "plant_config.h").is_file():
         return None
     directory.mkdir(parents=True, exist_ok=True)
     src = directory / "src"
     shutil.copytree(sources, src, dirs_exist_ok=True)
     shutil.copyfile(NATIVE_DIR / "arm_probe.c", src / "arm_probe.c")
     path = directory / f"probe{_suffix()}"
-    _compile(find_compiler(), [src / f for f in PROBE_SOURCES], path, [src])
+    files = ["arm_engine.c", contract, *FRAMEWORK_SOURCES, "arm_probe.c"]
+    _compile(find_compiler(), [src / f for f in files], path, [src])
     return path
 
 

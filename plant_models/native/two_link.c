@@ -1,12 +1,16 @@
-/* two_link.c: plant_models.two_link.TwoLinkArm in C99, operation for operation.
+/* two_link.c: the paper's two-link plant (plant_models.two_link.TwoLinkArm's contract) over the rigid-body
+ * engine (arm_engine.c).
  *
  *     M(q) ddq + C(q, dq) dq + G(q) + F(dq) = sat(tau) + tau_d(t) + tau_ext
  *
- * with m2 stepping to m2_after_step at payload_step_time (the substep that starts no earlier than
- * EVENT_TIME_TOLERANCE before it), F the Stribeck-Coulomb-viscous friction and tau_d two sines per joint.
- * The parameter rules are those of plant_models.two_link.TwoLinkParams beyond the generic limits.
- * The drive imperfections (plant_models.drive: noise, latency, ripple, elasticity, Stribeck friction with
- * memory) follow TwoLinkArm._rhs_drive and the measurement channel, operation for operation.
+ * The chain is plant_models/data/two_link.urdf (two parallel revolute joints in the base's x-z plane, angles
+ * from the horizontal); the links' figures come from the FMU's parameters m1, m2, l1, lc1, lc2, I1, I2:
+ * link i has its mass at lc_i along the link (TWO_LINK_ALONG in the engine's frame) and the inertia I_i about
+ * its centre of mass, and joint 2 sits at l1 along link 1.  m2 steps to m2_after_step at payload_step_time
+ * inside the derivative (the substep stage that starts no earlier than EVENT_TIME_TOLERANCE before it), as
+ * TwoLinkArm does; F the Stribeck-Coulomb-viscous friction, tau_d two sines per joint.  The parameter rules
+ * are those of plant_models.two_link.TwoLinkParams beyond the generic limits.  The drive imperfections
+ * (plant_models.drive) follow TwoLinkArm._rhs_drive and the measurement channel.
  */
 #include <math.h>
 #include <stdio.h>
@@ -15,10 +19,55 @@
 #include "plant.h"
 #include "plant_rk4.h"
 
+static const double ALONG[3] = TWO_LINK_ALONG;  /* the links' length direction in their engine frames */
+static const double NO_ROTOR[2];
+static const double AT_REST[2];
+
+/* A link of mass `mass` with its centre at `lc` along the link and the inertia `inertia` about it (the same
+ * about every axis: only the joint axis's enters the planar motion): inertia_about_origin. */
+static void planar_link(double mass, double lc, double inertia, double *out)
+{
+    double cx = lc * ALONG[0], cy = lc * ALONG[1], cz = lc * ALONG[2];
+    out[0] = mass;
+    out[1] = mass * cx;
+    out[2] = mass * cy;
+    out[3] = mass * cz;
+    out[4] = inertia + mass * (cy * cy + cz * cz);
+    out[5] = inertia + mass * (cx * cx + cz * cz);
+    out[6] = inertia + mass * (cx * cx + cy * cy);
+    out[7] = -mass * cx * cy;
+    out[8] = -mass * cx * cz;
+    out[9] = -mass * cy * cz;
+}
+
+/* The links in force at time t (TwoLinkArm.payload_mass(t)). */
+static void chain_at(const plant_model *m, double t, const double *links[2])
+{
+    const double(*l)[10] = t >= m->t_step ? m->links_after : m->links_before;
+    links[0] = l[0];
+    links[1] = l[1];
+}
+
+/* ddq from the joint torques `torque` (everything but the rigid-body terms) at (t, q, dq). */
+static int accelerate(const plant_model *m, double t, const double *q, const double *dq, const double *torque,
+                      double *ddq)
+{
+    const double *links[2];
+    double rot[2][9], off[2][3], bias[2], rhs[2], mass[2][2];
+    int i;
+    chain_at(m, t, links);
+    arm_frames((const double(*)[3])m->origin, q, rot, off);
+    arm_rnea(links, NO_ROTOR, rot, off, dq, AT_REST, m->gravity, bias);
+    for (i = 0; i < 2; i++)
+        rhs[i] = torque[i] + m->dist[i][0][0] * sin(m->dist[i][0][1] * t) + m->dist[i][1][0] * sin(m->dist[i][1][1] * t)
+                 - bias[i];
+    arm_crba(links, NO_ROTOR, rot, off, mass);
+    return arm_solve_spd(mass, rhs, ddq);
+}
+
 /* The held inputs of one step (TwoLinkArm._rhs(u1, u2); _rhs_drive(u, e)). */
 typedef struct {
     const plant_model *m;
-    double u1, u2;
     double u[2], e[2];
 } two_link_rhs_ctx;
 
@@ -27,27 +76,16 @@ static void two_link_rhs(const void *context, double t, const double *x, double 
 {
     const two_link_rhs_ctx *ctx = (const two_link_rhs_ctx *)context;
     const plant_model *p = ctx->m;
-    double q1 = x[0], q2 = x[1], dq1 = x[2], dq2 = x[3];
-    double m2 = t >= p->t_step ? p->m2b : p->m2a;
-    double c2 = cos(q2), s2_ = sin(q2);
-    double m11 = p->m1lc1sq_I + m2 * (p->l1sq_lc2sq + 2.0 * p->l1lc2 * c2);
-    double m12 = m2 * (p->lc2sq + p->l1lc2 * c2) + p->I2;
-    double m22 = m2 * p->lc2sq + p->I2;
-    double h = m2 * p->l1lc2 * s2_;
-    double g12 = m2 * p->lc2 * p->g * cos(q1 + q2);
-    const double *a = p->fr[0], *b = p->fr[1];
-    double f1 = a[0] * (tanh(a[1] * dq1) - tanh(a[2] * dq1)) + a[3] * tanh(a[4] * dq1) + a[5] * dq1;
-    double f2 = b[0] * (tanh(b[1] * dq2) - tanh(b[2] * dq2)) + b[3] * tanh(b[4] * dq2) + b[5] * dq2;
-    double r1 = (ctx->u1 + p->dist[0][0][0] * sin(p->dist[0][0][1] * t) + p->dist[0][1][0] * sin(p->dist[0][1][1] * t)
-                 + h * (2.0 * dq1 * dq2 + dq2 * dq2) - (p->m1lc1 + m2 * p->l1) * p->g * cos(q1) - g12 - f1);
-    double r2 = ctx->u2 + p->dist[1][0][0] * sin(p->dist[1][0][1] * t) + p->dist[1][1][0] * sin(p->dist[1][1][1] * t)
-                - h * dq1 * dq1 - g12 - f2;
-    double det = m11 * m22 - m12 * m12;
-
-    dx[0] = dq1;
-    dx[1] = dq2;
-    dx[2] = (m22 * r1 - m12 * r2) / det;
-    dx[3] = (m11 * r2 - m12 * r1) / det;
+    double torque[2];
+    int i;
+    for (i = 0; i < 2; i++) {
+        const double *f = p->fr[i];
+        double v = x[2 + i];
+        torque[i] = ctx->u[i] + ctx->e[i] - (f[0] * (tanh(f[1] * v) - tanh(f[2] * v)) + f[3] * tanh(f[4] * v) + f[5] * v);
+    }
+    dx[0] = x[2];
+    dx[1] = x[3];
+    accelerate(p, t, x, x + 2, torque, dx + 2);
 }
 
 /* TwoLinkArm._rhs_drive(u, e)(t, x) */
@@ -56,13 +94,12 @@ static void two_link_rhs_drive(const void *context, double t, const double *x, d
     const two_link_rhs_ctx *ctx = (const two_link_rhs_ctx *)context;
     const plant_model *p = ctx->m;
     const plant_drive *d = &p->drive;
-    double q1 = x[0], q2 = x[1], dq1 = x[2], dq2 = x[3];
-    double torque[2], m2, c2, s2_, m11, m12, m22, h, g12, r1, r2, det;
+    double torque[2];
     int i;
 
     for (i = 0; i < p->nx; i++) dx[i] = 0.0;
-    dx[0] = dq1;
-    dx[1] = dq2;
+    dx[0] = x[2];
+    dx[1] = x[3];
     for (i = 0; i < 2; i++) {
         const double *fr = p->fr[i];
         double th, v, fric, drive;
@@ -90,21 +127,7 @@ static void two_link_rhs_drive(const void *context, double t, const double *x, d
             torque[i] = drive + ctx->e[i] - fric;
         }
     }
-    m2 = t >= p->t_step ? p->m2b : p->m2a;
-    c2 = cos(q2);
-    s2_ = sin(q2);
-    m11 = p->m1lc1sq_I + m2 * (p->l1sq_lc2sq + 2.0 * p->l1lc2 * c2);
-    m12 = m2 * (p->lc2sq + p->l1lc2 * c2) + p->I2;
-    m22 = m2 * p->lc2sq + p->I2;
-    h = m2 * p->l1lc2 * s2_;
-    g12 = m2 * p->lc2 * p->g * cos(q1 + q2);
-    r1 = (torque[0] + p->dist[0][0][0] * sin(p->dist[0][0][1] * t) + p->dist[0][1][0] * sin(p->dist[0][1][1] * t)
-          + h * (2.0 * dq1 * dq2 + dq2 * dq2) - (p->m1lc1 + m2 * p->l1) * p->g * cos(q1) - g12);
-    r2 = torque[1] + p->dist[1][0][0] * sin(p->dist[1][0][1] * t) + p->dist[1][1][0] * sin(p->dist[1][1][1] * t)
-         - h * dq1 * dq1 - g12;
-    det = m11 * m22 - m12 * m12;
-    dx[2] = (m22 * r1 - m12 * r2) / det;
-    dx[3] = (m11 * r2 - m12 * r1) / det;
+    accelerate(p, t, x, x + 2, torque, dx + 2);
 }
 
 /* TwoLinkArm._sensed: the angles and velocities at the encoders. */
@@ -116,12 +139,6 @@ static void sensed(const plant_model *m, double *angle, double *velocity)
         angle[i] = e ? m->x[4 + i] : m->x[i];
         velocity[i] = e ? m->x[6 + i] : m->x[2 + i];
     }
-}
-
-/* TwoLinkArm.payload_mass(t) */
-static double payload_mass(const plant_model *m, double t)
-{
-    return t >= m->t_step ? m->m2b : m->m2a;
 }
 
 /* TwoLinkArm.saturate: min(max(u, -lim), lim) with Python's comparison order. */
@@ -154,19 +171,17 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
         return 1;
     }
     memset(m, 0, sizeof *m);
-    /* TwoLinkArm._rhs: the constants, in the Python's order of operations */
-    m->m1lc1sq_I = p[P_M1] * p[P_LC1] * p[P_LC1] + p[P_I1] + p[P_I2];
-    m->l1sq_lc2sq = p[P_L1] * p[P_L1] + p[P_LC2] * p[P_LC2];
-    m->l1lc2 = p[P_L1] * p[P_LC2];
-    m->lc2sq = p[P_LC2] * p[P_LC2];
-    m->I2 = p[P_I2];
-    m->g = p[P_GRAVITY];
-    m->lc2 = p[P_LC2];
-    m->m1lc1 = p[P_M1] * p[P_LC1];
-    m->l1 = p[P_L1];
+    /* the chain: joint 2 at l1 along link 1, the links from their figures */
+    for (k = 0; k < 3; k++) {
+        m->origin[0][k] = ARM_ORIGIN[0][k];
+        m->origin[1][k] = p[P_L1] * ALONG[k];
+    }
+    planar_link(p[P_M1], p[P_LC1], p[P_I1], m->links_before[0]);
+    planar_link(p[P_M2], p[P_LC2], p[P_I2], m->links_before[1]);
+    memcpy(m->links_after[0], m->links_before[0], sizeof m->links_after[0]);
+    planar_link(p[P_M2_AFTER_STEP], p[P_LC2], p[P_I2], m->links_after[1]);
     m->t_step = p[P_PAYLOAD_STEP_TIME] - TWO_LINK_EVENT_TIME_TOLERANCE;
-    m->m2a = p[P_M2];
-    m->m2b = p[P_M2_AFTER_STEP];
+    m->gravity = p[P_GRAVITY];
     for (i = 0; i < 2; i++) {
         for (k = 0; k < 6; k++) m->fr[i][k] = p[friction[i][k]];
         for (k = 0; k < 2; k++) {
@@ -177,20 +192,14 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
     m->torque_limit[0] = p[P_TORQUE_LIMIT_1];
     m->torque_limit[1] = p[P_TORQUE_LIMIT_2];
     m->max_substep = p[P_MAX_SUBSTEP];
-    m->m1 = p[P_M1];
-    m->lc1 = p[P_LC1];
-    m->l1_ = p[P_L1];
-    m->lc2_ = p[P_LC2];
-    m->I1 = p[P_I1];
-    m->I2_ = p[P_I2];
     {
         static const int noise[2] = PLANT_P_ENCODER_NOISE, ra[2] = PLANT_P_RIPPLE_AMPLITUDE,
-                         ro[2] = PLANT_P_RIPPLE_ORDER, rp[2] = PLANT_P_RIPPLE_PHASE, k[2] = PLANT_P_GEAR_STIFFNESS,
+                         ro[2] = PLANT_P_RIPPLE_ORDER, rp[2] = PLANT_P_RIPPLE_PHASE, kk[2] = PLANT_P_GEAR_STIFFNESS,
                          dmp[2] = PLANT_P_GEAR_DAMPING, jm[2] = PLANT_P_MOTOR_INERTIA, fs[2] = PLANT_P_STRIBECK_STATIC,
                          fc[2] = PLANT_P_STRIBECK_COULOMB, vs[2] = PLANT_P_STRIBECK_VELOCITY,
                          s2[2] = PLANT_P_STRIBECK_VISCOUS, eps[2] = PLANT_P_STRIBECK_SMOOTHING,
                          lag[2] = PLANT_P_FRICTION_LAG;
-        plant_drive_index ix = {noise, ra, ro, rp, k, dmp, jm, fs, fc, vs, s2, eps, lag,
+        plant_drive_index ix = {noise, ra, ro, rp, kk, dmp, jm, fs, fc, vs, s2, eps, lag,
                                 P_NOISE_SEED, P_MEASUREMENT_LATENCY, P_ENCODER_SIDE, P_FRICTION_LAW};
         plant_drive_init(&m->drive, 2, p, &ix);
     }
@@ -212,10 +221,12 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
     m->x[2] = p[P_DQ0_1];
     m->x[3] = p[P_DQ0_2];
     m->t = t0;
-    if (m->motor >= 0) {        /* TwoLinkArm.gravity_torque(q0, payload_mass(t0)): theta0 = q0 + G / K */
-        double m2 = payload_mass(m, t0), c12 = cos(m->x[0] + m->x[1]), g[2];
-        g[0] = (m->m1 * m->lc1 + m2 * m->l1_) * m->g * cos(m->x[0]) + m2 * m->lc2_ * m->g * c12;
-        g[1] = m2 * m->lc2_ * m->g * c12;
+    if (m->motor >= 0) {        /* at rest under gravity, with the payload in force at t0: theta0 = q0 + G / K */
+        const double *links[2];
+        double rot[2][9], off[2][3], g[2];
+        chain_at(m, t0, links);
+        arm_frames((const double(*)[3])m->origin, m->x, rot, off);
+        arm_rnea(links, NO_ROTOR, rot, off, AT_REST, AT_REST, m->gravity, g);
         for (i = 0; i < 2; i++) {
             m->x[4 + i] = m->drive.elastic[i] ? m->x[i] + g[i] / m->drive.k[i] : m->x[i];
             m->x[6 + i] = m->x[2 + i];
@@ -229,14 +240,14 @@ int plant_model_init(plant_model *m, const double *p, double t0, char *msg, size
         plant_channel_reset(&m->channel, &m->drive, angle, velocity, NULL);
     }
     if (m->drive.any_elastic || m->drive.law == 1) {   /* TwoLinkArm.__init__: substep_problem at the start pose */
-        double m2 = payload_mass(m, t0), c2 = cos(m->x[1]), minv[2], a, b, dd, det;
-        b = m2 * (m->lc2_ * m->lc2_ + m->l1_ * m->lc2_ * c2) + m->I2_;
-        a = m->m1 * (m->lc1 * m->lc1) + m2 * (m->l1_ * m->l1_ + m->lc2_ * m->lc2_ + 2.0 * m->l1_ * m->lc2_ * c2)
-            + m->I1 + m->I2_;
-        dd = m2 * (m->lc2_ * m->lc2_) + m->I2_;
-        det = a * dd - b * b;
-        minv[0] = dd / det;
-        minv[1] = a / det;
+        const double *links[2];
+        double rot[2][9], off[2][3], mass[2][2], det, minv[2];
+        chain_at(m, t0, links);
+        arm_frames((const double(*)[3])m->origin, m->x, rot, off);
+        arm_crba(links, NO_ROTOR, rot, off, mass);
+        det = mass[0][0] * mass[1][1] - mass[0][1] * mass[0][1];
+        minv[0] = mass[1][1] / det;
+        minv[1] = mass[0][0] / det;
         if (plant_substep_problem(&m->drive, m->max_substep, minv, m->drive.j, msg, size)) return 1;
     }
     return 0;
@@ -253,6 +264,16 @@ void plant_model_publish(const plant_model *m, double *y)
     y[Y_Q_LINK_2] = m->x[1];
 }
 
+/* The held inputs: sat(tau) and tau_ext. */
+static void held(const plant_model *m, const double *u, two_link_rhs_ctx *ctx)
+{
+    ctx->m = m;
+    ctx->u[0] = two_link_saturate(u[U_TAU_1], m->torque_limit[0]);
+    ctx->u[1] = two_link_saturate(u[U_TAU_2], m->torque_limit[1]);
+    ctx->e[0] = u[U_TAU_EXT_1];
+    ctx->e[1] = u[U_TAU_EXT_2];
+}
+
 /* TwoLinkArm.step(tau, dt, tau_ext). */
 int plant_model_step(plant_model *m, const double *u, double dt, char *msg, size_t size)
 {
@@ -261,15 +282,9 @@ int plant_model_step(plant_model *m, const double *u, double dt, char *msg, size
     char a[40], b[40];
     int i;
 
-    m->tau_applied[0] = two_link_saturate(u[U_TAU_1], m->torque_limit[0]);
-    m->tau_applied[1] = two_link_saturate(u[U_TAU_2], m->torque_limit[1]);
-    ctx.m = m;
-    ctx.u1 = m->tau_applied[0] + u[U_TAU_EXT_1];
-    ctx.u2 = m->tau_applied[1] + u[U_TAU_EXT_2];
-    ctx.u[0] = m->tau_applied[0];
-    ctx.u[1] = m->tau_applied[1];
-    ctx.e[0] = u[U_TAU_EXT_1];
-    ctx.e[1] = u[U_TAU_EXT_2];
+    held(m, u, &ctx);
+    m->tau_applied[0] = ctx.u[0];
+    m->tau_applied[1] = ctx.u[1];
     plant_rk4_integrate(m->drive.dynamics ? two_link_rhs_drive : two_link_rhs, &ctx, t0, m->x, m->nx, dt,
                         m->max_substep);
     m->t = t0 + dt;
@@ -299,13 +314,7 @@ void plant_model_feedthrough(const plant_model *m, int initialised, const double
         y[Y_DDQ_2] = 0.0;
         return;
     }
-    ctx.m = m;
-    ctx.u1 = two_link_saturate(u[U_TAU_1], m->torque_limit[0]) + u[U_TAU_EXT_1];
-    ctx.u2 = two_link_saturate(u[U_TAU_2], m->torque_limit[1]) + u[U_TAU_EXT_2];
-    ctx.u[0] = two_link_saturate(u[U_TAU_1], m->torque_limit[0]);
-    ctx.u[1] = two_link_saturate(u[U_TAU_2], m->torque_limit[1]);
-    ctx.e[0] = u[U_TAU_EXT_1];
-    ctx.e[1] = u[U_TAU_EXT_2];
+    held(m, u, &ctx);
     (m->drive.dynamics ? two_link_rhs_drive : two_link_rhs)(&ctx, m->t, m->x, dx);
     y[Y_DDQ_1] = dx[2];
     y[Y_DDQ_2] = dx[3];

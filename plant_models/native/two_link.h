@@ -1,22 +1,23 @@
-/* two_link.h: the planar two-link arm of plant_models.two_link (TwoLinkParams, TwoLinkArm) as plain data. */
+/* two_link.h: the paper's two-link plant (plant_models.two_link.TwoLinkParams' contract) over the rigid-body
+ * engine (arm_engine.c): its chain is plant_models/data/two_link.urdf, its link figures the FMU's parameters. */
 #ifndef TWO_LINK_H
 #define TWO_LINK_H
 
+#include "arm_engine.h"
 #include "plant_drive.h"
 
 #define TWO_LINK_STATES 4
 #define TWO_LINK_MAX_STATES 10      /* q, dq, theta, dtheta, vf */
 
 typedef struct {
-    /* constants of TwoLinkArm._rhs, computed from the parameters as the Python computes them */
-    double m1lc1sq_I, l1sq_lc2sq, l1lc2, lc2sq, I2, g, lc2, m1lc1, l1;
+    /* the chain from the parameters: joint 2 at l1 along link 1, the links before and after the payload step */
+    double origin[2][3];
+    double links_before[2][10], links_after[2][10];
     double t_step;              /* payload_step_time - EVENT_TIME_TOLERANCE */
-    double m2a, m2b;            /* m2 before and after the payload step */
     double fr[2][6];            /* friction per joint: s, a, b, c, k, d (JointFriction.as_tuple) */
     double dist[2][2][2];       /* disturbance[joint][term] = (amplitude, angular frequency) */
     double torque_limit[2];
-    double max_substep;
-    double m1, lc1, l1_, lc2_, I1, I2_;     /* raw parameters for TwoLinkArm.mass_matrix */
+    double gravity, max_substep;
     plant_drive drive;
     int nx, motor, memory;      /* states; offsets of the motor block and of the friction memory (-1: none) */
     /* state (TwoLinkArm.get_state) */

@@ -330,7 +330,10 @@ def test_two_link_ddq_feedthrough_is_the_pythons(unzipped, python_fmus, tmp_path
             rows.append(h.get(names))
         seen.append((before, rows))
     assert seen[0][0] == [0.0, 0.0] == seen[1][0]
-    assert seen[0][1] == seen[1][1]
+    # the native plant runs the rigid-body engine, the Python one the closed-form M, C, G: equal to rounding
+    native, python = np.array(seen[0][1]), np.array(seen[1][1])
+    assert np.abs(native - python).max() <= 1e-10 * max(1.0, np.abs(python).max())
+    assert np.abs(python).max() > 10.0          # the torques really accelerate the arm
     hosts[0].free()
 
 
@@ -951,15 +954,22 @@ def test_both_fmu_kinds_carry_the_drive_presets_and_document_them(name, native, 
 
 @pytest.mark.parametrize("name", NAMES_ELFIN_SLOW)
 def test_native_and_python_fmus_agree_bit_for_bit_under_the_real_drive_preset(name, native, python_fmus):
-    """Ten seconds with every imperfection on (the FMU's own preset): every output equal, bit for bit."""
+    """Ten seconds with every imperfection on (the FMU's own preset): every output equal, bit for bit for the
+    Elfin3 (the engine performs its Python model's operations); for the two-link, whose Python model is the
+    closed form and whose native plant runs the engine, q within 1e-9 rad and every output to 1e-9 relative."""
     presets = _drive_presets(native[name])["real"]
     outputs = [v.name for v in read_model_description(str(native[name])).modelVariables if v.causality == "output"]
     runs = [simulate_fmu(str(path), start_time=0.0, stop_time=DURATION, output_interval=STEP,
                          input=torque_signal(name), start_values=presets, output=outputs)
             for path in (native[name], python_fmus[name])]
     nat, py = runs
-    assert all(np.array_equal(nat[k], py[k]) for k in nat.dtype.names)
     n = n_joints(name)
+    if name == "two_link":
+        for k in nat.dtype.names:
+            scale = max(1.0, np.abs(py[k]).max())
+            assert np.abs(nat[k] - py[k]).max() <= (1e-9 if k.startswith(("q[", "q_link[")) else 1e-9 * scale), k
+    else:
+        assert all(np.array_equal(nat[k], py[k]) for k in nat.dtype.names)
     assert max(np.ptp(py[f"q_link[{i + 1}]"]) for i in range(n)) > 0.5           # the arm really moves
     twist = max(np.max(np.abs(py[f"q[{i + 1}]"] - py[f"q_link[{i + 1}]"])) for i in range(n))
     assert twist > 1e-4                       # q is the motor angle, one step late: it differs from the link's
