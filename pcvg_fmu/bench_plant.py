@@ -1,5 +1,5 @@
 """``pcvg bench --plant FMU ...``: what a plant FMU costs, per doStep at 1 ms (in the C host, no Python in the
-loop) and, for a native plant over the engine (its ``sources/`` hold ``arm.c``), per dynamics call (forward
+loop) and, for a native plant over the engine (its ``sources/`` hold ``arm_engine.c``), per dynamics call (forward
 dynamics and one RK4 substep, timed in C from the FMU's own sources).  Figures only, never assertions."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A serial arm as data: the one description the rigid-body engine (``plant_models/native/arm.c``) is
+"""A serial arm as data: the one description the rigid-body engine (``plant_models/native/arm_engine.c``) is
 generated from, whatever it came from (a URDF file through :mod:`.urdf`, or the Elfin3's data file).
 
 Conventions (those of the engine, and of :mod:`plant_models.elfin3.kernels`):

@@ -1,4 +1,4 @@
-"""The speed of the rigid-body engine (``arm.c``) of the plant FMUs, timed in C through its probe library.
+"""The speed of the rigid-body engine (``arm_engine.c``) of the plant FMUs, timed in C through its probe library.
 
 :func:`engine_speed` times, for one arm, the forward dynamics (what the FMU's integrator calls: RNEA for
 C dq + G, CRBA, Cholesky), one RK4 step (4 forward dynamics with the torque held, the framework's
@@ -176,7 +176,7 @@ def _pin_bench(run_py, arms, batches, calls, states) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="ns per call of the plant FMUs' rigid-body engine (arm.c), timed in C")
+    ap = argparse.ArgumentParser(description="ns per call of the plant FMUs' rigid-body engine (arm_engine.c), timed in C")
     ap.add_argument("arms", nargs="*", default=["elfin3", "ur5", "panda"],
                     help=f"elfin3, {', '.join(EXAMPLE_ROBOTS)} or URDF paths (default: elfin3 ur5 panda)")
     ap.add_argument("--batches", type=int, default=11)

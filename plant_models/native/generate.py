@@ -666,9 +666,12 @@ def documentation_html(table: PlantTable, model_identifier: str, fmi_version: in
     host = ("This FMU is native: a C99 shared library (binaries/), built from the C sources in sources/ with "
             "libc and libm only. It needs no Python. ")
     if table.python_twin:
+        same = ("the same rules and results" if table.arm is not None else
+                "the same rules, and its results to rounding: the Python plant computes the closed-form M, C, G, "
+                "this one the rigid-body engine")
         host += (f"It is the C twin of the pythonfmu FMU {spec.model_identifier} of plant_models (the same "
                  + ("variables and value references" if fmi_version == 2 else "variables, the per-joint ones as arrays,")
-                 + " the same rules and results).")
+                 + f" {same}).")
     else:
         host += "Its variables are the arm contract of plant_models (the Elfin3 plant's, for this arm's joints)."
     return f"""<!DOCTYPE html>

@@ -1,4 +1,4 @@
-"""The rigid-body engine of the plant FMUs (``arm.c``) as a ctypes library, for tests and benchmarks.
+"""The rigid-body engine of the plant FMUs (``arm_engine.c``) as a ctypes library, for tests and benchmarks.
 
 An FMU hides the engine's functions; :class:`EngineProbe` compiles the same sources for one arm (``arm.c``,
 the framework's ``plant_core.c``, ``plant_rk4.c`` and ``plant_drive.c``, no FMI entry point) with
