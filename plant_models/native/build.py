@@ -42,8 +42,6 @@ ENTRY_POINTS = {2: "plant_fmi2.c", 3: "plant_fmi3.c"}
 FMI_HEADERS = {2: "fmi2Functions.h", 3: "fmi3Functions.h"}
 #: The Python files whose text shapes the FMU besides the plant's own modules.
 GENERATOR_FILES = ("native/generate.py", "native/build.py")
-#: The two-link plant's chain, for the engine (its link figures are the FMU's parameters).
-TWO_LINK_CHAIN = "data/two_link.urdf"
 #: The modules that make an arm's variables (an arm over the engine has no pythonfmu twin).
 ARM_MODULES = ("arms/description.py", "fmi/arm.py", "fmi/base.py", "fmi/limits.py", "fmi/units.py",
                "fmi/drive_params.py", "drive.py", "drive_presets.py")
@@ -166,6 +164,8 @@ def native_sources(name, fmi_version: int | None = None) -> list[Path]:
         spec = PLANTS[name]
         files += [PLANT_DIR / f for f in (*GENERATOR_FILES, "fmi/specs.py", *spec.modules, *spec.data_files)]
         if name == "two_link":      # its chain (the engine's tables)
+            from .generate import TWO_LINK_CHAIN
+
             files += [PLANT_DIR / f for f in (TWO_LINK_CHAIN, "arms/urdf.py", "arms/description.py")]
     return list(dict.fromkeys(files))
 

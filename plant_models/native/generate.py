@@ -76,6 +76,8 @@ ENGINE_SOURCES = ("arm_engine.c",)
 ENGINE_HEADERS = ("arm_engine.h",)
 #: plant name (a key of plant_models.fmi.specs.PLANTS) -> its C model.
 NATIVE_MODELS = {"two_link": NativeModel("two_link.c", "two_link.h"), "elfin3": ENGINE}
+#: The two-link plant's chain for the engine (relative to plant_models/; its link figures are the FMU's parameters).
+TWO_LINK_CHAIN = "data/two_link.urdf"
 #: The engine's longest chain (DRIVE_MAX_JOINTS of plant_drive.h).
 ARM_MAX_JOINTS = 12
 
@@ -364,10 +366,11 @@ def _families(prefix: str, variables) -> list[str]:
 def two_link_chain():
     """The two-link plant's chain for the engine: ``plant_models/data/two_link.urdf`` (its figures are
     replaced by the FMU's parameters at initialisation)."""
-    from ..arms.urdf import read_urdf
-    from .build import PLANT_DIR, TWO_LINK_CHAIN
+    from pathlib import Path
 
-    return read_urdf(PLANT_DIR / TWO_LINK_CHAIN, name="TwoLinkArm")
+    from ..arms.urdf import read_urdf
+
+    return read_urdf(Path(__file__).resolve().parent.parent / TWO_LINK_CHAIN, name="TwoLinkArm")
 
 
 def _two_link_constants() -> list[str]:
