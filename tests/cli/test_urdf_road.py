@@ -13,8 +13,7 @@ import pytest
 
 ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots"
 UR5 = ROBOTS / "ur_description/urdf/ur5_robot.urdf"
-REFERENCE = "0.2*cos(pi*t)"
-START = [a for i in range(1, 7) for a in ("--set", f"plant.q0[{i}]=0.2")]     # the plant starts on the reference
+REFERENCE = "0.2*(1-cos(pi*t))"        # a cosine that starts where the plant FMU does (q0 = 0), at rest
 
 
 def _pcvg(*args, cwd, timeout=900):
@@ -38,14 +37,14 @@ def test_three_commands_take_a_urdf_to_a_tuned_controller_fmu(tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == [str(plants / "Ur5_fmi2.fmu"), str(plants / "Ur5_fmi3.fmu")]
     r = _pcvg("tune", "--controller", "ppc_vgfeso", "--plant", plants / "Ur5_fmi2.fmu", "--reference", REFERENCE,
-              "--budget", 24, "--duration", 3, "--workers", 2, "--out", tuned, "--fmu-dir", tmp_path / "fmus", *START,
+              "--budget", 24, "--duration", 3, "--workers", 2, "--out", tuned, "--fmu-dir", tmp_path / "fmus",
               cwd=tmp_path)
-    assert r.returncode in (0, 1) and tuned.is_file(), r.stderr       # 1: the least inadmissible set, written
+    assert r.returncode == 0 and tuned.is_file(), r.stderr
     r = _pcvg("build", "--joints", 6, "--start-values", tuned, "--out", ctrl, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     out = tmp_path / "run.csv"
     r = _pcvg("simulate", "--controller", ctrl / "PcvgPpcVgfeso6_fmi2.fmu", "--plant", plants / "Ur5_fmi2.fmu",
-              "--reference", REFERENCE, "--stop-time", 3, "--out", out, *START, cwd=tmp_path)
+              "--reference", REFERENCE, "--stop-time", 3, "--out", out, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     with out.open() as f:
         rows = list(csv.DictReader(f))
