@@ -42,6 +42,8 @@ URDF_ARMS = {
     "panda": ("panda_description/urdf/panda.urdf", ("panda_finger_joint1", "panda_finger_joint2")),
     "kinova": ("kinova_description/robots/kinova.urdf", ()),
     "double_pendulum": ("double_pendulum_description/urdf/double_pendulum.urdf", ()),
+    # ours: the paper's two-link arm (an absolute path: ROBOTS / it is it)
+    "two_link": (str(Path(__file__).resolve().parents[2] / "plant_models" / "data" / "two_link.urdf"), ()),
 }
 STATES = 100
 TOLERANCE = 1e-10
