@@ -6,6 +6,7 @@
 """
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from typing import Optional
@@ -198,20 +199,55 @@ def _de_seed_kwarg(seed) -> dict:
     return {"seed": seed}
 
 
+def _box_least_squares(A, f, upper):
+    """min ||A x - f||^2 subject to 0 <= x <= upper, for a stack of problems at once.
+
+    ``A`` (S, N, 3), ``f`` (S, N), ``upper`` (3,).  A convex problem with three unknowns: its solution is the
+    least-squares solution of the unknowns that are free in one of the 27 patterns (each unknown free, at
+    0 or at its upper bound) that is feasible, and the best feasible pattern is it (every feasible
+    pattern's solution is a feasible point; the optimum's own pattern is feasible).
+    """
+    S = A.shape[0]
+    best_cost = np.full(S, np.inf)
+    best_x = np.zeros((S, 3))
+    gram = np.einsum("snk,snl->skl", A, A)
+    ridge = 1e-12 * (np.trace(gram, axis1=1, axis2=2) + 1e-300)
+    for pattern in itertools.product((0, 1, 2), repeat=3):        # 0 free, 1 at 0, 2 at upper
+        fixed = np.array([0.0 if p != 2 else upper[k] for k, p in enumerate(pattern)])
+        free = [k for k, p in enumerate(pattern) if p == 0]
+        x = np.broadcast_to(fixed, (S, 3)).copy()
+        rhs_f = f - A @ fixed
+        if free:
+            Af = A[:, :, free]
+            G = gram[:, free][:, :, free] + ridge[:, None, None] * np.eye(len(free))
+            b = np.einsum("snk,sn->sk", Af, rhs_f)
+            x[:, free] = np.linalg.solve(G, b[:, :, None])[:, :, 0]
+        ok = np.all((x >= -1e-12) & (x <= upper + 1e-12 * np.maximum(upper, 1.0)), axis=1)
+        r = np.einsum("snk,sk->sn", A, x) - f
+        cost = np.where(ok, np.mean(r * r, axis=1), np.inf)
+        better = cost < best_cost
+        best_cost[better] = cost[better]
+        best_x[better] = np.clip(x[better], 0.0, upper)
+    return best_x, best_cost
+
+
 def fit_friction(velocity, friction, bounds=DEFAULT_BOUNDS, seed: int = 0, *,
                  popsize: int = DE_POPSIZE, maxiter: int = DE_MAXITER, tol: float = DE_TOL,
                  method: str = "map", n_segments: Optional[int] = None, gravity: Optional[str] = None,
                  joint: Optional[int] = None, min_speeds: int = MIN_SPEEDS) -> FitResult:
     """Fit g1..g6 of eq. (10) to a friction-velocity map by Differential Evolution.
 
-    Minimises the mean squared residual sum_k (Ff(v_k) - F_k)^2 / N with
-    ``scipy.optimize.differential_evolution`` (strategy ``DE_STRATEGY``, Latin-hypercube
-    start, L-BFGS-B polish, one worker, seeded: the same seed and map give bit-identical
-    parameters).  Search variables are normalised: amplitudes by the data scale and the
-    tanh rates g2, g3, g5 as log10, since a rate is only determined up to "saturated at
-    every map point" (the curve, not the rate, is what the data fix).  The model uses
-    g3 <= g2 (a Stribeck hump, not a dip): a candidate with g3 > g2 is evaluated and
-    reported with g3 = g2, i.e. with no Stribeck term.
+    Minimises the mean squared residual sum_k (Ff(v_k) - F_k)^2 / N.  Eq. (10) is linear in its
+    amplitudes g1, g4, g6 for given rates g2, g3, g5, so the search is separable: Differential
+    Evolution (``scipy.optimize.differential_evolution``, strategy ``DE_STRATEGY``, Latin-hypercube start,
+    one worker, seeded: the same seed and map give bit-identical parameters) searches the three rates on a
+    log10 scale, and each candidate's amplitudes are the exact box-bounded least-squares solution
+    (:func:`_box_least_squares`).  A six-dimensional DE over rates and amplitudes together is ill-posed
+    here: the hump g1 (tanh(g2 v) - tanh(g3 v)) trades its height against the gap between g2 and g3, and a
+    rate is only determined up to "saturated at every map point", so the population spreads along
+    valleys and can settle on a curve that misses the map by per cent (the curve, not the rates, is what
+    the data fix).  The model keeps g3 <= g2 (a Stribeck hump, not a dip): g3 is searched as a fraction
+    of the way from its lower bound to min(g2, its upper bound), on a log scale.
 
     Parameters
     ----------
@@ -238,36 +274,45 @@ def fit_friction(velocity, friction, bounds=DEFAULT_BOUNDS, seed: int = 0, *,
     f_scale = float(np.max(np.abs(f)))
     v_scale = float(np.max(np.abs(v)))
     box = ParameterBounds.coerce(bounds).resolve(f_scale, v_scale)
-    scale = np.array([f_scale, 1.0, 1.0, f_scale, 1.0, f_scale / v_scale])
-
-    lo = np.array(box.lower) / scale
-    hi = np.array(box.upper) / scale
-    rates = list(_RATE_INDEX)
-    lo[rates], hi[rates] = np.log10(lo[rates]), np.log10(hi[rates])
-    vn = v[:, None]
+    lo, hi = np.array(box.lower), np.array(box.upper)
+    amp = list(_AMPLITUDE_INDEX) + [_VISCOUS_INDEX]                 # g1, g4, g6
+    amp_lo, amp_hi = lo[amp] / f_scale, hi[amp] / f_scale            # normalised: the map is divided by f_scale
+    log_lo, log_hi = np.zeros(6), np.zeros(6)
+    log_lo[list(_RATE_INDEX)], log_hi[list(_RATE_INDEX)] = np.log10(lo[list(_RATE_INDEX)]), np.log10(hi[list(_RATE_INDEX)])
     fn = f / f_scale
 
-    def to_gamma(x):
-        """Search vector(s) (6,) or (6, S) -> parameters g1..g6 of the same shape."""
-        g = np.array(x, dtype=float) * (scale if x.ndim == 1 else scale[:, None])
-        g[rates] = 10.0 ** np.asarray(x)[rates]
-        g[2] = np.minimum(g[2], g[1])
-        return g
+    def rates(x):
+        """Search vector(s) (3,) or (3, S) -> g2, g3, g5 of the same shape."""
+        x = np.atleast_2d(np.asarray(x, dtype=float).T).T
+        g2 = 10.0 ** x[0]
+        top = np.log10(np.clip(g2, lo[2], hi[2]))
+        g3 = np.where(g2 > lo[2], 10.0 ** (log_lo[2] + x[1] * (top - log_lo[2])), g2)
+        return g2, g3, 10.0 ** x[2]
+
+    def solve(x):
+        """(amplitudes (S, 3) normalised by f_scale, cost (S,)) of the search vectors x (3, S)."""
+        g2, g3, g5 = rates(x)
+        A = np.stack((np.tanh(g2[:, None] * v) - np.tanh(g3[:, None] * v), np.tanh(g5[:, None] * v),
+                      np.broadcast_to(v, (g2.size, v.size))), axis=-1)          # (S, N, 3)
+        y, cost = _box_least_squares(A, fn[None, :] - A @ amp_lo, amp_hi - amp_lo)  # y = amplitude - lower
+        return y + amp_lo, cost
 
     def objective(x):
         x = np.asarray(x)
         single = x.ndim == 1
-        g = to_gamma(x.reshape(6, -1))
-        r = friction_value(vn, *g) / f_scale - fn[:, None]
-        cost = np.mean(r * r, axis=0)
+        _, cost = solve(x.reshape(3, -1))
         return float(cost[0]) if single else cost
 
+    search = [(log_lo[1], log_hi[1]), (0.0, 1.0), (log_lo[4], log_hi[4])]
     res = differential_evolution(
-        objective, list(zip(lo, hi)), strategy=DE_STRATEGY, popsize=popsize, maxiter=maxiter, tol=tol,
+        objective, search, strategy=DE_STRATEGY, popsize=popsize, maxiter=maxiter, tol=tol,
         polish=True, workers=1, vectorized=True, updating="deferred", init="latinhypercube",
         **_de_seed_kwarg(seed),
     )
-    gamma = to_gamma(np.asarray(res.x))
+    x = np.asarray(res.x, dtype=float).reshape(3, 1)
+    a, _ = solve(x)
+    g2, g3, g5 = (float(np.asarray(r).ravel()[0]) for r in rates(x))
+    gamma = np.array([a[0, 0] * f_scale, g2, g3, a[0, 1] * f_scale, g5, a[0, 2] * f_scale])
     model = FrictionModel(gamma)
     resid = friction_value(v, *gamma) - f
     rms = float(np.sqrt(np.mean(resid ** 2)))

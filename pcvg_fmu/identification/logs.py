@@ -33,6 +33,9 @@ PAIR_SPEED_RTOL = 0.1
 TIME_COLUMN = "t"
 MAP_COLUMNS = ("velocity", "friction")
 _JOINT_COLUMN = re.compile(r"^(q|tau)\[(\d+)\]$")
+#: Optional column of a joint log: the commanded speed of the tested joint (rad/s), ``v_ref`` or ``v_ref[N]``.
+#: Where present, the constant-velocity segments are the stretches where it is constant and not zero.
+REFERENCE_COLUMN = "v_ref"
 
 
 # --------------------------------------------------------------------------- data types
@@ -44,24 +47,27 @@ def frozen_array(x) -> np.ndarray:
 
 @dataclass(frozen=True)
 class JointLog:
-    """Samples of one joint: time ``t`` (s), position ``q`` (rad), torque ``tau`` (N m)."""
+    """Samples of one joint: time ``t`` (s), position ``q`` (rad), torque ``tau`` (N m), and optionally the
+    commanded speed ``v_ref`` (rad/s) of the experiment that made it."""
 
     t: np.ndarray
     q: np.ndarray
     tau: np.ndarray
     joint: Optional[int] = None
     source: str = ""
+    v_ref: Optional[np.ndarray] = None
 
     def __post_init__(self):
-        for name in ("t", "q", "tau"):
+        names = ("t", "q", "tau") + (() if self.v_ref is None else ("v_ref",))
+        for name in names:
             object.__setattr__(self, name, frozen_array(getattr(self, name)))
-        shapes = {self.t.shape, self.q.shape, self.tau.shape}
+        shapes = {getattr(self, name).shape for name in names}
         if len(shapes) != 1 or self.t.ndim != 1:
             raise IdentificationError(
-                f"joint log: t, q, tau must be 1-D arrays of one length, got shapes "
-                f"{self.t.shape}, {self.q.shape}, {self.tau.shape}"
+                f"joint log: {', '.join(names)} must be 1-D arrays of one length, got shapes "
+                f"{', '.join(str(getattr(self, name).shape) for name in names)}"
             )
-        check_finite({"t": self.t, "q": self.q, "tau": self.tau})
+        check_finite({name: getattr(self, name) for name in names})
         check_increasing(self.t)
 
 
@@ -217,6 +223,7 @@ def joint_log_from_table(header, rows, lines, path, joint) -> JointLog:
                 )
             joint = available[0] if available else min(numbered)
         names = [TIME_COLUMN, f"q[{joint}]", f"tau[{joint}]"]
+        reference = f"{REFERENCE_COLUMN}[{joint}]"
     else:
         if joint not in (None, 1):
             raise IdentificationError(
@@ -224,6 +231,7 @@ def joint_log_from_table(header, rows, lines, path, joint) -> JointLog:
                 f"(columns t, q, tau; present: {', '.join(header)})"
             )
         names = [TIME_COLUMN, "q", "tau"]
+        reference = REFERENCE_COLUMN
     missing = [n for n in names if n not in header]
     if missing:
         raise _missing(missing, header, path)
@@ -231,9 +239,12 @@ def joint_log_from_table(header, rows, lines, path, joint) -> JointLog:
         raise IdentificationError(
             f"{path}: data too short: {len(rows)} samples, at least {MIN_SAMPLES} needed"
         )
+    if reference in header:
+        names.append(reference)
     cols = _columns(header, rows, lines, names, path)
     check_increasing(cols[TIME_COLUMN], lines)
-    return JointLog(cols[names[0]], cols[names[1]], cols[names[2]], joint=joint, source=str(path))
+    return JointLog(cols[names[0]], cols[names[1]], cols[names[2]], joint=joint, source=str(path),
+                    v_ref=cols.get(reference))
 
 
 def read_joint_log(path: str | PathLike, joint: Optional[int] = None) -> JointLog:
@@ -243,8 +254,8 @@ def read_joint_log(path: str | PathLike, joint: Optional[int] = None) -> JointLo
     ----------
     path : path-like
         CSV with a header line: ``t, q, tau`` for one joint, or ``t, q[1], tau[1], q[2],
-        tau[2], ...`` for several (other columns are ignored; '#' lines before the header
-        are skipped).
+        tau[2], ...`` for several, each optionally with the commanded speed ``v_ref`` (or
+        ``v_ref[N]``) (other columns are ignored; '#' lines before the header are skipped).
     joint : int, optional
         1-based joint number; required when the file holds several joints.
 
@@ -307,8 +318,9 @@ def check_map(v: np.ndarray, f: np.ndarray, min_speeds: int = MIN_SPEEDS):
 def save_joint_log(path: str | PathLike, data: Mapping[str, np.ndarray]) -> None:
     """Write ``data['t']``, ``data['q']``, ``data['tau']`` as a joint-log CSV.
 
-    ``q`` and ``tau`` of shape (N,) give columns ``t, q, tau``; of shape (N, n) they give
-    ``t, q[1], tau[1], ..., q[n], tau[n]``.  Values are written to full double precision.
+    ``q`` and ``tau`` of shape (N,) give columns ``t, q, tau`` (and ``v_ref`` where ``data`` has it); of
+    shape (N, n) they give ``t, q[1], tau[1], ..., q[n], tau[n]``.  Values are written to full double
+    precision.
     """
     t = np.asarray(data["t"], dtype=float)
     q = np.asarray(data["q"], dtype=float)
@@ -316,6 +328,9 @@ def save_joint_log(path: str | PathLike, data: Mapping[str, np.ndarray]) -> None
     if q.ndim == 1:
         names = ["t", "q", "tau"]
         table = np.column_stack((t, q, tau))
+        if data.get("v_ref") is not None:
+            names.append(REFERENCE_COLUMN)
+            table = np.column_stack((table, np.asarray(data["v_ref"], dtype=float)))
     else:
         names = ["t"] + [f"{kind}[{j + 1}]" for j in range(q.shape[1]) for kind in ("q", "tau")]
         table = np.column_stack([t] + [c for j in range(q.shape[1]) for c in (q[:, j], tau[:, j])])

@@ -29,14 +29,24 @@ SEGMENT_MIN_SPEED = 1e-4
 SEGMENT_TRIM_S = 0.1
 #: Segment rule, length: a trimmed segment must last at least this long (s).
 SEGMENT_MIN_DURATION_S = 0.5
+#: Commanded segments (a log with ``v_ref``): this much (s) is cut from the start of each stretch of
+#: constant commanded speed (the loop settling on the new friction torque), ``SEGMENT_TRIM_S`` from its end.
+SEGMENT_SETTLE_S = 0.25
 
 #: Pairing: a forward and a backward segment pair when their speeds differ by at most
 #: ``PAIR_SPEED_RTOL`` (see :mod:`.logs`) of the larger and their position ranges overlap
 #: by at least this fraction of the shorter range.
 PAIR_MIN_OVERLAP = 0.5
-#: Pairing: the overlap is cut into this many position bins; tau(q) of each direction is
-#: the bin mean (robust to encoder quantisation and repeated q values).
+#: Pairing: the overlap is cut into position bins; tau(q) of each direction is the bin mean (robust to
+#: encoder quantisation and repeated q values) and the friction the mean over the bins, an average over
+#: *position*.  At least this many bins ...
 PAIR_BINS = 16
+#: ... and more where the segments have the samples, one bin per this many samples of the shorter one:
+#: narrow bins keep a position-periodic torque (gear ripple) out of the friction.  Averaged over time
+#: instead, a ripple biases it: the joint slows down where the ripple brakes it and lingers there, so the
+#: time mean of the ripple opposes the motion in both directions and pairing cannot cancel it (+0.1 to
+#: +0.3 N m at 0.3 rad/s on the Elfin3 under its real-drive preset with 16 bins).
+PAIR_SAMPLES_PER_BIN = 10
 #: Pairing: a bin is used only when both directions have this many samples in it.
 PAIR_MIN_BIN_SAMPLES = 3
 
@@ -54,12 +64,48 @@ def _speed_tol(m, rtol, atol):
     return np.maximum(rtol * np.abs(m), atol)
 
 
+def _segment(t, q, j0, j1, sign=None) -> Optional[Segment]:
+    ts, qs = t[j0:j1], q[j0:j1]
+    speed = float(np.polyfit(ts - ts[0], qs, 1)[0])
+    if sign is not None and speed * sign <= 0:
+        return None
+    return Segment(int(j0), int(j1), float(ts[0]), float(ts[-1]), speed, float(qs.min()), float(qs.max()))
+
+
+def commanded_segments(t, q, v_ref, *, min_speed: float = SEGMENT_MIN_SPEED, settle_s: float = SEGMENT_SETTLE_S,
+                       trim_s: float = SEGMENT_TRIM_S, min_duration_s: float = SEGMENT_MIN_DURATION_S) -> tuple:
+    """The constant-velocity segments of a log that carries its commanded speed ``v_ref``.
+
+    Each stretch where ``v_ref`` is constant and at least ``min_speed`` in magnitude, less ``settle_s`` at its
+    start and ``trim_s`` at its end, lasting ``min_duration_s`` at least.  The measured velocity is not
+    asked to be steady: on a real drive a position-periodic torque ripple modulates it at any speed, while
+    the loop holds the *mean* speed (the least-squares slope of q(t) over the segment, the segment's speed).
+    """
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    v_ref = np.asarray(v_ref, dtype=float)
+    h = sample_period(t)
+    same = np.abs(np.diff(v_ref)) <= 1e-12 * np.maximum(np.abs(v_ref[1:]), 1.0)
+    steady = np.concatenate(([False], same)) & (np.abs(v_ref) >= min_speed)
+    n0, n1 = int(round(settle_s / h)), int(round(trim_s / h))
+    segments = []
+    for i0, i1 in _runs(steady):
+        j0, j1 = i0 + n0, i1 - n1
+        if j1 - j0 < 2 or t[j1 - 1] - t[j0] < min_duration_s:
+            continue
+        seg = _segment(t, q, j0, j1, np.sign(v_ref[i0]))
+        if seg is not None:
+            segments.append(seg)
+    return tuple(segments)
+
+
 def detect_segments(t, q, velocity=None, *, window_s: float = SEGMENT_WINDOW_S,
                     speed_rtol: float = SEGMENT_SPEED_RTOL, speed_atol: float = SEGMENT_SPEED_ATOL,
                     min_speed: float = SEGMENT_MIN_SPEED, trim_s: float = SEGMENT_TRIM_S,
                     min_duration_s: float = SEGMENT_MIN_DURATION_S,
                     cutoff_hz: float = DEFAULT_VELOCITY_CUTOFF_HZ) -> tuple:
-    """Steady constant-velocity segments of a joint log.
+    """Steady constant-velocity segments of a joint log without a commanded speed (else
+    :func:`commanded_segments`).
 
     Rule (defaults are the ``SEGMENT_*`` module constants):
 
@@ -106,12 +152,9 @@ def detect_segments(t, q, velocity=None, *, window_s: float = SEGMENT_WINDOW_S,
             j0, j1 = i0 + b0 + n_trim, i0 + b1 - n_trim
             if j1 - j0 < 2 or t[j1 - 1] - t[j0] < min_duration_s:
                 continue
-            ts, qs = t[j0:j1], q[j0:j1]
-            speed = float(np.polyfit(ts - ts[0], qs, 1)[0])
-            if speed * sign <= 0:
-                continue
-            segments.append(Segment(int(j0), int(j1), float(ts[0]), float(ts[-1]), speed,
-                                    float(qs.min()), float(qs.max())))
+            seg = _segment(t, q, j0, j1, sign)
+            if seg is not None:
+                segments.append(seg)
     segments.sort(key=lambda s: s.start)
     return tuple(segments)
 
@@ -160,7 +203,7 @@ def friction_map(log: JointLog, method: str = "pairing", gravity: Optional[Calla
                  segments: Optional[Sequence[Segment]] = None, min_speeds: int = MIN_SPEEDS,
                  cutoff_hz: float = DEFAULT_VELOCITY_CUTOFF_HZ,
                  pair_speed_rtol: float = PAIR_SPEED_RTOL, pair_min_overlap: float = PAIR_MIN_OVERLAP,
-                 pair_bins: int = PAIR_BINS, **segment_options) -> FrictionMap:
+                 pair_bins: Optional[int] = None, **segment_options) -> FrictionMap:
     """Friction-velocity map of a joint log (Section 5.2, Figure 6).
 
     At constant velocity eq. (1) of one joint reduces to tau = G(q) + F(v) (+ coupling
@@ -200,7 +243,10 @@ def friction_map(log: JointLog, method: str = "pairing", gravity: Optional[Calla
             f"data too short: {t[-1] - t[0]:.6g} s long, one steady segment alone needs "
             f"{SEGMENT_MIN_DURATION_S} s"
         )
-    if segments is None:
+    if segments is None and log.v_ref is not None:
+        keep = {k: segment_options[k] for k in ("min_speed", "trim_s", "min_duration_s") if k in segment_options}
+        segments = commanded_segments(t, q, log.v_ref, **keep)
+    elif segments is None:
         segments = detect_segments(t, q, cutoff_hz=cutoff_hz, **segment_options)
     segments = tuple(segments)
     n_fwd = sum(s.direction > 0 for s in segments)
@@ -249,7 +295,9 @@ def friction_map(log: JointLog, method: str = "pairing", gravity: Optional[Calla
     for _, _, i, j in candidates:
         if i in used_f or j in used_b:
             continue
-        fr = _pair_friction(fwd[i], bwd[j], q, torque, pair_bins, PAIR_MIN_BIN_SAMPLES)
+        bins = pair_bins or max(PAIR_BINS, min(fwd[i].stop - fwd[i].start, bwd[j].stop - bwd[j].start)
+                                // PAIR_SAMPLES_PER_BIN)
+        fr = _pair_friction(fwd[i], bwd[j], q, torque, bins, PAIR_MIN_BIN_SAMPLES)
         if fr is None:
             continue
         used_f.add(i)

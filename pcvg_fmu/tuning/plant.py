@@ -12,9 +12,9 @@ The plant is a black box: any FMI 2.0 co-simulation FMU with inputs ``tau[i]`` a
 * the friction model (PPC-VGFESO only): the paper's Section 5.2 procedure joint by joint, the
   constant-velocity runs of :mod:`pcvg_fmu.identification.friction_experiment` (:func:`run_experiment`: its
   profile and loops, with a hold gain per joint) then :func:`pcvg_fmu.identification.identify_friction`,
-  the joints in parallel on the executor.  The experiment's loop gains are scaled by the identified
-  inertias (:func:`friction_experiment_for`), so that the same experiment is stable on a 0.0007 kg m^2
-  wrist and holds a 3 kg m^2 shoulder.
+  the joints in parallel on the executor.  The experiment's loop gains are scaled by the inertias the
+  b0 step identified (:func:`friction_experiment_for`), so that the same experiment is stable on a
+  0.0007 kg m^2 wrist and holds a 3 kg m^2 shoulder.
 """
 from __future__ import annotations
 
@@ -38,11 +38,6 @@ FRICTION_MIN_SPAN = 0.01
 #: A joint's fit must explain at least this share of its friction map's variance (R^2) to be fed forward;
 #: a worse fit (a disturbed or loaded experiment) gives that joint no friction model.
 MIN_FRICTION_R2 = 0.9
-#: Loop gains of the friction experiment per kg m^2 of the joint's inertia: the velocity loop of the tested
-#: joint (kv: 300 rad/s of bandwidth, kiv/kv = 10 /s) and the position hold of the others (PID with
-#: kp/M = 3000 /s^2, ki/M = 3000 /s^3, kd/M = 200 /s).  For the two-link's joint 2 (0.85 kg m^2) they are
-#: within 20 % of :class:`FrictionExperiment`'s defaults.
-EXPERIMENT_GAINS_PER_INERTIA = {"kv": 300.0, "kiv": 3000.0, "kp": 3000.0, "ki": 3000.0, "kd": 200.0}
 
 
 @dataclass(frozen=True)
@@ -121,37 +116,32 @@ def identify_b0(plant: PlantInfo, plant_values: dict) -> dict:
 
 
 def friction_experiment_for(joint: int, m_diag, base=None):
-    """The experiment for ``joint`` (1-based), loop gains scaled by the inertias ``m_diag``: a
-    :class:`FrictionExperiment` (its ``kv``, ``kiv`` for the tested joint) and the hold gains of every joint,
-    ``{"kp": [...], "ki": [...], "kd": [...]}`` (each joint's own inertia: one scalar hold gain cannot keep a
-    0.7 kg m^2 shoulder up and a 0.0007 kg m^2 wrist stable at the same time)."""
+    """The experiment for ``joint`` (1-based): a :class:`FrictionExperiment` whose loop gains are scaled by
+    the inertias ``m_diag`` (every joint's own: one gain cannot keep a 0.7 kg m^2 shoulder up and a
+    0.0007 kg m^2 wrist stable at the same time), so the experiment need not measure them again."""
     from ..identification.friction_experiment import FrictionExperiment
 
     base = base or FrictionExperiment(velocities=FRICTION_SPEEDS, hold=FRICTION_HOLD, min_span=FRICTION_MIN_SPAN)
-    m = [float(x) for x in m_diag]
-    g = EXPERIMENT_GAINS_PER_INERTIA
-    exp = replace(base, kv=g["kv"] * m[joint - 1], kiv=g["kiv"] * m[joint - 1])
-    return exp, {k: [g[k] * mi for mi in m] for k in ("kp", "ki", "kd")}
+    return replace(base, inertia=tuple(float(x) for x in m_diag))
 
 
-def run_experiment(plant_fmu, joint: int, exp, hold_gains: dict, out_csv, plant_values=None) -> None:
-    """:func:`pcvg_fmu.identification.friction_experiment.run_friction_experiment` with per-joint hold gains
-    (same profile, same loops, same CSV ``t, q, tau``)."""
+def run_experiment(plant_fmu, joint: int, exp, out_csv, plant_values=None) -> None:
+    """:func:`pcvg_fmu.identification.friction_experiment.run_friction_experiment` (same profile, same loops,
+    same CSV ``t, q, tau, v_ref``)."""
     from ..identification.friction_experiment import run_friction_experiment
 
-    exp = replace(exp, **{k: tuple(float(x) for x in hold_gains[k]) for k in ("kp", "ki", "kd")})
     run_friction_experiment(plant_fmu, joint, exp, out_csv, plant_values=plant_values)
 
 
 def _friction_job(args) -> dict:
-    """One joint's experiment and fit (runs in a worker): ``(plant, joint, plant_values, (exp, gains), seed)``."""
+    """One joint's experiment and fit (runs in a worker): ``(plant, joint, plant_values, exp, seed)``."""
     from ..identification import identify_friction
 
-    plant, joint, values, (exp, gains), seed = args
+    plant, joint, values, exp, seed = args
     with tempfile.TemporaryDirectory(prefix="pcvg_tune_friction_") as tmp:
         csv, out = os.path.join(tmp, f"joint{joint}.csv"), os.path.join(tmp, f"joint{joint}.json")
         try:
-            run_experiment(plant, joint, exp, gains, csv, plant_values=values)
+            run_experiment(plant, joint, exp, csv, plant_values=values)
             fit = identify_friction(csv, out, png=None, seed=seed)
         except Exception as exc:                 # a failed joint falls back to no friction model
             return {"joint": joint, "gamma": [0.0] * 6, "ok": False, "error": " ".join(str(exc).split())}
