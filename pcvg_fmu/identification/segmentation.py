@@ -266,9 +266,12 @@ def friction_map(log: JointLog, method: str = "pairing", gravity: Optional[Calla
             f"run the joint in both directions"
         )
     if len(segments) < needed:
+        speeds = distinct_speeds(np.array([s.speed for s in segments]))
+        why = (f"; the segments run at {speeds} distinct speed(s) and eq. (10) has six parameters: run the "
+               f"experiment at {min_speeds} speeds or more" if speeds < min_speeds else "")
         raise IdentificationError(
             f"too few steady segments: found {len(segments)} ({n_fwd} forward, {n_bwd} backward), "
-            f"at least {needed} needed ({min_speeds} speeds in each direction)"
+            f"at least {needed} needed ({min_speeds} speeds in each direction){why}"
         )
     torque = tau if gravity is None else tau - eval_gravity(gravity, q)
     name = _gravity_name(gravity)

@@ -7,7 +7,7 @@ from __future__ import annotations
 __all__ = ["STUDIES", "ENGINES", "reproduce", "demo"]
 
 #: The studies ``pcvg reproduce`` runs.
-STUDIES = ("paper-2link", "elfin-joint", "elfin-cartesian", "saturation")
+STUDIES = ("paper-2link", "elfin-joint", "elfin-cartesian", "saturation", "elfin-friction")
 #: The loops a study runs on: pure Python, the pythonfmu FMUs, their native (C) twins.
 ENGINES = ("python", "fmu", "native")
 
@@ -62,6 +62,15 @@ def reproduce(study: str, out=None, engine: str | None = None, native: bool = Fa
         from .saturation import reproduce_saturation
 
         _, table, written = reproduce_saturation(out, progress=progress)
+        return None, table, written
+    if study == "elfin-friction":
+        from .elfin.friction import friction_check
+
+        if engine == "python":
+            raise InputError("elfin-friction with --engine python: Section 5.2 runs on the plant FMU")
+        check_study_fmus(fmu_dir, (6,), ("elfin3",), engine == "native", log=log)
+        _, table, written = friction_check(out, fmu_dir, ("ideal",) if drive == "ideal" else ("ideal", "real"),
+                                           native=engine == "native", log=log)
         return None, table, written
     if study.startswith("elfin"):
         from .elfin.study import reproduce_elfin
