@@ -64,7 +64,7 @@ def reproduce(study: str, out=None, engine: str | None = None, native: bool = Fa
         _, table, written = reproduce_saturation(out, progress=progress)
         return None, table, written
     if study == "elfin-friction":
-        from .elfin.friction import friction_check
+        from .elfin.friction_check import friction_check
 
         if engine == "python":
             raise InputError("elfin-friction with --engine python: Section 5.2 runs on the plant FMU")

@@ -20,7 +20,7 @@ Scores per joint (relative to the true curve's peak over the tested speeds):
   q = 0.0873 (1 - cos(pi t)) and (1 - cos(2 pi t))), with its lag ``friction_lag``, against the static
   curve and against the identified one.
 
-``python -m pcvg_fmu.studies.elfin.friction [--drive real] [--out DIR] [--fmu-dir DIR] [--native]``
+``python -m pcvg_fmu.studies.elfin.friction_check [--drive ideal|real] [--out DIR] [--fmu-dir DIR] [--python-plant]``
 writes ``friction_<drive>.png`` (identified against true, joints side by side), ``friction_check.json``,
 ``friction_check.md`` (the table) and each joint's log, parameters and Figure 6.
 """
@@ -233,7 +233,7 @@ def friction_check(out, fmu_dir="dist/fmus", drives=("ideal", "real"), joints=JO
 def main(argv=None) -> int:
     import argparse
 
-    p = argparse.ArgumentParser(prog="python -m pcvg_fmu.studies.elfin.friction", description=__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(prog="python -m pcvg_fmu.studies.elfin.friction_check", description=__doc__.split("\n")[0])
     p.add_argument("--drive", choices=["ideal", "real"], default="real",
                    help="ideal: the plant's default drive only; real (default): also its real-drive preset")
     p.add_argument("--joints", type=int, nargs="+", default=list(JOINTS))
