@@ -18,12 +18,15 @@ to the map by Differential Evolution (DE).  This package does both, end to end:
     ``estimate_velocity``: backward difference, then a zero-phase second-order
     Butterworth low-pass (forward-backward); the uniform sample period it needs.
 :mod:`.segmentation`
-    ``detect_segments``: automatic detection of steady constant-velocity segments;
-    ``friction_map``: one map point per segment and direction, with the
-    position-dependent (gravity) torque removed by forward/backward pairing (default),
-    a user model, or not at all.
+    ``commanded_segments``: the constant-velocity segments of a log that carries its
+    commanded speed ``v_ref`` (as ``pcvg experiment friction`` writes); ``detect_segments``:
+    automatic detection of steady segments in a log without it; ``friction_map``: one map
+    point per segment and direction, with the position-dependent torque (gravity, gear
+    ripple) removed by forward/backward pairing averaged over position (default), a user
+    model, or not at all.
 :mod:`.fitting`
-    ``fit_friction``: seeded DE fit of eq. (10) to a map, in the search box
+    ``fit_friction``: seeded, separable DE fit of eq. (10) to a map (DE over the three
+    rates, the amplitudes by bounded least squares), in the search box
     :class:`ParameterBounds` (default ``DEFAULT_BOUNDS``); returns a frozen
     :class:`FitResult`.
 :mod:`.plots`
@@ -49,7 +52,7 @@ from .fitting import DEFAULT_BOUNDS, FitResult, ParameterBounds, fit_friction
 from .logs import FrictionMap, JointLog, Segment, read_friction_map, read_joint_log, save_joint_log
 from .pipeline import identify_friction
 from .plots import plot_friction_fit
-from .segmentation import detect_segments, friction_map
+from .segmentation import commanded_segments, detect_segments, friction_map
 from .synthetic import synthetic_friction_log
 
 __all__ = [
@@ -64,6 +67,7 @@ __all__ = [
     "read_friction_map",
     "estimate_velocity",
     "detect_segments",
+    "commanded_segments",
     "friction_map",
     "fit_friction",
     "identify_friction",
