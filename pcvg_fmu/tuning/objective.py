@@ -51,7 +51,7 @@ from .space import SearchSpace
 from ..core.controllers.registry import family
 
 __all__ = ["CHATTER_BOUND", "B0_FACTORS", "SETTLE_FRACTION", "MOVING_SPAN", "PENALTY", "Funnel", "Criteria",
-           "Scenario", "Problem", "RunResult", "Evaluation", "scale_b0", "run_metrics"]
+           "Scenario", "Problem", "RunResult", "Evaluation", "scale_b0", "run_metrics", "follow_observer_ramp"]
 
 #: Bound on each joint's torque total variation per second after the settling time, in torque limits per second.
 CHATTER_BOUND = 1.0
@@ -326,11 +326,17 @@ class Problem:
         return out
 
     def flat(self, x) -> dict:
-        """The full flat parameter set of search point ``x``."""
+        """The full flat parameter set of search point ``x``.
+
+        The ADRC's observer ramp is not searched (:mod:`.space`): its ``omega0[i]`` keeps the base value, lowered to
+        the searched ``omegaT[i]`` where that is smaller (:func:`follow_observer_ramp`).
+        """
         out = dict(self.base)
         out.update(self.space.to_flat(x, self.b0, self.funnel.mu_inf))
         if family(self.kind) == "ppc_vgfeso":
             out.update(self.funnel.flat())
+        elif self.kind == "adrc":
+            follow_observer_ramp(out)
         return out
 
     def with_funnel(self, funnel: Funnel) -> "Problem":
@@ -374,6 +380,21 @@ class Problem:
     def __call__(self, x) -> float:
         """The search's objective: the score of point ``x``."""
         return self.evaluate(self.flat(x)).score
+
+
+def follow_observer_ramp(flat: dict) -> dict:
+    """``omega0[i] = min(omega0[i], omegaT[i])`` in ``flat`` (in place; returned), for a search that moves omegaT alone.
+
+    The ramp (14) starts at omega0 and ends at omegaT, so omegaT >= omega0 is a rule of the observer; a fixed
+    omega0 would make every omegaT below it an invalid set.  With the paper's constant-gain LESO (tL = 0, the
+    Section 4 ADRC: omega0 = omegaT = 120) omega0 has no effect on the run, and without this every observer slower
+    than 120 rad/s was out of the search (the ADRC under the Elfin3's real drive needs about 55 rad/s).
+    """
+    for key in [k for k in flat if k.startswith("omegaT[")]:
+        low = "omega0" + key[len("omegaT"):]
+        if low in flat and flat[low] > flat[key]:
+            flat[low] = flat[key]
+    return flat
 
 
 def evaluate_point(problem: Problem, x, full: bool = True) -> Evaluation:

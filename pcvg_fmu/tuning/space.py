@@ -32,7 +32,8 @@ PID               w: kp = 3 J w^2, kd = 3 J w kd_factor,                2 .. 0.3
 k1 is searched as kappa1 = k1/mu_inf^2 because the PPC law's error loop, linearised inside a funnel of
 width mu_inf (z r ~ e/mu_inf^2), has its gain there: k1/mu_inf^2 + k2 is the error's damping term.  Every
 range lies inside :data:`pcvg_fmu.core.params.PARAMETER_RANGES`.  The ADRC's observer ramp (omega0, tL)
-and the PID's derivative filter are not searched: they keep the controller's start values.
+and the PID's derivative filter are not searched: they keep the controller's start values (the ADRC's omega0
+lowered to the searched omegaT where that is smaller: :func:`pcvg_fmu.tuning.objective.follow_observer_ramp`).
 """
 from __future__ import annotations
 

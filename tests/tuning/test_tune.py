@@ -70,6 +70,31 @@ def test_the_b0_margin_of_the_pid_scales_its_gains():
     assert scale_b0("adrc", {"b0[1]": 2.0, "kp[1]": 1.0}, 0.7) == {"b0[1]": 1.4, "kp[1]": 1.0}
 
 
+def test_the_adrc_search_may_go_below_the_paper_observer_bandwidth():
+    """Issue 23: the ADRC's omega0 is not searched; with the paper's omega0 = omegaT = 120 rad/s as the start, a
+    searched omegaT below 120 was an invalid set (omegaT >= omega0), so no observer slower than 120 rad/s could win.
+    Now omega0 follows omegaT down (and only down), and every point of the box is a valid parameter set."""
+    from pcvg_fmu.core.controllers.registry import default_params, params_from_flat
+    from pcvg_fmu.tuning.objective import Criteria, Problem, follow_observer_ramp
+
+    base = flat_params(default_params("adrc", 2))
+    assert base["omega0[1]"] == base["omegaT[1]"] == 120.0 and base["tL[1]"] == 0.0
+    space = search_space("adrc", 2, 1e-3)
+    funnel = Funnel((0.51,) * 2, (0.005,) * 2, (4.0,) * 2, (1.1,) * 2, (1.1,) * 2)
+    problem = Problem("adrc", LoopSpec("c.fmu", "p.fmu", 2), "paper", 1.0, tuple(sorted(base.items())), (0.5, 1.0),
+                      funnel, (300.0, 200.0), space, Criteria(require_funnel=False), (0, 1))
+    (lo_wc, _), (lo_z, _), (lo_w, hi_w) = space.bounds
+    for w in np.linspace(lo_w, hi_w, 9):
+        flat = problem.flat(np.array([lo_wc + 1.0, lo_z, w]))
+        p = params_from_flat("adrc", 2, flat)                   # valid everywhere: no ParameterError
+        assert p.omegaT == (10.0 ** w,) * 2 and p.omega0 == (min(120.0, 10.0 ** w),) * 2
+    # the paper's start point itself (log10 of 120 read back as 119.99999999999996) is valid
+    x0 = space.from_flat(base, (0.5, 1.0), funnel.mu_inf)
+    params_from_flat("adrc", 2, problem.flat(x0))
+    # a ramp the user gave (omega0 < omegaT) is kept where the search stays above it
+    assert follow_observer_ramp({"omega0[1]": 20.0, "omegaT[1]": 300.0}) == {"omega0[1]": 20.0, "omegaT[1]": 300.0}
+
+
 def test_initial_population_holds_the_start_point_and_is_seeded():
     bounds = [(0.0, 1.0), (-2.0, 2.0)]
     a = initial_population(bounds, [0.5, 0.0], 12, seed=3)
