@@ -28,6 +28,13 @@ Sections (``--sections``, default all):
     low-pass, and a notch at the mode's frequency; each at the best stable set and at a faster one.
 ``tuned``
     The stored real-drive ADRC set (:data:`~.gains.GAINS_FILES`), scored the same way.
+``latency``
+    Where the drive's latency goes (every law, the stored real-drive gains, Cases 3 and 4): ``loop_delay = 1``
+    predicts the state one sample ahead and acts on the reference one sample ahead, as for a torque that reaches
+    the drive late; the preset's latency is on the measurement instead, so the arm leads the reference by about a
+    sample.  The link's lead (ms: the fit q_link - q_ref = lead dq_ref + c over joints 1-3 after 1 s), and Me / Ae
+    as run and with the reference fed one sample late (what a law told that its latency is the measurement's
+    would act on).
 
 Prints one table per section, and writes every figure to ``--out`` (JSON) if given.
 """
@@ -41,7 +48,7 @@ from pathlib import Path
 
 __all__ = ["SECTIONS", "ABLATIONS", "adrc_problem", "adrc_values", "scan", "main"]
 
-SECTIONS = ("bandwidth", "b0", "ablation", "mode", "filter", "tuned")
+SECTIONS = ("bandwidth", "b0", "ablation", "mode", "filter", "tuned", "latency")
 #: Observer bandwidths omega_o and controller bandwidths omega_c of the bandwidth scan (rad/s).
 OMEGA_O = (30.0, 45.0, 60.0, 90.0, 120.0, 180.0, 250.0, 400.0)
 OMEGA_C = (30.0, 60.0, 120.0)
@@ -297,6 +304,69 @@ def _tuned(ex, problem, say) -> dict:
     return {"stored": {"omega_o": stored["omegaT[2]"], "omega_c": wc, **res}}
 
 
+class _LateReference:
+    """A reference ``delay`` seconds late (held at its start before that)."""
+
+    def __init__(self, ref, delay):
+        self.ref, self.delay, self.n_joints = ref, float(delay), ref.n_joints
+
+    def evaluate(self, t):
+        return self.ref.evaluate(max(float(t) - self.delay, 0.0))
+
+
+def _latency(fmu_dir, say) -> dict:
+    import numpy as np
+
+    from .cases import elfin_case
+    from .gains import elfin_controller_params
+    from .scoring import score_case
+    from .study import cosimulate_elfin_case
+
+    params = elfin_controller_params(drive="real")
+    out = {}
+    say("latency: the link's lead over the reference (ms, joints 1-3), and Me / Ae (mm) as run | reference one "
+        "sample late")
+    say("| case | controller | lead (ms) | Me / Ae as run | Me / Ae, reference 1 sample late |")
+    say("|---|---|---|---|---|")
+    for n in (3, 4):
+        case = elfin_case(n)
+        late_case = _late_case(case)
+        for kind in ("ppc_vgfeso", "adrc", "pid"):
+            row = {}
+            for label, c in (("as_run", case), ("late", late_case)):
+                res = cosimulate_elfin_case(c, kind, params[kind], fmu_dir, native=True, drive="real")
+                sc = score_case({kind: res}, case)["controllers"][kind]
+                row[label] = {"Me_mm": sc["Me_mm"], "Ae_mm": sc["Ae_mm"]}
+                if label == "as_run":
+                    d = res.data
+                    after = d["time"] >= 1.0
+                    leads = []
+                    for j in (1, 2, 3):
+                        dq = d[f"dq_ref[{j}]"][after]
+                        a = np.column_stack([dq, np.ones_like(dq)])
+                        err = (d[f"q_link[{j}]"] - d[f"q_ref[{j}]"])[after]
+                        leads.append(float(np.linalg.lstsq(a, err, rcond=None)[0][0]) * 1e3)
+                    row["lead_ms"] = leads
+            out[f"case{n}_{kind}"] = row
+            say(f"| {n} | {kind} | " + ", ".join(f"{v:+.2f}" for v in row["lead_ms"]) + " | "
+                f"{row['as_run']['Me_mm']:.3g} / {row['as_run']['Ae_mm']:.3g} | "
+                f"{row['late']['Me_mm']:.3g} / {row['late']['Ae_mm']:.3g} |")
+    return out
+
+
+def _late_case(case):
+    """``case`` whose controllers are fed the reference one sample late."""
+    import dataclasses
+
+    from .cases import ElfinCase
+
+    class LateCase(ElfinCase):
+        def controller_reference(self):
+            return _LateReference(super().controller_reference(), self.sample_period)
+
+    return LateCase(**{f.name: getattr(case, f.name) for f in dataclasses.fields(case)})
+
+
 # ------------------------------------------------------------------------------------------ driver
 def scan(fmu_dir, sections=SECTIONS, workers: int = 1, log=print) -> dict:
     """Run ``sections`` of the scan (module docstring); returns their figures (and wall times, s)."""
@@ -322,6 +392,8 @@ def scan(fmu_dir, sections=SECTIONS, workers: int = 1, log=print) -> dict:
                 out[name] = _filter(problem, log)
             elif name == "tuned":
                 out[name] = _tuned(ex, problem, log)
+            elif name == "latency":
+                out[name] = _latency(fmu_dir, log)
             else:
                 raise ValueError(f"unknown section {name!r}: choose from {', '.join(SECTIONS)}")
             out["wall_time_s"][name] = round(time.perf_counter() - t0, 1)
