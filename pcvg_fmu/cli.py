@@ -45,10 +45,13 @@ def cmd_demo(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
+    from .fmi.start_values import set_values
     from .studies.run import reproduce
 
+    plant_values = set_values(args.set, {"plant": {}})["plant"]
     metrics, table, written = reproduce(args.study, args.out, args.engine, args.native, args.drive, args.fmu_dir,
-                                        progress=_progress(args), log=_log)
+                                        progress=_progress(args), log=_log, plant_values=plant_values,
+                                        gains=args.gains)
     if table is None:
         _report(metrics, written)
     else:
@@ -441,6 +444,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="Elfin3 studies: real = also run with the plant FMU's real-drive preset (encoder noise and "
                         "latency, torque ripple, joint elasticity, Stribeck friction with memory) and the gains tuned "
                         "under it; Table 4 shows both beside the paper's")
+    p.add_argument("--set", action="append", metavar="plant.NAME=VALUE",
+                   help="Elfin3 studies: also run the cases with this plant value on top of the --drive preset (e.g. "
+                        "link-side encoders: plant.encoder_side=0 and plant.encoder_noise[1]=3.5e-6 ... [6]), with the "
+                        "gains tuned for that plant (retune --set ...; or --gains); Table 4 gets their rows too")
+    p.add_argument("--gains", help="with --set: the gains file tuned for that plant (python -m "
+                                   "pcvg_fmu.studies.elfin.retune --set ... --out FILE)")
     p.add_argument("--out", help="output folder (default results/<study>)")
     p.add_argument("--fmu-dir", **fmu_dir)
     p.add_argument("--quiet", action="store_true", help="no progress bar")

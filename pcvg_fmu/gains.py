@@ -4,7 +4,9 @@ start values), the margins and the studies.
 ``pcvg_fmu/data/elfin3_gains.json`` (ideal drive) and ``elfin3_gains_real.json`` (the plant's real-drive preset)
 hold one ``pcvg tune`` result per controller for the simulated Elfin3, written by
 ``python -m pcvg_fmu.studies.elfin.retune``; :mod:`pcvg_fmu.studies.elfin.gains` tells how they were found and
-what they give.
+what they give.  A gains file tuned with plant values on top of a preset (``retune --set plant.NAME=VALUE``, e.g.
+link-side encoders: ``elfin3_gains_real_link.json``) records them: ``"drive"`` (the preset), ``"plant"`` (the values
+on top of it) and ``"label"``; :func:`find_gains_file` finds the file of a (drive, plant values) pair.
 """
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ from pathlib import Path
 from .core.params import PAPER_SAMPLE_PERIOD
 
 __all__ = ["ELFIN_B0", "ELFIN_JOINTS", "GAINS_FILE", "GAINS_FILES", "gains_file", "tuned_values",
-           "elfin_controller_params"]
+           "elfin_controller_params", "find_gains_file", "gains_variant"]
 
 #: Joints of the Elfin3.
 ELFIN_JOINTS = 6
@@ -40,23 +42,49 @@ def gains_file(drive: str = "ideal") -> Path:
         raise ValueError(f"drive {drive!r}: choose from {sorted(GAINS_FILES)}") from None
 
 
-def tuned_values(kind: str, drive: str = "ideal") -> dict:
-    """The ``controller`` section pcvg tune wrote for ``kind`` into the gains file of ``drive``."""
-    path = gains_file(drive)
-    data = _gains_file(str(path)) if path.is_file() else {}
+def gains_variant(path) -> tuple:
+    """``(drive, plant values, label)`` a gains file was tuned for: its ``drive``, ``plant`` and ``label`` entries, or
+    for a file without them (the ideal and real drive's) the drive :data:`GAINS_FILES` gives it, no plant values and
+    no label."""
+    path = Path(path)
+    data = _gains_file(str(path.resolve()))
+    drive = data.get("drive") or next((d for d, f in GAINS_FILES.items() if f == path.resolve()), "ideal")
+    return str(drive), {str(k): float(v) for k, v in dict(data.get("plant") or {}).items()}, data.get("label")
+
+
+def find_gains_file(drive: str = "ideal", plant: dict | None = None):
+    """The gains file of this package tuned for the preset ``drive`` with the plant values ``plant`` on top (equal
+    keys and values), or None.  Without plant values: :data:`GAINS_FILES`' file of ``drive``."""
+    plant = {str(k): float(v) for k, v in dict(plant or {}).items()}
+    if not plant:
+        return gains_file(drive)
+    for path in sorted(GAINS_FILE.parent.glob("elfin3_gains*.json")):
+        try:
+            found = gains_variant(path)
+        except (OSError, ValueError, AttributeError):
+            continue
+        if found[0] == drive and found[1] == plant:
+            return path
+    return None
+
+
+def tuned_values(kind: str, drive: str = "ideal", path=None) -> dict:
+    """The ``controller`` section pcvg tune wrote for ``kind`` into the gains file of ``drive`` (or into ``path``)."""
+    path = Path(path) if path is not None else gains_file(drive)
+    data = _gains_file(str(path.resolve())) if path.is_file() else {}
     if kind not in data:
         raise KeyError(f"{path} holds no gains for {kind!r}: run python -m pcvg_fmu.studies.elfin.retune "
                        f"--kinds {kind}" + (f" --drive {drive}" if drive != "ideal" else ""))
     return dict(data[kind]["controller"])
 
 
-@lru_cache(maxsize=4)
+@lru_cache(maxsize=8)
 def _gains_file(path: str) -> dict:
     with open(path, encoding="utf-8") as fh:
         return json.load(fh)
 
 
-def elfin_controller_params(sample_period: float = PAPER_SAMPLE_PERIOD, drive: str = "ideal") -> dict:
+def elfin_controller_params(sample_period: float = PAPER_SAMPLE_PERIOD, drive: str = "ideal", path=None) -> dict:
     """The fixed gains of every Elfin3 case: ``{"ppc_vgfeso": PPCParams, "adrc": ADRCParams, "pid": PIDParams}``.
 
     Parameters
@@ -65,6 +93,8 @@ def elfin_controller_params(sample_period: float = PAPER_SAMPLE_PERIOD, drive: s
         Control period (s).
     drive : str
         The plant's drive preset the gains were tuned for (:data:`GAINS_FILES`).
+    path : path, optional
+        Another gains file (:func:`find_gains_file`) instead of ``drive``'s.
 
     Returns
     -------
@@ -74,5 +104,6 @@ def elfin_controller_params(sample_period: float = PAPER_SAMPLE_PERIOD, drive: s
     """
     from .core.controllers.registry import params_from_flat
 
-    return {kind: params_from_flat(kind, ELFIN_JOINTS, {**tuned_values(kind, drive), "sample_period": sample_period})
+    return {kind: params_from_flat(kind, ELFIN_JOINTS, {**tuned_values(kind, drive, path),
+                                                        "sample_period": sample_period})
             for kind in ("ppc_vgfeso", "adrc", "pid")}

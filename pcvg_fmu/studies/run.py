@@ -39,11 +39,13 @@ def demo(out, fmu_dir, native: bool = False, progress=None, log=None):
 
 
 def reproduce(study: str, out=None, engine: str | None = None, native: bool = False, drive: str = "ideal",
-              fmu_dir="dist/fmus", progress=None, log=None):
+              fmu_dir="dist/fmus", progress=None, log=None, plant_values: dict | None = None, gains=None):
     """Run ``study`` (:data:`STUDIES`) into ``out`` (default ``results/<study>``) on ``engine`` (default: python for
     the two-link studies, fmu for the Elfin3 ones; ``native`` picks the C twins); returns
-    ``(metrics or None, printable text or None, written files)``.  :class:`~pcvg_fmu.io.InputError` for a
-    combination the study does not have."""
+    ``(metrics or None, printable text or None, written files)``.  ``plant_values`` (Elfin3 studies): the cases run
+    once more with these plant values on top of the preset ``drive``, with the gains tuned for that plant (``gains``,
+    a gains file, or the package's: :func:`pcvg_fmu.studies.elfin.study.reproduce_elfin`).
+    :class:`~pcvg_fmu.io.InputError` for a combination the study does not have."""
     from ..fmi.loops import check_study_fmus
     from ..io import InputError, check_result_target
 
@@ -55,6 +57,9 @@ def reproduce(study: str, out=None, engine: str | None = None, native: bool = Fa
     if drive != "ideal" and not study.startswith("elfin"):
         raise InputError(f"--drive {drive}: only the Elfin3 studies have a drive preset (elfin-joint, "
                          "elfin-cartesian)")
+    if (plant_values or gains) and not study.startswith("elfin"):
+        raise InputError(f"{'--set plant.NAME=VALUE' if plant_values else '--gains'}: only the Elfin3 studies run "
+                         "a plant FMU with other values (elfin-joint, elfin-cartesian)")
     if study == "saturation":
         if engine != "python":
             raise InputError(f"saturation with --engine {engine}: this study runs the pure-Python loop (the "
@@ -68,7 +73,8 @@ def reproduce(study: str, out=None, engine: str | None = None, native: bool = Fa
 
         if engine in ("fmu", "native"):
             check_study_fmus(fmu_dir, (6,), ("elfin3",), engine == "native", log=log)
-        metrics, written, table = reproduce_elfin(study, out, engine, fmu_dir, progress, drive=drive)
+        metrics, written, table = reproduce_elfin(study, out, engine, fmu_dir, progress, drive=drive,
+                                                  plant_values=plant_values, gains=gains)
         return metrics, table, written
     from .paper_2link import reproduce_paper_2link
 

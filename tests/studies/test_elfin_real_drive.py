@@ -102,3 +102,118 @@ def test_the_drive_option_is_refused_where_there_is_no_preset(tmp_path):
                             str(tmp_path / "x")], capture_output=True, text=True)
         assert r.returncode == 2 and "--drive real" in r.stderr, (args, r.stderr)
         assert "Traceback" not in r.stderr
+
+
+# ----------------------------------------------------------------- issue 23: plant values on top of the preset
+#: Link-side absolute encoders (19 bits: one count / sqrt 12 of noise) instead of the preset's motor-side ones.
+LINK = {"encoder_side": 0.0, **{f"encoder_noise[{i}]": 3.5e-6 for i in range(1, 7)}}
+
+
+def test_a_gains_file_is_found_by_the_plant_it_was_tuned_for():
+    """``retune --set plant.NAME=VALUE`` records the preset and the values on top; the study finds the file by them,
+    and by them only."""
+    from pcvg_fmu.gains import find_gains_file, gains_variant
+
+    assert find_gains_file("real") == GAINS_FILES["real"] and find_gains_file("ideal", {}) == GAINS_FILES["ideal"]
+    link = find_gains_file("real", LINK)
+    assert link is not None and link.name == "elfin3_gains_real_link.json"
+    assert gains_variant(link) == ("real", LINK, "link-side encoders")
+    assert gains_variant(GAINS_FILES["real"]) == ("real", {}, None)
+    assert find_gains_file("real", {**LINK, "encoder_noise[1]": 1e-6}) is None
+    assert find_gains_file("ideal", LINK) is None
+    data = json.loads(link.read_text())
+    for kind in CONTROLLER_ORDER:              # pcvg tune's results under that plant, admissible in every scenario
+        rep = data[kind]["report"]
+        assert rep["admissible"] and rep["drive"] == "real" and rep["plant"] == LINK
+        assert all(r["admissible"] for r in rep["scenarios"]) and data[kind]["controller"]["loop_delay"] == 1.0
+    sets = elfin_controller_params(drive="real", path=link)
+    assert sets["ppc_vgfeso"] != elfin_controller_params(drive="real")["ppc_vgfeso"]
+
+
+def test_a_variant_is_named_by_its_label_or_its_values():
+    from pcvg_fmu.studies.elfin.study import variant_label
+
+    assert variant_label("real", LINK, "link-side encoders") == "real drive, link-side encoders"
+    assert variant_label("real", LINK) == "real drive, encoder_side=0, encoder_noise=3.5e-06"
+    assert variant_label("ideal", {"encoder_noise[1]": 1e-6, "encoder_noise[2]": 2e-6}) == \
+        "ideal drive, encoder_noise[1]=1e-06, encoder_noise[2]=2e-06"
+
+
+def test_table4_has_a_row_per_plant_and_both_ratios_to_the_pid():
+    from pcvg_fmu.studies.elfin.study import table4_markdown
+
+    ideal = {f"case{n}": {"pid": {"Me_mm": 2.0, "Ae_mm": 1.0}, "adrc": {"Me_mm": 1.0, "Ae_mm": 1.0},
+                          "ppc_vgfeso": {"Me_mm": 0.5, "Ae_mm": 0.25}} for n in (3, 4)}
+    link = {c: {k: {"Me_mm": v["Me_mm"] / 2, "Ae_mm": v["Ae_mm"]} for k, v in row.items()} for c, row in ideal.items()}
+    md = table4_markdown(ideal, ideal, [("real drive, link-side encoders", link)])
+    lines = md.splitlines()
+    assert "| Me (mm), real drive, link-side encoders | 1 | 0.5 | 0.25 | 1 | 0.5 | 0.25 |" in lines
+    assert "| PPC-VGFESO / PID | Case 3 | Case 4 |" in lines and "| ADRC / PID | Case 3 | Case 4 |" in lines
+    adrc = lines[lines.index("| ADRC / PID | Case 3 | Case 4 |"):]
+    assert "| Me: real drive, link-side encoders (paper) | 0.500 (0.78) | 0.500 (0.88) |" in adrc
+    assert "| Ae: ideal drive (paper) | 1.000 (0.81) | 1.000 (0.86) |" in adrc
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["reproduce", "paper-2link", "--set", "plant.encoder_side=0"], ["--set plant.NAME=VALUE: only the Elfin3"]),
+    (["reproduce", "elfin-cartesian", "--set", "controller.k2[1]=3"], ["expected plant.NAME=VALUE"]),
+    (["reproduce", "elfin-cartesian", "--engine", "python", "--set", "plant.encoder_side=0"],
+     ["use --engine fmu or native"]),
+    (["reproduce", "elfin-cartesian", "--native", "--set", "plant.no_such=1"], ["has no variable 'no_such'"]),
+    (["reproduce", "elfin-cartesian", "--native", "--drive", "real", "--set", "plant.encoder_side=0"],
+     ["no gains tuned for the real drive with --set plant.encoder_side=0", "retune --drive real"]),
+    (["reproduce", "elfin-cartesian", "--native", "--gains", "g.json"], ["--gains", "give --set too"]),
+])
+def test_plant_values_the_study_cannot_run_are_refused_before_it_runs(args, needles, fmu_dir, tmp_path, capsys):
+    from pcvg_fmu.cli import main
+
+    out = tmp_path / "out"
+    assert main([*args, "--fmu-dir", str(fmu_dir), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("pcvg: error: "), err
+    assert all(n in err[0] for n in needles), err[0]
+    assert not out.exists()
+
+
+def test_retune_with_plant_values_needs_a_file_to_write_them_to(capsys):
+    from pcvg_fmu.studies.elfin.retune import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--drive", "real", "--set", "plant.encoder_side=0"])
+    assert exc.value.code == 2 and "name the gains file with --out" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["--label", "link-side encoders"])
+    assert "give --set too" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("encoders", ["motor-side", "link-side"])
+def test_the_stored_real_drive_gains_are_admissible_when_scored_again(fmu_dir, encoders):
+    """Issue 23, item 4, the real drive's counterpart of test_elfin.py's
+    test_the_stored_ppc_gains_are_admissible_when_scored_again: not only the stored flag, pcvg tune's objective
+    scores each controller's stored set again on the Elfin3 FMU under the real preset (with the motor-side encoders
+    of the preset, and with link-side ones), every scenario (nominal, b0 x 0.7, b0 x 1.4, 3 kg): admissible, with
+    the objective the file records."""
+    from pcvg_fmu.gains import find_gains_file, tuned_values
+    from pcvg_fmu.studies.elfin.cases import ELFIN_FUNNEL
+    from pcvg_fmu.studies.elfin.gains import nominal_friction_model
+    from pcvg_fmu.studies.elfin.retune import DURATION, PAYLOAD_KG, case1_plant, fixed_values
+    from pcvg_fmu.tuning import Executor
+    from pcvg_fmu.tuning.tuner import prepare
+
+    plant = _plant(fmu_dir)
+    extra = LINK if encoders == "link-side" else {}
+    path = find_gains_file("real", extra)
+    data = json.loads(path.read_text())
+    preset = drive_preset(plant, "real")
+    funnel = [ELFIN_FUNNEL[k] for k in ("mu0", "mu_inf", "l", "rho1", "rho2")]
+    with Executor(workers=1) as ex:
+        for kind in CONTROLLER_ORDER:
+            setup = prepare(kind, plant, "elfin-case-1", executor=ex, payloads=(PAYLOAD_KG,), funnel=funnel,
+                            friction=nominal_friction_model() if kind == "ppc_vgfeso" else None, duration=DURATION,
+                            fmu_dir=fmu_dir, controller_values={**fixed_values(kind), "loop_delay": 1.0},
+                            plant_values={**case1_plant(), **preset, **extra})
+            ev = setup.problem.evaluate({**dict(setup.problem.base), **tuned_values(kind, "real", path)}, full=True)
+            assert [r.label for r in ev.runs] == ["nominal", "b0 x 0.7", "b0 x 1.4", "payload 3 kg"]
+            assert ev.admissible, (kind, [(r.label, r.checks) for r in ev.runs])
+            assert ev.objective == pytest.approx(data[kind]["report"]["objective_rad"], rel=1e-9), kind

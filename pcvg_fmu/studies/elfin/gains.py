@@ -76,7 +76,8 @@ from typing import Sequence
 from ...core.friction import FrictionModel
 from .cases import HOME_POSE, N_JOINTS
 
-__all__ = ["ELFIN_B0", "GAINS_FILE", "GAINS_FILES", "gains_file", "elfin_controller_params", "tuned_values", "plant_inertia_b0", "nominal_friction_model",
+__all__ = ["ELFIN_B0", "GAINS_FILE", "GAINS_FILES", "gains_file", "elfin_controller_params", "tuned_values",
+           "find_gains_file", "gains_variant", "plant_inertia_b0", "nominal_friction_model",
            "plant_torque_limits"]
 
 
@@ -115,4 +116,5 @@ def plant_torque_limits() -> tuple:
 # ----------------------------------------------------------------- the gains
 # The stored gains themselves are data of the library (pcvg_fmu.gains: the FMUs' start values come from them);
 # the study re-exports them here, beside the story of how they were found.
-from ...gains import ELFIN_B0, GAINS_FILE, GAINS_FILES, elfin_controller_params, gains_file, tuned_values  # noqa: E402,F401
+from ...gains import (ELFIN_B0, GAINS_FILE, GAINS_FILES, elfin_controller_params, find_gains_file,  # noqa: E402,F401
+                      gains_file, gains_variant, tuned_values)

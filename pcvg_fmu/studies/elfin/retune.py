@@ -1,14 +1,19 @@
 """The Elfin3 gains, derived with ``pcvg tune`` (:func:`pcvg_fmu.tuning.tune`), and written where the study
 reads them (:data:`GAINS_FILE`).
 
-``python -m pcvg_fmu.studies.elfin.retune [--drive ideal|real] [--budget 400] [--workers N] [--fmu-dir dist/fmus]
-[--out FILE]``
+``python -m pcvg_fmu.studies.elfin.retune [--drive ideal|real] [--set plant.NAME=VALUE ...] [--label TEXT]
+[--budget 400] [--workers N] [--fmu-dir dist/fmus] [--out FILE]``
 
 ``--drive real``: the same, with the plant FMU's "real" drive preset (:mod:`pcvg_fmu.fmi.drive`: encoder noise
 and latency, torque ripple, joint elasticity, Stribeck friction with memory) on in every run, into the real
 drive's gains file (:data:`~.gains.GAINS_FILES`).  The fixed parts stay the ideal drive's: b0 and the friction
 model are what an engineer would take from the data sheet, not from the imperfections; the drive's
 measurement latency is known, so every law gets it as its ``loop_delay``.
+
+``--set plant.NAME=VALUE`` (as ``pcvg simulate``'s): plant values on top of the preset in every run, e.g. link-side
+encoders (``plant.encoder_side=0`` and ``plant.encoder_noise[i]=3.5e-6``, a 19-bit absolute encoder on the link);
+``--out`` is then needed, and the file records ``drive``, ``plant`` (these values) and ``label`` (``--label``), by
+which ``pcvg reproduce elfin-cartesian --drive real --set ...`` finds it (:func:`~.gains.find_gains_file`).
 
 For each controller, one ``pcvg tune`` run on the native Elfin3 plant FMU (absolute angles, its effort limits
 as torque limits), on Case 1's joint trajectory (``elfin-case-1``) for :data:`DURATION` seconds, admissible
@@ -78,8 +83,9 @@ def case1_plant() -> dict:
 
 
 def retune(kinds=KINDS, budget: int = BUDGET, workers=None, fmu_dir=None, seed: int = SEED, log=None,
-           progress=None, drive: str = "ideal") -> dict:
-    """Tune every kind of ``kinds`` (see the module docstring); ``{kind: {"controller": {...}, "report": {...}}}``."""
+           progress=None, drive: str = "ideal", plant: dict | None = None) -> dict:
+    """Tune every kind of ``kinds`` (see the module docstring), with the plant values ``plant`` on top of the preset
+    ``drive``; ``{kind: {"controller": {...}, "report": {...}}}``."""
     from ...fmi.build import ensure_fmus, native_available
     from ...fmi.loops import DEFAULT_FMU_DIR, plant_path
     from ...tuning import Executor, tune
@@ -89,11 +95,16 @@ def retune(kinds=KINDS, budget: int = BUDGET, workers=None, fmu_dir=None, seed: 
     fmu_dir = Path(fmu_dir or DEFAULT_FMU_DIR)
     native = native_available()
     ensure_fmus(fmu_dir, kinds=(), joints=(6,), plants=("elfin3",), native=native, log=log)
-    plant = plant_path(fmu_dir, "elfin3", native)
+    plant_fmu = plant_path(fmu_dir, "elfin3", native)
     from ...fmi.drive import drive_preset
 
-    preset = drive_preset(plant, drive)
-    plant_values = {**case1_plant(), **preset}
+    preset = drive_preset(plant_fmu, drive)
+    extra = {str(k): float(v) for k, v in dict(plant or {}).items()}
+    if extra:
+        from ...fmi.start_values import check_fmu_values
+
+        check_fmu_values(plant_fmu, "plant", extra)          # a name the FMU lacks: InputError before any run
+    plant_values = {**case1_plant(), **preset, **extra}
     # a drive's measurement latency is known (one EtherCAT cycle): every law is told it (loop_delay)
     latency = float(preset.get("measurement_latency", 0.0))
     funnel = [ELFIN_FUNNEL[k] for k in ("mu0", "mu_inf", "l", "rho1", "rho2")]
@@ -104,7 +115,7 @@ def retune(kinds=KINDS, budget: int = BUDGET, workers=None, fmu_dir=None, seed: 
             if latency:
                 values["loop_delay"] = latency
             t0 = time.perf_counter()
-            res = tune(kind, plant, "elfin-case-1", payloads=(PAYLOAD_KG,), budget=budget, executor=executor,
+            res = tune(kind, plant_fmu, "elfin-case-1", payloads=(PAYLOAD_KG,), budget=budget, executor=executor,
                        seed=seed, funnel=funnel, friction=nominal_friction_model() if kind == "ppc_vgfeso" else None,
                        duration=DURATION, fmu_dir=fmu_dir, controller_values=values, plant_values=plant_values,
                        bisect=False, progress=progress, log=log)
@@ -119,7 +130,8 @@ def retune(kinds=KINDS, budget: int = BUDGET, workers=None, fmu_dir=None, seed: 
                                           "objective_rad": r["objective_rad"]} for r in rep["winner"]["runs"]],
                            "evaluations": rep["search"]["evaluations"], "seed": seed, "budget": budget,
                            "reference": "elfin-case-1", "duration_s": DURATION, "payload_kg": PAYLOAD_KG,
-                           "wall_time_s": round(seconds, 1), "executor": rep["executor"], "drive": drive}}
+                           "wall_time_s": round(seconds, 1), "executor": rep["executor"], "drive": drive,
+                           **({"plant": extra} if extra else {})}}
     return out
 
 
@@ -132,23 +144,42 @@ def main(argv=None) -> int:
     p.add_argument("--fmu-dir", default="dist/fmus")
     p.add_argument("--drive", default="ideal", choices=sorted(GAINS_FILES),
                    help="the plant's drive preset during the tuning (default ideal)")
+    p.add_argument("--set", action="append", metavar="plant.NAME=VALUE",
+                   help="a plant value on top of the drive preset in every run, e.g. plant.encoder_side=0 (needs --out)")
+    p.add_argument("--label", help="what the --set values make of the plant (the study's table rows), e.g. "
+                                   "'link-side encoders'")
     p.add_argument("--out", help="the gains file to write (default: the study's for that drive)")
     a = p.parse_args(argv)
-    a.out = a.out or str(GAINS_FILES[a.drive])
-    from ...io import write_json
+    from ...fmi.start_values import set_values
+    from ...io import InputError, write_json
     from ...progress import ProgressBar
+
+    try:
+        extra = set_values(a.set, {"plant": {}})["plant"]
+    except InputError as exc:
+        p.error(str(exc))
+    if extra and not a.out:
+        p.error("--set: name the gains file with --out (the study finds it by the plant values it records)")
+    if a.label and not extra:
+        p.error("--label names what --set makes of the plant: give --set too")
+    a.out = a.out or str(GAINS_FILES[a.drive])
 
     kinds = tuple(k.strip() for k in a.kinds.split(",") if k.strip())
     old = {}
     if Path(a.out).exists():
         old = json.loads(Path(a.out).read_text(encoding="utf-8"))
+    if old.get("drive", a.drive) != a.drive or dict(old.get("plant") or {}) != extra:
+        old = {}                                    # another plant's gains: not kept beside these
     new = retune(kinds, a.budget, a.workers, a.fmu_dir, a.seed,
-                 log=lambda m: print(m, file=sys.stderr, flush=True), progress=ProgressBar, drive=a.drive)
+                 log=lambda m: print(m, file=sys.stderr, flush=True), progress=ProgressBar, drive=a.drive, plant=extra)
     data = {**{k: v for k, v in old.items() if k in KINDS}, **new}
-    data = {"about": "The Elfin3 study's gains, written by python -m pcvg_fmu.studies.elfin.retune"
-                     + (f" --drive {a.drive}" if a.drive != "ideal" else "")
-                     + " (pcvg tune on Case 1, see pcvg_fmu/studies/elfin/retune.py)",
-            **{k: data[k] for k in KINDS if k in data}}
+    command = "python -m pcvg_fmu.studies.elfin.retune" + (f" --drive {a.drive}" if a.drive != "ideal" else "")
+    command += "".join(f" --set plant.{k}={v:g}" for k, v in extra.items())
+    head = {"about": f"The Elfin3 study's gains, written by {command} (pcvg tune on Case 1, see "
+                     "pcvg_fmu/studies/elfin/retune.py)"}
+    if extra:
+        head.update({"drive": a.drive, "plant": extra, "label": a.label or old.get("label")})
+    data = {**head, **{k: data[k] for k in KINDS if k in data}}
     write_json(data, a.out)
     for k in kinds:
         r = new[k]["report"]
