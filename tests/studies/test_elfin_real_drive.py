@@ -217,3 +217,40 @@ def test_the_stored_real_drive_gains_are_admissible_when_scored_again(fmu_dir, e
             assert [r.label for r in ev.runs] == ["nominal", "b0 x 0.7", "b0 x 1.4", "payload 3 kg"]
             assert ev.admissible, (kind, [(r.label, r.checks) for r in ev.runs])
             assert ev.objective == pytest.approx(data[kind]["report"]["objective_rad"], rel=1e-9), kind
+
+
+def test_the_scans_measurement_filters_pass_the_steady_angle_and_the_notch_removes_its_frequency():
+    import math
+
+    from pcvg_fmu.studies.elfin.adrc_scan import _MeasurementFilter
+
+    for spec in (("lowpass", 2e-3), ("notch", 70.0, 0.7)):
+        f = _MeasurementFilter(1, spec, 1e-3)
+        assert all(f(k * 1e-3, [0.3])[0] == pytest.approx(0.3, abs=1e-15) for k in range(50))   # no start-up step
+    f = _MeasurementFilter(1, ("notch", 70.0, 0.7), 1e-3)
+    out = [f(k * 1e-3, [1.0 + 1e-3 * math.sin(2 * math.pi * 70.0 * k * 1e-3)])[0] for k in range(2000)]
+    assert max(abs(v - 1.0) for v in out[1000:]) < 1e-6         # 70 Hz gone once the filter settled
+    f = _MeasurementFilter(1, ("lowpass", 2e-3), 1e-3)
+    out = [f(k * 1e-3, [1.0 if k else 0.0])[0] for k in range(20)]
+    assert out[0] == 0.0 and out[1] == pytest.approx(1.0 / 3.0) and out[-1] == pytest.approx(1.0, abs=1e-3)
+
+
+@pytest.mark.slow
+def test_the_elastic_gears_cap_the_adrc_observer_under_the_real_drive(fmu_dir):
+    """Issue 23, item 2: the cause of the ADRC's loss, as python -m pcvg_fmu.studies.elfin.adrc_scan finds it.  With
+    the preset, no constant-gain LESO faster than 60 rad/s holds (omega_c = 60); rigid gears lift that to 400 rad/s and
+    the error tenfold; latency, noise and friction do not move it; an unstable set oscillates at the arm's two-mass
+    mode; the stored set holds in every scenario, far from the 120 rad/s wall of before."""
+    from pcvg_fmu.studies.elfin.adrc_scan import scan
+
+    _plant(fmu_dir)
+    out = scan(fmu_dir, ("ablation", "mode", "tuned"), workers=1, log=lambda m: None)
+    cap = {k: v["fastest_admissible_omega_o"] for k, v in out["ablation"].items()}
+    assert cap["real preset"] == 60.0 and cap["rigid gears"] >= 400.0
+    for name in ("no latency (loop_delay 0)", "no encoder noise", "no Stribeck friction"):
+        assert cap[name] == cap["real preset"], name
+    best = {k: v["best"]["objective_rad"] for k, v in out["ablation"].items()}
+    assert best["rigid gears"] < best["real preset"] / 5
+    assert all(60.0 <= f <= 80.0 for f in out["mode"]["peak_hz"])
+    stored = out["tuned"]["stored"]
+    assert stored["admissible"] and stored["omega_o"] < 100.0 and stored["objective_rad"] < 2.5e-3

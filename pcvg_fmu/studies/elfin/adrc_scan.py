@@ -1,6 +1,7 @@
 """Why the ADRC loses to the PID under the Elfin3's real drive: scans of its observer bandwidth and b0 (issue 23).
 
-``python -m pcvg_fmu.studies.elfin.adrc_scan [--fmu-dir dist/fmus] [--workers 1] [--sections ...] [--out FILE.json]``
+``python -m pcvg_fmu.studies.elfin.adrc_scan [--fmu-dir dist/fmus] [--workers 1] [--sections ...]
+[--set plant.NAME=VALUE ...] [--out FILE.json]``
 
 Every point is scored exactly as ``pcvg tune`` scores a candidate in the real drive's tuning
 (:mod:`pcvg_fmu.studies.elfin.retune`): Case 1's trajectory and start, 4 s, the plant FMU's ``real`` preset, the
@@ -35,6 +36,10 @@ Sections (``--sections``, default all):
     sample.  The link's lead (ms: the fit q_link - q_ref = lead dq_ref + c over joints 1-3 after 1 s), and Me / Ae
     as run and with the reference fed one sample late (what a law told that its latency is the measurement's
     would act on).
+
+``--set plant.NAME=VALUE`` (as ``pcvg simulate``'s) puts plant values on top of the preset in every section, e.g.
+link-side encoders (``plant.encoder_side=0``, ``plant.encoder_noise[1..6]=3.5e-6``); the ``tuned`` section then
+scores the gains tuned for that plant (:func:`~.gains.find_gains_file`), and ``latency`` runs that plant too.
 
 Prints one table per section, and writes every figure to ``--out`` (JSON) if given.
 """
@@ -163,14 +168,14 @@ def _b0(ex, problem, say) -> dict:
             "points": [{"b0_factor": f, "omega_o": wo, "omega_c": wc, **r} for (f, wo, wc), r in zip(grid, res)]}
 
 
-def _ablation(ex, fmu_dir, say) -> dict:
+def _ablation(ex, fmu_dir, say, plant=None) -> dict:
     out = {}
     say(f"ablation (omega_c = {ABLATION_OMEGA_C:g}, zeta = 1): the fastest omega_o of {list(ABLATION_OMEGA_O)} that "
         "holds in all four scenarios, and the best admissible nominal RMS error on that grid")
     say("| plant | fastest admissible omega_o (rad/s) | best RMS error (mrad) at omega_o |")
     say("|---|---|---|")
     for name, (drop, delay) in ABLATIONS.items():
-        problem = adrc_problem(fmu_dir, ex, drop, delay)
+        problem = adrc_problem(fmu_dir, ex, drop, delay, plant)
         res = _evaluate(ex, problem, [adrc_values(problem, wo, ABLATION_OMEGA_C) for wo in ABLATION_OMEGA_O])
         ok = [(wo, r) for wo, r in zip(ABLATION_OMEGA_O, res) if r["admissible"]]
         fastest = max((wo for wo, _ in ok), default=None)
@@ -292,16 +297,20 @@ def _filter(problem, say) -> dict:
     return {"points": out}
 
 
-def _tuned(ex, problem, say) -> dict:
+def _tuned(ex, problem, say, plant=None) -> dict:
     from ...tuning.objective import follow_observer_ramp
-    from .gains import tuned_values
+    from .gains import find_gains_file, tuned_values
 
-    stored = {**dict(problem.base), **tuned_values("adrc", "real")}
+    path = find_gains_file("real", plant)
+    if path is None:
+        say("tuned: no gains file tuned for the real drive with these plant values")
+        return {}
+    stored = {**dict(problem.base), **tuned_values("adrc", "real", path)}
     res = _evaluate(ex, problem, [follow_observer_ramp(dict(stored))])[0]
     wc = math.sqrt(stored["kp[2]"])
-    say(f"stored real-drive ADRC: omega_o = {stored['omegaT[2]']:.4g}, omega_c = {wc:.4g}, zeta = "
+    say(f"stored real-drive ADRC ({path.name}): omega_o = {stored['omegaT[2]']:.4g}, omega_c = {wc:.4g}, zeta = "
         f"{stored['kv[2]'] / (2 * wc):.3g}: {_cell(res)}")
-    return {"stored": {"omega_o": stored["omegaT[2]"], "omega_c": wc, **res}}
+    return {"stored": {"gains_file": path.name, "omega_o": stored["omegaT[2]"], "omega_c": wc, **res}}
 
 
 class _LateReference:
@@ -314,7 +323,7 @@ class _LateReference:
         return self.ref.evaluate(max(float(t) - self.delay, 0.0))
 
 
-def _latency(fmu_dir, say) -> dict:
+def _latency(fmu_dir, say, plant=None) -> dict:
     import numpy as np
 
     from .cases import elfin_case
@@ -322,7 +331,13 @@ def _latency(fmu_dir, say) -> dict:
     from .scoring import score_case
     from .study import cosimulate_elfin_case
 
-    params = elfin_controller_params(drive="real")
+    from .gains import find_gains_file
+
+    path = find_gains_file("real", plant)
+    if path is None:
+        say("latency: no gains file tuned for the real drive with these plant values")
+        return {}
+    params = elfin_controller_params(drive="real", path=path)
     out = {}
     say("latency: the link's lead over the reference (ms, joints 1-3), and Me / Ae (mm) as run | reference one "
         "sample late")
@@ -334,7 +349,8 @@ def _latency(fmu_dir, say) -> dict:
         for kind in ("ppc_vgfeso", "adrc", "pid"):
             row = {}
             for label, c in (("as_run", case), ("late", late_case)):
-                res = cosimulate_elfin_case(c, kind, params[kind], fmu_dir, native=True, drive="real")
+                res = cosimulate_elfin_case(c, kind, params[kind], fmu_dir, native=True, drive="real",
+                                            plant_values=plant)
                 sc = score_case({kind: res}, case)["controllers"][kind]
                 row[label] = {"Me_mm": sc["Me_mm"], "Ae_mm": sc["Ae_mm"]}
                 if label == "as_run":
@@ -368,16 +384,18 @@ def _late_case(case):
 
 
 # ------------------------------------------------------------------------------------------ driver
-def scan(fmu_dir, sections=SECTIONS, workers: int = 1, log=print) -> dict:
-    """Run ``sections`` of the scan (module docstring); returns their figures (and wall times, s)."""
+def scan(fmu_dir, sections=SECTIONS, workers: int = 1, log=print, plant: dict | None = None) -> dict:
+    """Run ``sections`` of the scan (module docstring) with the plant values ``plant`` on top of the real preset;
+    returns their figures (and wall times, s)."""
     from ...fmi.build import ensure_fmus
     from ...tuning import Executor
 
     fmu_dir = Path(fmu_dir)
     ensure_fmus(fmu_dir, kinds=("adrc",), joints=(6,), plants=("elfin3",), native=True)
-    out = {"wall_time_s": {}}
+    plant = {str(k): float(v) for k, v in dict(plant or {}).items()}
+    out = {"plant": plant, "wall_time_s": {}}
     with Executor(workers=workers) as ex:
-        problem = adrc_problem(fmu_dir, ex)
+        problem = adrc_problem(fmu_dir, ex, plant=plant)
         for name in sections:
             t0 = time.perf_counter()
             if name == "bandwidth":
@@ -385,15 +403,15 @@ def scan(fmu_dir, sections=SECTIONS, workers: int = 1, log=print) -> dict:
             elif name == "b0":
                 out[name] = _b0(ex, problem, log)
             elif name == "ablation":
-                out[name] = _ablation(ex, fmu_dir, log)
+                out[name] = _ablation(ex, fmu_dir, log, plant)
             elif name == "mode":
                 out[name] = _mode(problem, log)
             elif name == "filter":
                 out[name] = _filter(problem, log)
             elif name == "tuned":
-                out[name] = _tuned(ex, problem, log)
+                out[name] = _tuned(ex, problem, log, plant)
             elif name == "latency":
-                out[name] = _latency(fmu_dir, log)
+                out[name] = _latency(fmu_dir, log, plant)
             else:
                 raise ValueError(f"unknown section {name!r}: choose from {', '.join(SECTIONS)}")
             out["wall_time_s"][name] = round(time.perf_counter() - t0, 1)
@@ -407,14 +425,23 @@ def main(argv=None) -> int:
     p.add_argument("--fmu-dir", default="dist/fmus")
     p.add_argument("--workers", type=int, default=1, help="processes (default 1)")
     p.add_argument("--sections", default=",".join(SECTIONS), help=f"comma-separated, of {', '.join(SECTIONS)}")
+    p.add_argument("--set", action="append", metavar="plant.NAME=VALUE",
+                   help="a plant value on top of the real preset in every section, e.g. plant.encoder_side=0")
     p.add_argument("--out", help="JSON file for every figure")
     a = p.parse_args(argv)
+    from ...fmi.start_values import set_values
+    from ...io import InputError
+
+    try:
+        plant = set_values(a.set, {"plant": {}})["plant"]
+    except InputError as exc:
+        p.error(str(exc))
     sections = tuple(s.strip() for s in a.sections.split(",") if s.strip())
     bad = [s for s in sections if s not in SECTIONS]
     if bad:
         p.error(f"--sections: unknown {', '.join(bad)}; choose from {', '.join(SECTIONS)}")
     t0 = time.perf_counter()
-    out = scan(a.fmu_dir, sections, a.workers, log=lambda m: print(m, flush=True))
+    out = scan(a.fmu_dir, sections, a.workers, log=lambda m: print(m, flush=True), plant=plant)
     out["wall_time_s"]["total"] = round(time.perf_counter() - t0, 1)
     print(f"total {out['wall_time_s']['total']:.0f} s")
     if a.out:
