@@ -471,8 +471,7 @@ class Cosimulation:
         try:
             return getattr(inst.slave, function)(*args, **kwargs)
         except FMICallException as exc:
-            inst.failed = exc.status >= FMI_ERROR     # discard is recoverable; error and fatal are not
-            raise CosimError(inst.name, function, exc.status, inst.messages, self.time) from None
+            raise self._failure(inst, function, exc.status) from None
         except Exception as exc:
             if function != "instantiate":
                 raise
@@ -614,10 +613,17 @@ class Cosimulation:
         if status > 1:
             self._raw_failure(inst, "doStep", status)
 
-    def _raw_failure(self, inst, function, status) -> None:
-        """What :meth:`_call` does with a status above warning, for the calls made through :class:`_RawCalls`."""
+    def _failure(self, inst, function, status) -> CosimError:
+        """The one status checker's verdict on a status above warning, whichever path made the call (fmpy's
+        calls in :meth:`_call`, the raw calls of :class:`_RawCalls`, the C stepper): the FMU is not called again
+        after an error or a fatal (a discard is recoverable), and the error names it, the function, the status,
+        its log and the time."""
         inst.failed = status >= FMI_ERROR
-        raise CosimError(inst.name, function, status, inst.messages, self.time)
+        return CosimError(inst.name, function, status, inst.messages, self.time)
+
+    def _raw_failure(self, inst, function, status) -> None:
+        """:meth:`_failure`, raised, for the calls made through :class:`_RawCalls`."""
+        raise self._failure(inst, function, status)
 
     def get(self, name: str, variables) -> list[float]:
         """Current values of ``name``'s Real ``variables`` (through the status checker)."""
@@ -701,9 +707,7 @@ class Cosimulation:
                 self._k += done
                 self.time = self.start_time + self._k * self.step_size
                 if failure is not None:
-                    inst, function, status = failure
-                    inst.failed = status >= FMI_ERROR
-                    exc = CosimError(inst.name, function, status, inst.messages, self.time)
+                    exc = self._failure(*failure)
                     exc.partial = _as_structured(table[:k], names)
                     raise exc
                 bar.update(k)
