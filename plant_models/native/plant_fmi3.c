@@ -3,7 +3,8 @@
  *
  * Every function of fmi3Functions.h is defined.  The FMU has Float64 variables only, no event mode, no
  * clocks, no intermediate update and no derivatives: those functions fail with fmi3Error and a message.
- * After fmi3ExitInitializationMode the instance is in Step Mode (eventModeUsed is not needed).
+ * After fmi3ExitInitializationMode the instance is in Step Mode; eventModeUsed = true is refused at
+ * instantiation (hasEventMode = false).
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -95,11 +96,18 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
 {
     (void)resourcePath;
     (void)visible;
-    (void)eventModeUsed;          /* no events ever happen: the instance runs in Step Mode either way */
     (void)earlyReturnAllowed;
     (void)requiredIntermediateVariables;
     (void)nRequiredIntermediateVariables;
     (void)intermediateUpdate;
+    /* FMI 3.0, fmi3InstantiateCoSimulation: eventModeUsed "may only be fmi3True, if hasEventMode = true,
+     * otherwise the FMU must raise an error" (hasEventMode = false here) */
+    if (eventModeUsed) {
+        if (logMessage != NULL)
+            logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                       "fmi3InstantiateCoSimulation: event mode is not supported (hasEventMode is false)");
+        return NULL;
+    }
     return (fmi3Instance)plant_new(instanceName, instantiationToken, fmi3_log, (void (*)(void))logMessage,
                                    instanceEnvironment, loggingOn != fmi3False, "fmi3InstantiateCoSimulation");
 }
