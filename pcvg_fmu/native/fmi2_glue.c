@@ -50,21 +50,31 @@ static const char *category(int status)
     }
 }
 
+/* The FMI 2 logger is printf-like: the complete message goes as the format, every '%' doubled, so that the
+ * host prints the text and no conversion reads an argument that is not there. */
 static void say(glue *c, int status, const char *fmt, ...)
 {
     va_list ap;
-    char *p;
+    size_t i, n = 0;
     char text[PCVG_MSG];            /* the arguments may be c->msg itself */
+    char escaped[2 * PCVG_MSG];
     va_start(ap, fmt);
     vsnprintf(text, sizeof text, fmt, ap);
     va_end(ap);
     memcpy(c->msg, text, sizeof text);
-    for (p = c->msg; *p; p++)       /* the message goes as the logger's format: no conversion in it */
-        if (*p == '%')
-            *p = ' ';
+    for (i = 0; text[i] != '\0'; i++) {
+        if (text[i] == '%')
+            escaped[n++] = '%';
+        escaped[n++] = text[i];
+    }
+    escaped[n] = '\0';
     if (c->cb.logger && (status != PCVG_OK || c->logging))
-        c->cb.logger(c->cb.componentEnvironment, c->name, (fmi2Status)status, category(status), c->msg);
+        c->cb.logger(c->cb.componentEnvironment, c->name, (fmi2Status)status, category(status), escaped);
 }
+
+/* The categories of the modelDescription.xml's <LogCategories> (pcvg_fmu.fmi.native_build). */
+static const char *const LOG_CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
+                                             "logStatusFatal", "logAll"};
 
 static fmi2Status done(glue *c, int status)
 {
@@ -103,8 +113,22 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
-    (void)nCategories; (void)categories;
+    size_t i, k;
     INSTANCE(inst, "fmi2SetDebugLogging");
+    if (nCategories > 0 && categories == NULL) {
+        say(inst, PCVG_ERROR, "fmi2SetDebugLogging: the categories are NULL");
+        return done(inst, PCVG_ERROR);
+    }
+    for (i = 0; i < nCategories; i++) {     /* every category must be one of the declared ones */
+        int known = 0;
+        for (k = 0; k < sizeof LOG_CATEGORIES / sizeof LOG_CATEGORIES[0]; k++)
+            known |= categories[i] != NULL && strcmp(categories[i], LOG_CATEGORIES[k]) == 0;
+        if (!known) {
+            say(inst, PCVG_ERROR, "fmi2SetDebugLogging: unknown log category \"%s\"",
+                categories[i] ? categories[i] : "(null)");
+            return done(inst, PCVG_ERROR);
+        }
+    }
     inst->logging = loggingOn ? 1 : 0;
     return done(inst, PCVG_OK);
 }
