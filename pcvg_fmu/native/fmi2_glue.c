@@ -234,6 +234,10 @@ fmi2Status fmi2Terminate(fmi2Component c)
         say(inst, PCVG_ERROR, "fmi2Terminate: already terminated");
         return done(inst, PCVG_ERROR);
     }
+    if (inst->s->v.phase != PCVG_STEPPING) {
+        say(inst, PCVG_ERROR, "fmi2Terminate: only allowed after fmi2ExitInitializationMode");
+        return done(inst, PCVG_ERROR);
+    }
     inst->s->v.phase = PCVG_TERMINATED;
     return done(inst, PCVG_OK);
 }
@@ -381,6 +385,10 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_
 {
     (void)state;
     INSTANCE(inst, "fmi2SerializedFMUstateSize");
+    if (!size) {
+        say(inst, PCVG_ERROR, "fmi2SerializedFMUstateSize: the size pointer is NULL");
+        return done(inst, PCVG_ERROR);
+    }
     *size = pcvg_serialized_bytes();
     return done(inst, PCVG_OK);
 }
@@ -388,6 +396,10 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
 {
     INSTANCE(inst, "fmi2SerializeFMUstate");
+    if (state && !bytes) {
+        say(inst, PCVG_ERROR, "fmi2SerializeFMUstate: the buffer is NULL");
+        return done(inst, PCVG_ERROR);
+    }
     if (!state || pcvg_serialize(state, (unsigned char *)bytes, size) != 0) {
         say(inst, PCVG_ERROR, "fmi2SerializeFMUstate: %s", state ? "buffer too small" : "the FMUstate is NULL");
         return done(inst, PCVG_ERROR);
@@ -401,6 +413,11 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     void *mine = NULL;
     int status;
     INSTANCE(inst, "fmi2DeSerializeFMUstate");
+    if (!state || !serializedState) {
+        say(inst, PCVG_ERROR, "fmi2DeSerializeFMUstate: %s",
+            state ? "the serialized state is NULL" : "the FMUstate pointer is NULL");
+        return done(inst, PCVG_ERROR);
+    }
     if (*state == NULL)
         *state = mine = alloc(&inst->cb, pcvg_state_bytes());
     if (*state == NULL) {

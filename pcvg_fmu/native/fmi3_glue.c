@@ -244,6 +244,10 @@ fmi3Status fmi3Terminate(fmi3Instance instance)
         say(c, PCVG_ERROR, "fmi3Terminate: already terminated");
         return fmi3Error;
     }
+    if (c->s->v.phase != PCVG_STEPPING) {
+        say(c, PCVG_ERROR, "fmi3Terminate: only allowed after fmi3ExitInitializationMode");
+        return fmi3Error;
+    }
     c->s->v.phase = PCVG_TERMINATED;
     return fmi3OK;
 }
@@ -445,6 +449,10 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state,
 {
     (void)state;
     INSTANCE(c);
+    if (!size) {
+        say(c, PCVG_ERROR, "fmi3SerializedFMUStateSize: the size pointer is NULL");
+        return fmi3Error;
+    }
     *size = pcvg_serialized_bytes();
     return fmi3OK;
 }
@@ -452,6 +460,10 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state,
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte serializedState[], size_t size)
 {
     INSTANCE(c);
+    if (state && !serializedState) {
+        say(c, PCVG_ERROR, "fmi3SerializeFMUState: the buffer is NULL");
+        return fmi3Error;
+    }
     if (!state || pcvg_serialize(state, (unsigned char *)serializedState, size) != 0) {
         say(c, PCVG_ERROR, "fmi3SerializeFMUState: %s", state ? "buffer too small" : "the FMUState is NULL");
         return fmi3Error;
@@ -465,6 +477,11 @@ fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte seriali
     void *mine = NULL;
     int status;
     INSTANCE(c);
+    if (!state || !serializedState) {
+        say(c, PCVG_ERROR, "fmi3DeserializeFMUState: %s",
+            state ? "the serialized state is NULL" : "the FMUState pointer is NULL");
+        return fmi3Error;
+    }
     if (*state == NULL)
         *state = mine = malloc(pcvg_state_bytes());
     if (*state == NULL) {

@@ -115,7 +115,8 @@ class Fmu:
         return self.status(self.slave.doStep, t, h)
 
     def close(self):
-        self.slave.terminate()
+        if self.init_status == OK:     # as the master: a failed initialisation is freed, not terminated (FMI)
+            self.slave.terminate()
         self.slave.freeInstance()
         shutil.rmtree(self.dir, ignore_errors=True)
         if self.fmi == 2:
