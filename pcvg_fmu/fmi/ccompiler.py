@@ -17,6 +17,8 @@ from pathlib import Path
 __all__ = ["CompilerMissing", "CompileError", "find_compiler", "compiler_problem", "compile_shared", "compile_program", "fmi_headers",
            "CFLAGS"]
 
+# One flag set, warnings included, for both native builders: plant_models.native.build.CFLAGS is the same, written
+# in both as neither package imports the other (tests/native/test_fmi_conformance.py keeps them equal).
 CFLAGS = ("-std=c99", "-pedantic", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-fvisibility=hidden",
           "-Wall", "-Wextra")
 

@@ -32,6 +32,8 @@ NATIVE_DIR = Path(__file__).resolve().parent
 PLANT_DIR = NATIVE_DIR.parent
 #: Compiler flags: each floating-point operation rounds as Python's does (no contraction into fused
 #: multiply-adds, no fast-math); only the FMI functions are visible.
+# One flag set, warnings included, for both native builders: pcvg_fmu.fmi.ccompiler.CFLAGS is the same, written
+# in both as neither package imports the other (tests/native/test_fmi_conformance.py keeps them equal).
 CFLAGS = ("-std=c99", "-pedantic", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-fvisibility=hidden",
           "-Wall", "-Wextra")
 #: The framework's sources, shared by every plant (plant_models/native/).
