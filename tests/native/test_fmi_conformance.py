@@ -370,6 +370,8 @@ def test_state_machine(fmu):
         assert fmu.enter_init(c) == OK
         fmu.refused("doStep", c, 0.0, fmu.step, 1, contains=("DoStep",))           # initialization mode
         fmu.refused("terminate", c, contains=("Terminate",))
+        if fmu.version == 2:
+            fmu.refused("fmi2SetupExperiment", c, 0, 0.0, 0.0, 0, 0.0, contains=("fmi2SetupExperiment",))
         before = len(fmu.messages)
         assert fmu.enter_init(c) == ERROR and len(fmu.messages) > before           # twice
         assert fmu.call("exitInit", c) == OK
