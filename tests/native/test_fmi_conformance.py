@@ -141,6 +141,7 @@ class Binding:
         assert len(self.messages) > before, f"{name} was refused without a message"
         status, category, text = self.messages[-1]
         assert status == ERROR and category == "logStatusError" and text, self.messages[-1]
+        assert not text.startswith("<not printf-safe"), text
         for piece in contains:
             assert piece in text, (piece, text)
         return text
@@ -334,8 +335,9 @@ class Fmi3(Binding):
 # --------------------------------------------------------------------------------------------------- tests
 def test_instantiation_refusals(fmu):
     """A wrong GUID / instantiation token or interface type: no instance (NULL) and an Error message."""
-    assert not fmu.instantiate(token="{not-the-token}")
-    assert fmu.messages[-1][0] == ERROR and fmu.messages[-1][2]
+    assert not fmu.instantiate(token="{not-the-token %s %n}")
+    status, _, text = fmu.messages[-1]
+    assert status == ERROR and text and not text.startswith("<not printf-safe"), text
     if fmu.version == 2:
         before = len(fmu.messages)
         assert not fmu.instantiate(fmu_type=0)
