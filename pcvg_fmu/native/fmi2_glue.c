@@ -144,7 +144,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (functions)
         tmp.cb = *functions;
     tmp.name = (char *)(instanceName ? instanceName : "?");
-    if (fmuType != fmi2CoSimulation)
+    if (!instanceName || !instanceName[0])
+        why = "the instance name must not be empty";
+    else if (fmuType != fmi2CoSimulation)
         why = "this FMU supports co-simulation only (fmuType must be fmi2CoSimulation)";
     else if (!fmuGUID || strcmp(fmuGUID, PCVG_TOKEN) != 0)
         why = "the GUID does not match this FMU's modelDescription.xml (" PCVG_TOKEN ")";

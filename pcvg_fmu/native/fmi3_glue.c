@@ -137,7 +137,9 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     memset(&tmp, 0, sizeof tmp);
     tmp.env = instanceEnvironment;
     tmp.log = logMessage;
-    if (!instantiationToken || strcmp(instantiationToken, PCVG_TOKEN) != 0)
+    if (!instanceName || !instanceName[0])
+        why = "the instance name must not be empty";
+    else if (!instantiationToken || strcmp(instantiationToken, PCVG_TOKEN) != 0)
         why = "the instantiationToken does not match this FMU's modelDescription.xml (" PCVG_TOKEN ")";
     else if (eventModeUsed)
         why = "event mode is not supported (hasEventMode is false)";

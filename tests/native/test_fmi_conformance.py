@@ -213,8 +213,8 @@ class Fmi2(Binding):
         self.cancelStep = self.fn("fmi2CancelStep", c_int, c)
         self.fmi2SetTime = self.fn("fmi2SetTime", c_int, c, c_double)
 
-    def instantiate(self, token=None, logging=False, fmu_type=1):
-        c = self.fmi2Instantiate(b"conformance", fmu_type, (token or self.token).encode(), b"",
+    def instantiate(self, token=None, logging=False, fmu_type=1, name=b"conformance"):
+        c = self.fmi2Instantiate(name, fmu_type, (token or self.token).encode(), b"",
                                  byref(self.callbacks), 0, int(logging))
         return c
 
@@ -287,8 +287,8 @@ class Fmi3(Binding):
         self.fmi3SetTime = self.fn("fmi3SetTime", c_int, c, c_double)
         self.last_step = None
 
-    def instantiate(self, token=None, logging=False, event_mode=False):
-        return self.fmi3InstantiateCoSimulation(b"conformance", (token or self.token).encode(), b"", False,
+    def instantiate(self, token=None, logging=False, event_mode=False, name=b"conformance"):
+        return self.fmi3InstantiateCoSimulation(name, (token or self.token).encode(), b"", False,
                                                 logging, event_mode, False, None, 0, None, self._logger, None)
 
     def free(self, c):
@@ -334,10 +334,16 @@ class Fmi3(Binding):
 
 # --------------------------------------------------------------------------------------------------- tests
 def test_instantiation_refusals(fmu):
-    """A wrong GUID / instantiation token or interface type: no instance (NULL) and an Error message."""
+    """A wrong GUID / instantiation token, an empty instance name or a wrong interface type: no instance (NULL)
+    and an Error message."""
     assert not fmu.instantiate(token="{not-the-token %s %n}")
     status, _, text = fmu.messages[-1]
     assert status == ERROR and text and not text.startswith("<not printf-safe"), text
+    for name in (b"", None):                     # FMI: the instance name must be a non-empty string
+        before = len(fmu.messages)
+        assert not fmu.instantiate(name=name)
+        status, _, text = fmu.last()
+        assert len(fmu.messages) > before and status == ERROR and "instance name must not be empty" in text, text
     if fmu.version == 2:
         before = len(fmu.messages)
         assert not fmu.instantiate(fmu_type=0)
