@@ -251,11 +251,22 @@ fmi2Status fmi2Reset(fmi2Component c)
     return done(inst, PCVG_OK);
 }
 
+/* NULL arrays where nvr > 0: Error with a message (never dereferenced). */
+static int null_arrays(glue *c, const void *vr, size_t nvr, const void *value, const char *fn)
+{
+    if (nvr == 0 || (vr && value))
+        return 0;
+    say(c, PCVG_ERROR, "%s: the %s are NULL", fn, vr ? "values" : "value references");
+    return 1;
+}
+
 /* ------------------------------------------------------------------ get and set */
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
     size_t k;
     INSTANCE(inst, "fmi2GetReal");
+    if (null_arrays(inst, vr, nvr, value, "fmi2GetReal"))
+        return done(inst, PCVG_ERROR);
     for (k = 0; k < nvr; k++) {
         int index = resolve(inst, vr[k], 0, "fmi2GetReal");
         if (index < 0)
@@ -269,6 +280,8 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 {
     size_t k;
     INSTANCE(inst, "fmi2GetBoolean");
+    if (null_arrays(inst, vr, nvr, value, "fmi2GetBoolean"))
+        return done(inst, PCVG_ERROR);
     for (k = 0; k < nvr; k++) {
         int index = resolve(inst, vr[k], 1, "fmi2GetBoolean");
         if (index < 0)
@@ -282,6 +295,8 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 {
     size_t k;
     INSTANCE(inst, "fmi2SetReal");
+    if (null_arrays(inst, vr, nvr, value, "fmi2SetReal"))
+        return done(inst, PCVG_ERROR);
     for (k = 0; k < nvr; k++) {
         int index = resolve(inst, vr[k], 0, "fmi2SetReal");
         if (index < 0)
@@ -298,6 +313,8 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 {
     size_t k;
     INSTANCE(inst, "fmi2SetBoolean");
+    if (null_arrays(inst, vr, nvr, value, "fmi2SetBoolean"))
+        return done(inst, PCVG_ERROR);
     for (k = 0; k < nvr; k++) {
         int index = resolve(inst, vr[k], 1, "fmi2SetBoolean");
         if (index < 0)

@@ -79,10 +79,14 @@ static const pcvg_var *variable(glue *c, fmi3ValueReference vr, int type, const 
 }
 
 /* Number of values the variables of vr[] hold, or -1 (message set). */
-static long count_values(glue *c, const fmi3ValueReference vr[], size_t nvr, int type, size_t nValues,
-                         const char *fn)
+static long count_values(glue *c, const fmi3ValueReference vr[], size_t nvr, int type, const void *values,
+                         size_t nValues, const char *fn)
 {
     size_t k, total = 0;
+    if ((nvr > 0 && !vr) || (nValues > 0 && !values)) {     /* never dereferenced */
+        say(c, PCVG_ERROR, "%s: the %s are NULL", fn, vr || nvr == 0 ? "values" : "value references");
+        return -1;
+    }
     for (k = 0; k < nvr; k++) {
         const pcvg_var *var = variable(c, vr[k], type, fn);
         if (!var)
@@ -268,7 +272,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
     size_t k, at = 0;
     int e;
     INSTANCE(c);
-    if (count_values(c, vr, nvr, PCVG_TYPE_REAL, nValues, "fmi3GetFloat64") < 0)
+    if (count_values(c, vr, nvr, PCVG_TYPE_REAL, values, nValues, "fmi3GetFloat64") < 0)
         return fmi3Error;
     for (k = 0; k < nvr; k++) {
         const pcvg_var *var = &pcvg_var_table[vr[k]];
@@ -288,7 +292,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
     size_t k, at = 0;
     int e;
     INSTANCE(c);
-    if (count_values(c, vr, nvr, PCVG_TYPE_BOOLEAN, nValues, "fmi3GetBoolean") < 0)
+    if (count_values(c, vr, nvr, PCVG_TYPE_BOOLEAN, values, nValues, "fmi3GetBoolean") < 0)
         return fmi3Error;
     for (k = 0; k < nvr; k++) {
         const pcvg_var *var = &pcvg_var_table[vr[k]];
@@ -303,7 +307,7 @@ static fmi3Status set_values(glue *c, const fmi3ValueReference vr[], size_t nvr,
 {
     size_t k, at = 0;
     int e, type = flags ? PCVG_TYPE_BOOLEAN : PCVG_TYPE_REAL;
-    if (count_values(c, vr, nvr, type, nValues, fn) < 0)
+    if (count_values(c, vr, nvr, type, flags ? (const void *)flags : (const void *)reals, nValues, fn) < 0)
         return fmi3Error;
     for (k = 0; k < nvr; k++) {
         const pcvg_var *var = &pcvg_var_table[vr[k]];

@@ -16,7 +16,7 @@ The two native frameworks are independent C code; this suite holds them to the s
   3.0, fmi3InstantiateCoSimulation: the flag "may only be fmi3True, if hasEventMode = true, otherwise the FMU
   must raise an error");
 - get / set FMU state and serialize / deserialize: a round trip is bit for bit; NULL pointers are refused;
-- an unknown value reference is refused with Error and a message naming it.
+- an unknown value reference is refused with Error and a message naming it; NULL arrays are refused.
 """
 import ctypes
 import struct
@@ -480,6 +480,21 @@ def test_unknown_value_reference(fmu):
         assert fmu.do_step(c, 0.0, fmu.step) == OK
     finally:
         fmu.free(c)
+
+
+def test_null_arrays(fmu):
+    """get / set with NULL value references or values (and nvr > 0): Error and a message, no crash."""
+    def check():
+        c = fmu.running()
+        u = fmu.inputs[0]
+        n = fmu.count(u)
+        for name in ("getReal", "setReal"):
+            args = list(fmu.get_args(c, u.valueReference, n))
+            fmu.refused(name, *[args[0], None, *args[2:]], contains=("NULL",))
+            fmu.refused(name, *[*args[:3], None, *args[4:]], contains=("NULL",))
+        assert fmu.do_step(c, 0.0, fmu.step) == OK
+        fmu.free(c)
+    in_child(check)
 
 
 def test_state_round_trip(fmu):
