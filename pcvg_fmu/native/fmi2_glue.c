@@ -50,21 +50,31 @@ static const char *category(int status)
     }
 }
 
+/* The FMI 2 logger is printf-like: the complete message goes as the format, every '%' doubled, so that the
+ * host prints the text and no conversion reads an argument that is not there. */
 static void say(glue *c, int status, const char *fmt, ...)
 {
     va_list ap;
-    char *p;
+    size_t i, n = 0;
     char text[PCVG_MSG];            /* the arguments may be c->msg itself */
+    char escaped[2 * PCVG_MSG];
     va_start(ap, fmt);
     vsnprintf(text, sizeof text, fmt, ap);
     va_end(ap);
     memcpy(c->msg, text, sizeof text);
-    for (p = c->msg; *p; p++)       /* the message goes as the logger's format: no conversion in it */
-        if (*p == '%')
-            *p = ' ';
+    for (i = 0; text[i] != '\0'; i++) {
+        if (text[i] == '%')
+            escaped[n++] = '%';
+        escaped[n++] = text[i];
+    }
+    escaped[n] = '\0';
     if (c->cb.logger && (status != PCVG_OK || c->logging))
-        c->cb.logger(c->cb.componentEnvironment, c->name, (fmi2Status)status, category(status), c->msg);
+        c->cb.logger(c->cb.componentEnvironment, c->name, (fmi2Status)status, category(status), escaped);
 }
+
+/* The categories of the modelDescription.xml's <LogCategories> (pcvg_fmu.fmi.native_build). */
+static const char *const LOG_CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
+                                             "logStatusFatal", "logAll"};
 
 static fmi2Status done(glue *c, int status)
 {
@@ -103,8 +113,22 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
-    (void)nCategories; (void)categories;
+    size_t i, k;
     INSTANCE(inst, "fmi2SetDebugLogging");
+    if (nCategories > 0 && categories == NULL) {
+        say(inst, PCVG_ERROR, "fmi2SetDebugLogging: the categories are NULL");
+        return done(inst, PCVG_ERROR);
+    }
+    for (i = 0; i < nCategories; i++) {     /* every category must be one of the declared ones */
+        int known = 0;
+        for (k = 0; k < sizeof LOG_CATEGORIES / sizeof LOG_CATEGORIES[0]; k++)
+            known |= categories[i] != NULL && strcmp(categories[i], LOG_CATEGORIES[k]) == 0;
+        if (!known) {
+            say(inst, PCVG_ERROR, "fmi2SetDebugLogging: unknown log category \"%s\"",
+                categories[i] ? categories[i] : "(null)");
+            return done(inst, PCVG_ERROR);
+        }
+    }
     inst->logging = loggingOn ? 1 : 0;
     return done(inst, PCVG_OK);
 }
@@ -120,7 +144,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (functions)
         tmp.cb = *functions;
     tmp.name = (char *)(instanceName ? instanceName : "?");
-    if (fmuType != fmi2CoSimulation)
+    if (!instanceName || !instanceName[0])
+        why = "the instance name must not be empty";
+    else if (fmuType != fmi2CoSimulation)
         why = "this FMU supports co-simulation only (fmuType must be fmi2CoSimulation)";
     else if (!fmuGUID || strcmp(fmuGUID, PCVG_TOKEN) != 0)
         why = "the GUID does not match this FMU's modelDescription.xml (" PCVG_TOKEN ")";
@@ -210,6 +236,10 @@ fmi2Status fmi2Terminate(fmi2Component c)
         say(inst, PCVG_ERROR, "fmi2Terminate: already terminated");
         return done(inst, PCVG_ERROR);
     }
+    if (inst->s->v.phase != PCVG_STEPPING) {
+        say(inst, PCVG_ERROR, "fmi2Terminate: only allowed after fmi2ExitInitializationMode");
+        return done(inst, PCVG_ERROR);
+    }
     inst->s->v.phase = PCVG_TERMINATED;
     return done(inst, PCVG_OK);
 }
@@ -221,11 +251,22 @@ fmi2Status fmi2Reset(fmi2Component c)
     return done(inst, PCVG_OK);
 }
 
+/* NULL arrays where nvr > 0: Error with a message (never dereferenced). */
+static int null_arrays(glue *c, const void *vr, size_t nvr, const void *value, const char *fn)
+{
+    if (nvr == 0 || (vr && value))
+        return 0;
+    say(c, PCVG_ERROR, "%s: the %s are NULL", fn, vr ? "values" : "value references");
+    return 1;
+}
+
 /* ------------------------------------------------------------------ get and set */
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
     size_t k;
     INSTANCE(inst, "fmi2GetReal");
+    if (null_arrays(inst, vr, nvr, value, "fmi2GetReal"))
+        return done(inst, PCVG_ERROR);
     for (k = 0; k < nvr; k++) {
         int index = resolve(inst, vr[k], 0, "fmi2GetReal");
         if (index < 0)
@@ -239,6 +280,8 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 {
     size_t k;
     INSTANCE(inst, "fmi2GetBoolean");
+    if (null_arrays(inst, vr, nvr, value, "fmi2GetBoolean"))
+        return done(inst, PCVG_ERROR);
     for (k = 0; k < nvr; k++) {
         int index = resolve(inst, vr[k], 1, "fmi2GetBoolean");
         if (index < 0)
@@ -252,6 +295,8 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 {
     size_t k;
     INSTANCE(inst, "fmi2SetReal");
+    if (null_arrays(inst, vr, nvr, value, "fmi2SetReal"))
+        return done(inst, PCVG_ERROR);
     for (k = 0; k < nvr; k++) {
         int index = resolve(inst, vr[k], 0, "fmi2SetReal");
         if (index < 0)
@@ -268,6 +313,8 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 {
     size_t k;
     INSTANCE(inst, "fmi2SetBoolean");
+    if (null_arrays(inst, vr, nvr, value, "fmi2SetBoolean"))
+        return done(inst, PCVG_ERROR);
     for (k = 0; k < nvr; k++) {
         int index = resolve(inst, vr[k], 1, "fmi2SetBoolean");
         if (index < 0)
@@ -357,6 +404,10 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_
 {
     (void)state;
     INSTANCE(inst, "fmi2SerializedFMUstateSize");
+    if (!size) {
+        say(inst, PCVG_ERROR, "fmi2SerializedFMUstateSize: the size pointer is NULL");
+        return done(inst, PCVG_ERROR);
+    }
     *size = pcvg_serialized_bytes();
     return done(inst, PCVG_OK);
 }
@@ -364,6 +415,10 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
 {
     INSTANCE(inst, "fmi2SerializeFMUstate");
+    if (state && !bytes) {
+        say(inst, PCVG_ERROR, "fmi2SerializeFMUstate: the buffer is NULL");
+        return done(inst, PCVG_ERROR);
+    }
     if (!state || pcvg_serialize(state, (unsigned char *)bytes, size) != 0) {
         say(inst, PCVG_ERROR, "fmi2SerializeFMUstate: %s", state ? "buffer too small" : "the FMUstate is NULL");
         return done(inst, PCVG_ERROR);
@@ -377,6 +432,11 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     void *mine = NULL;
     int status;
     INSTANCE(inst, "fmi2DeSerializeFMUstate");
+    if (!state || !serializedState) {
+        say(inst, PCVG_ERROR, "fmi2DeSerializeFMUstate: %s",
+            state ? "the serialized state is NULL" : "the FMUstate pointer is NULL");
+        return done(inst, PCVG_ERROR);
+    }
     if (*state == NULL)
         *state = mine = alloc(&inst->cb, pcvg_state_bytes());
     if (*state == NULL) {

@@ -47,6 +47,10 @@ static void say(glue *c, int status, const char *fmt, ...)
         c->log(c->env, (fmi3Status)status, category(status), c->msg);
 }
 
+/* The categories of the modelDescription.xml's <LogCategories> (pcvg_fmu.fmi.native_build). */
+static const char *const LOG_CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
+                                             "logStatusFatal", "logAll"};
+
 #define INSTANCE(c_)                                                                                      \
     glue *c_ = (glue *)(instance);                                                                \
     if (!c_)                                                                                              \
@@ -75,10 +79,14 @@ static const pcvg_var *variable(glue *c, fmi3ValueReference vr, int type, const 
 }
 
 /* Number of values the variables of vr[] hold, or -1 (message set). */
-static long count_values(glue *c, const fmi3ValueReference vr[], size_t nvr, int type, size_t nValues,
-                         const char *fn)
+static long count_values(glue *c, const fmi3ValueReference vr[], size_t nvr, int type, const void *values,
+                         size_t nValues, const char *fn)
 {
     size_t k, total = 0;
+    if ((nvr > 0 && !vr) || (nValues > 0 && !values)) {     /* never dereferenced */
+        say(c, PCVG_ERROR, "%s: the %s are NULL", fn, vr || nvr == 0 ? "values" : "value references");
+        return -1;
+    }
     for (k = 0; k < nvr; k++) {
         const pcvg_var *var = variable(c, vr[k], type, fn);
         if (!var)
@@ -98,8 +106,22 @@ const char *fmi3GetVersion(void) { return fmi3Version; }
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
                                const fmi3String categories[])
 {
-    (void)nCategories; (void)categories;
+    size_t i, k;
     INSTANCE(c);
+    if (nCategories > 0 && categories == NULL) {
+        say(c, PCVG_ERROR, "fmi3SetDebugLogging: the categories are NULL");
+        return fmi3Error;
+    }
+    for (i = 0; i < nCategories; i++) {     /* every category must be one of the declared ones */
+        int known = 0;
+        for (k = 0; k < sizeof LOG_CATEGORIES / sizeof LOG_CATEGORIES[0]; k++)
+            known |= categories[i] != NULL && strcmp(categories[i], LOG_CATEGORIES[k]) == 0;
+        if (!known) {
+            say(c, PCVG_ERROR, "fmi3SetDebugLogging: unknown log category \"%s\"",
+                categories[i] ? categories[i] : "(null)");
+            return fmi3Error;
+        }
+    }
     c->logging = loggingOn ? 1 : 0;
     return fmi3OK;
 }
@@ -119,7 +141,9 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     memset(&tmp, 0, sizeof tmp);
     tmp.env = instanceEnvironment;
     tmp.log = logMessage;
-    if (!instantiationToken || strcmp(instantiationToken, PCVG_TOKEN) != 0)
+    if (!instanceName || !instanceName[0])
+        why = "the instance name must not be empty";
+    else if (!instantiationToken || strcmp(instantiationToken, PCVG_TOKEN) != 0)
         why = "the instantiationToken does not match this FMU's modelDescription.xml (" PCVG_TOKEN ")";
     else if (eventModeUsed)
         why = "event mode is not supported (hasEventMode is false)";
@@ -226,6 +250,10 @@ fmi3Status fmi3Terminate(fmi3Instance instance)
         say(c, PCVG_ERROR, "fmi3Terminate: already terminated");
         return fmi3Error;
     }
+    if (c->s->v.phase != PCVG_STEPPING) {
+        say(c, PCVG_ERROR, "fmi3Terminate: only allowed after fmi3ExitInitializationMode");
+        return fmi3Error;
+    }
     c->s->v.phase = PCVG_TERMINATED;
     return fmi3OK;
 }
@@ -244,7 +272,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
     size_t k, at = 0;
     int e;
     INSTANCE(c);
-    if (count_values(c, vr, nvr, PCVG_TYPE_REAL, nValues, "fmi3GetFloat64") < 0)
+    if (count_values(c, vr, nvr, PCVG_TYPE_REAL, values, nValues, "fmi3GetFloat64") < 0)
         return fmi3Error;
     for (k = 0; k < nvr; k++) {
         const pcvg_var *var = &pcvg_var_table[vr[k]];
@@ -264,7 +292,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
     size_t k, at = 0;
     int e;
     INSTANCE(c);
-    if (count_values(c, vr, nvr, PCVG_TYPE_BOOLEAN, nValues, "fmi3GetBoolean") < 0)
+    if (count_values(c, vr, nvr, PCVG_TYPE_BOOLEAN, values, nValues, "fmi3GetBoolean") < 0)
         return fmi3Error;
     for (k = 0; k < nvr; k++) {
         const pcvg_var *var = &pcvg_var_table[vr[k]];
@@ -279,7 +307,7 @@ static fmi3Status set_values(glue *c, const fmi3ValueReference vr[], size_t nvr,
 {
     size_t k, at = 0;
     int e, type = flags ? PCVG_TYPE_BOOLEAN : PCVG_TYPE_REAL;
-    if (count_values(c, vr, nvr, type, nValues, fn) < 0)
+    if (count_values(c, vr, nvr, type, flags ? (const void *)flags : (const void *)reals, nValues, fn) < 0)
         return fmi3Error;
     for (k = 0; k < nvr; k++) {
         const pcvg_var *var = &pcvg_var_table[vr[k]];
@@ -427,6 +455,10 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state,
 {
     (void)state;
     INSTANCE(c);
+    if (!size) {
+        say(c, PCVG_ERROR, "fmi3SerializedFMUStateSize: the size pointer is NULL");
+        return fmi3Error;
+    }
     *size = pcvg_serialized_bytes();
     return fmi3OK;
 }
@@ -434,6 +466,10 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state,
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte serializedState[], size_t size)
 {
     INSTANCE(c);
+    if (state && !serializedState) {
+        say(c, PCVG_ERROR, "fmi3SerializeFMUState: the buffer is NULL");
+        return fmi3Error;
+    }
     if (!state || pcvg_serialize(state, (unsigned char *)serializedState, size) != 0) {
         say(c, PCVG_ERROR, "fmi3SerializeFMUState: %s", state ? "buffer too small" : "the FMUState is NULL");
         return fmi3Error;
@@ -447,6 +483,11 @@ fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte seriali
     void *mine = NULL;
     int status;
     INSTANCE(c);
+    if (!state || !serializedState) {
+        say(c, PCVG_ERROR, "fmi3DeserializeFMUState: %s",
+            state ? "the serialized state is NULL" : "the FMUState pointer is NULL");
+        return fmi3Error;
+    }
     if (*state == NULL)
         *state = mine = malloc(pcvg_state_bytes());
     if (*state == NULL) {
