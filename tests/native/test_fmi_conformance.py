@@ -98,6 +98,7 @@ class Binding:
     def __init__(self, folder: Path):
         from fmpy import read_model_description
 
+        self.folder = Path(folder)
         self.md = read_model_description(str(folder))
         self.mid = self.md.coSimulation.modelIdentifier
         platform = "linux64" if self.version == 2 else "x86_64-linux"
@@ -484,17 +485,19 @@ def test_unknown_value_reference(fmu):
 
 def test_null_arrays(fmu):
     """get / set with NULL value references or values (and nvr > 0): Error and a message, no crash."""
-    def check():
-        c = fmu.running()
-        u = fmu.inputs[0]
-        n = fmu.count(u)
-        for name in ("getReal", "setReal"):
-            args = list(fmu.get_args(c, u.valueReference, n))
-            fmu.refused(name, *[args[0], None, *args[2:]], contains=("NULL",))
-            fmu.refused(name, *[*args[:3], None, *args[4:]], contains=("NULL",))
-        assert fmu.do_step(c, 0.0, fmu.step) == OK
-        fmu.free(c)
-    in_child(check)
+    in_child(fmu, "_null_arrays")
+
+
+def _null_arrays(fmu):
+    c = fmu.running()
+    u = fmu.inputs[0]
+    n = fmu.count(u)
+    for name in ("getReal", "setReal"):
+        args = list(fmu.get_args(c, u.valueReference, n))
+        fmu.refused(name, *[args[0], None, *args[2:]], contains=("NULL",))
+        fmu.refused(name, *[*args[:3], None, *args[4:]], contains=("NULL",))
+    assert fmu.do_step(c, 0.0, fmu.step) == OK
+    fmu.free(c)
 
 
 def test_state_round_trip(fmu):
@@ -537,33 +540,33 @@ def test_state_round_trip(fmu):
         fmu.free(other)
 
 
-def in_child(check):
-    """Run check() in a forked child: a crash fails the test instead of ending the session."""
-    import os
-    import traceback
+def in_child(fmu, check: str):
+    """Run the check ``check``(fmu) in a fresh interpreter of its own that loads the FMU again and ends as any
+    process does (a normal exit, atexit handlers and library unloading included): a crash, during the check or
+    at exit, fails the test instead of ending the session, and is never hidden."""
+    import subprocess
+    import sys
 
-    read, write = os.pipe()
-    pid = os.fork()
-    if pid == 0:                                            # the child
-        os.close(read)
-        code, text = 0, b""
-        try:
-            check()
-        except BaseException:                               # noqa: B036 - everything goes to the parent
-            code, text = 1, traceback.format_exc().encode()
-        os.write(write, text[-8000:])
-        os._exit(code)
-    os.close(write)
-    with os.fdopen(read, "rb") as pipe:
-        report = pipe.read().decode(errors="replace")
-    _, status = os.waitpid(pid, 0)
-    assert not os.WIFSIGNALED(status), f"the FMU crashed (signal {os.WTERMSIG(status)})"
-    assert os.WEXITSTATUS(status) == 0, report
+    root = Path(__file__).resolve().parents[2]
+    proc = subprocess.run([sys.executable, "-c", "from tests.native.test_fmi_conformance import child_main; child_main()",
+                           str(fmu.folder), str(fmu.version), check], cwd=root, capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode >= 0, f"the FMU crashed (signal {-proc.returncode})\n{proc.stderr[-8000:]}"
+    assert proc.returncode == 0, proc.stderr[-8000:]
+
+
+def child_main():
+    """The child of :func:`in_child`: argv = folder, FMI version, check name."""
+    import sys
+
+    folder, version, check = sys.argv[1:4]
+    fmu = (Fmi2 if version == "2" else Fmi3)(Path(folder))
+    globals()[check](fmu)
 
 
 def test_state_null_pointers(fmu):
     """NULL where a state, a state pointer, a size pointer or the bytes belong: Error and a message, no crash."""
-    in_child(lambda: _null_pointers(fmu))
+    in_child(fmu, "_null_pointers")
 
 
 def _null_pointers(fmu):
