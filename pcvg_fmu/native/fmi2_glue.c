@@ -72,10 +72,6 @@ static void say(glue *c, int status, const char *fmt, ...)
         c->cb.logger(c->cb.componentEnvironment, c->name, (fmi2Status)status, category(status), escaped);
 }
 
-/* The categories of the modelDescription.xml's <LogCategories> (pcvg_fmu.fmi.native_build). */
-static const char *const LOG_CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
-                                             "logStatusFatal", "logAll"};
-
 static fmi2Status done(glue *c, int status)
 {
     c->last_status = status;
@@ -113,21 +109,11 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
-    size_t i, k;
+    char msg[PCVG_MSG];
     INSTANCE(inst, "fmi2SetDebugLogging");
-    if (nCategories > 0 && categories == NULL) {
-        say(inst, PCVG_ERROR, "fmi2SetDebugLogging: the categories are NULL");
+    if (pcvg_check_log_categories(nCategories, categories, "fmi2SetDebugLogging", msg)) {
+        say(inst, PCVG_ERROR, "%s", msg);
         return done(inst, PCVG_ERROR);
-    }
-    for (i = 0; i < nCategories; i++) {     /* every category must be one of the declared ones */
-        int known = 0;
-        for (k = 0; k < sizeof LOG_CATEGORIES / sizeof LOG_CATEGORIES[0]; k++)
-            known |= categories[i] != NULL && strcmp(categories[i], LOG_CATEGORIES[k]) == 0;
-        if (!known) {
-            say(inst, PCVG_ERROR, "fmi2SetDebugLogging: unknown log category \"%s\"",
-                categories[i] ? categories[i] : "(null)");
-            return done(inst, PCVG_ERROR);
-        }
     }
     inst->logging = loggingOn ? 1 : 0;
     return done(inst, PCVG_OK);

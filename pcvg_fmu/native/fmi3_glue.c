@@ -47,10 +47,6 @@ static void say(glue *c, int status, const char *fmt, ...)
         c->log(c->env, (fmi3Status)status, category(status), c->msg);
 }
 
-/* The categories of the modelDescription.xml's <LogCategories> (pcvg_fmu.fmi.native_build). */
-static const char *const LOG_CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
-                                             "logStatusFatal", "logAll"};
-
 #define INSTANCE(c_)                                                                                      \
     glue *c_ = (glue *)(instance);                                                                \
     if (!c_)                                                                                              \
@@ -106,21 +102,11 @@ const char *fmi3GetVersion(void) { return fmi3Version; }
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
                                const fmi3String categories[])
 {
-    size_t i, k;
+    char msg[PCVG_MSG];
     INSTANCE(c);
-    if (nCategories > 0 && categories == NULL) {
-        say(c, PCVG_ERROR, "fmi3SetDebugLogging: the categories are NULL");
+    if (pcvg_check_log_categories(nCategories, categories, "fmi3SetDebugLogging", msg)) {
+        say(c, PCVG_ERROR, "%s", msg);
         return fmi3Error;
-    }
-    for (i = 0; i < nCategories; i++) {     /* every category must be one of the declared ones */
-        int known = 0;
-        for (k = 0; k < sizeof LOG_CATEGORIES / sizeof LOG_CATEGORIES[0]; k++)
-            known |= categories[i] != NULL && strcmp(categories[i], LOG_CATEGORIES[k]) == 0;
-        if (!known) {
-            say(c, PCVG_ERROR, "fmi3SetDebugLogging: unknown log category \"%s\"",
-                categories[i] ? categories[i] : "(null)");
-            return fmi3Error;
-        }
     }
     c->logging = loggingOn ? 1 : 0;
     return fmi3OK;

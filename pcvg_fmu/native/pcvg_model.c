@@ -27,6 +27,30 @@ void pcvg_set_start_time(pcvg_state *s, double t0)
     s->v.time = t0;
 }
 
+/* The categories of the modelDescription.xml's <LogCategories>. */
+static const char *const LOG_CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
+                                             "logStatusFatal", "logAll"};
+
+int pcvg_check_log_categories(size_t n, const char *const categories[], const char *function, char *msg)
+{
+    size_t i, k;
+    if (n > 0 && categories == NULL) {
+        snprintf(msg, PCVG_MSG, "%s: the categories are NULL", function);
+        return 1;
+    }
+    for (i = 0; i < n; i++) {
+        int known = 0;
+        for (k = 0; k < sizeof LOG_CATEGORIES / sizeof LOG_CATEGORIES[0]; k++)
+            known |= categories[i] != NULL && strcmp(categories[i], LOG_CATEGORIES[k]) == 0;
+        if (!known) {
+            snprintf(msg, PCVG_MSG, "%s: unknown log category \"%s\"", function,
+                     categories[i] ? categories[i] : "(null)");
+            return 1;
+        }
+    }
+    return 0;
+}
+
 int pcvg_index_causality(int index)
 {
     if (index < PCVG_NPAR)

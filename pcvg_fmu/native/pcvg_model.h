@@ -26,6 +26,11 @@ enum { PCVG_INSTANTIATED = 0, PCVG_INITIALIZING = 1, PCVG_STEPPING = 2, PCVG_TER
 /* The message buffer every call may fill. */
 #define PCVG_MSG 512
 
+/* setDebugLogging's rule, for both FMI versions: every one of the n categories must be one of the
+ * modelDescription.xml's <LogCategories> (pcvg_fmu.fmi.native_build).  0, or 1 with the reason in msg
+ * (`function`: the FMI function's name, for the message). */
+int pcvg_check_log_categories(size_t n, const char *const categories[], const char *function, char *msg);
+
 typedef struct {
     double value[PCVG_NVALUES];   /* parameters, inputs, outputs */
     double t0;                    /* start time: ticks are at t0 + k Ts */

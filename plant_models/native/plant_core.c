@@ -160,6 +160,31 @@ void plant_free(plant_instance *c)
     free(c);
 }
 
+static const char *const LOG_CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
+                                             "logStatusFatal", "logAll"};
+
+plant_status plant_set_debug_logging(plant_instance *c, int logging_on, size_t n, const char *const categories[],
+                                     const char *function)
+{
+    size_t i, k;
+    if (n > 0 && categories == NULL) {
+        plant_log(c, PLANT_ERROR, "%s: the categories are NULL", function);
+        return PLANT_ERROR;
+    }
+    for (i = 0; i < n; i++) {
+        int known = 0;
+        for (k = 0; k < sizeof LOG_CATEGORIES / sizeof LOG_CATEGORIES[0]; k++)
+            known |= categories[i] != NULL && strcmp(categories[i], LOG_CATEGORIES[k]) == 0;
+        if (!known) {
+            plant_log(c, PLANT_ERROR, "%s: unknown log category \"%s\"", function,
+                      categories[i] ? categories[i] : "(null)");
+            return PLANT_ERROR;
+        }
+    }
+    c->logging_on = logging_on;
+    return PLANT_OK;
+}
+
 plant_status plant_check_mode(plant_instance *c, unsigned allowed, const char *function)
 {
     if (allowed & PLANT_MASK(c->s.mode)) return PLANT_OK;

@@ -63,6 +63,12 @@ plant_instance *plant_new(const char *name, const char *token, plant_logger logg
 void plant_free(plant_instance *c);
 void plant_log(const plant_instance *c, plant_status status, const char *format, ...);
 
+/* setDebugLogging's rule, for both FMI versions: every one of the n categories must be one of the
+ * modelDescription.xml's <LogCategories> (plant_models.native.generate.LOG_CATEGORIES); else Error, logged
+ * (naming the category). */
+plant_status plant_set_debug_logging(plant_instance *c, int logging_on, size_t n, const char *const categories[],
+                                     const char *function);
+
 /* Refuse a call in the wrong state: PLANT_OK if `c->s.mode` is one of `allowed` (a bit mask of 1 << mode). */
 plant_status plant_check_mode(plant_instance *c, unsigned allowed, const char *function);
 #define PLANT_MASK(mode) (1u << (mode))

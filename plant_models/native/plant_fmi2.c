@@ -18,8 +18,6 @@
         if ((c) == NULL) return fmi2Error; \
     } while (0)
 
-static const char *const LOG_CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
-                                             "logStatusFatal", "logAll"};
 
 /* The FMI 2 logger is printf-like: the complete message goes as the format, '%' doubled. */
 static void fmi2_log(const plant_instance *c, plant_status status, const char *category, const char *message)
@@ -51,24 +49,9 @@ const char *fmi2GetVersion(void)
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
-    size_t i, k;
     CHECK_INSTANCE(c);
-    if (nCategories > 0 && categories == NULL) {
-        plant_log(C, PLANT_ERROR, "fmi2SetDebugLogging: the categories are NULL");
-        return fmi2Error;
-    }
-    for (i = 0; i < nCategories; i++) {
-        int known = 0;
-        for (k = 0; k < sizeof LOG_CATEGORIES / sizeof LOG_CATEGORIES[0]; k++)
-            known |= categories[i] != NULL && strcmp(categories[i], LOG_CATEGORIES[k]) == 0;
-        if (!known) {
-            plant_log(C, PLANT_ERROR, "fmi2SetDebugLogging: unknown log category \"%s\"",
-                      categories[i] ? categories[i] : "(null)");
-            return fmi2Error;
-        }
-    }
-    C->logging_on = loggingOn != fmi2False;
-    return fmi2OK;
+    return (fmi2Status)plant_set_debug_logging(C, loggingOn != fmi2False, nCategories, categories,
+                                                "fmi2SetDebugLogging");
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,

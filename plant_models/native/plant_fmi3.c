@@ -19,8 +19,6 @@
         if (instance == NULL) return fmi3Error; \
     } while (0)
 
-static const char *const LOG_CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
-                                             "logStatusFatal", "logAll"};
 
 static void fmi3_log(const plant_instance *c, plant_status status, const char *category, const char *message)
 {
@@ -43,24 +41,9 @@ const char *fmi3GetVersion(void)
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
                                const fmi3String categories[])
 {
-    size_t i, k;
     CHECK_INSTANCE();
-    if (nCategories > 0 && categories == NULL) {
-        plant_log(C, PLANT_ERROR, "fmi3SetDebugLogging: the categories are NULL");
-        return fmi3Error;
-    }
-    for (i = 0; i < nCategories; i++) {
-        int known = 0;
-        for (k = 0; k < sizeof LOG_CATEGORIES / sizeof LOG_CATEGORIES[0]; k++)
-            known |= categories[i] != NULL && strcmp(categories[i], LOG_CATEGORIES[k]) == 0;
-        if (!known) {
-            plant_log(C, PLANT_ERROR, "fmi3SetDebugLogging: unknown log category \"%s\"",
-                      categories[i] ? categories[i] : "(null)");
-            return fmi3Error;
-        }
-    }
-    C->logging_on = loggingOn != fmi3False;
-    return fmi3OK;
+    return (fmi3Status)plant_set_debug_logging(C, loggingOn != fmi3False, nCategories, categories,
+                                                "fmi3SetDebugLogging");
 }
 
 static fmi3Instance not_co_simulation(fmi3String name, fmi3InstanceEnvironment env, fmi3LogMessageCallback logger,
