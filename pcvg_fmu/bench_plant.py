@@ -6,6 +6,8 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
+from plant_models.native.bench import fmu_dynamics_speed
+
 __all__ = ["bench_plant", "plant_dostep_us"]
 
 
@@ -45,12 +47,7 @@ def bench_plant(fmus, report=print) -> list[dict]:
         row = {"fmu": str(fmu)}
         with tempfile.TemporaryDirectory(prefix="pcvg_bench_plant_") as tmp:
             row.update(plant_dostep_us(fmu, tmp))
-            try:
-                from plant_models.native.bench import fmu_dynamics_speed
-            except ImportError:
-                fmu_dynamics_speed = None
-            if fmu_dynamics_speed is not None:
-                row.update(fmu_dynamics_speed(fmu, Path(tmp) / "dynamics") or {})
+            row.update(fmu_dynamics_speed(fmu, Path(tmp) / "dynamics"))
         rows.append(row)
         fd = row.get("fd_ns")
         rk4 = row.get("rk4_ns")

@@ -139,10 +139,18 @@ def preset_names(plant: str) -> tuple[str, ...]:
     return tuple(PRESETS[plant])
 
 
-def presets_json(plant: str) -> str:
-    """The text of ``resources/drive_presets.json`` of the plant FMU ``plant``."""
-    try:
-        presets = PRESETS[plant]
-    except KeyError:
-        raise ValueError(f"unknown plant {plant!r}: choose from {sorted(PRESETS)}") from None
+#: What an arm without drive figures of its own carries (an arm from its URDF): the ideal preset only.
+IDEAL_ONLY = {"ideal": {}}
+
+
+def presets_json(plant: str | None) -> str:
+    """The text of ``resources/drive_presets.json`` of the plant FMU ``plant`` (None: an arm without drive
+    figures, :data:`IDEAL_ONLY`)."""
+    if plant is None:
+        presets = IDEAL_ONLY
+    else:
+        try:
+            presets = PRESETS[plant]
+        except KeyError:
+            raise ValueError(f"unknown plant {plant!r}: choose from {sorted(PRESETS)}") from None
     return json.dumps(presets, indent=1, sort_keys=False, allow_nan=False) + "\n"

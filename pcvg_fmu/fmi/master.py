@@ -549,11 +549,11 @@ class Cosimulation:
             if vrs:
                 status, values = raw.get_real()
                 if status > 1:
-                    self._raw_failure(inst, "getReal", status)
+                    raise self._failure(inst, "getReal", status)
             if bools:
                 status, flags = raw.get_boolean()
                 if status > 1:
-                    self._raw_failure(inst, "getBoolean", status)
+                    raise self._failure(inst, "getBoolean", status)
                 values = values + flags
             self._values[inst.name] = values
             return
@@ -587,7 +587,7 @@ class Cosimulation:
                 if raw is not None:
                     status = raw.set_real(k, in_vrs, values)
                     if status > 1:
-                        self._raw_failure(inst, "setReal", status)
+                        raise self._failure(inst, "setReal", status)
                 else:
                     self._call(inst, "setReal", in_vrs, values)
             if not inst.sampled:
@@ -611,7 +611,7 @@ class Cosimulation:
             return
         status = raw.do_step(raw.comp, t, h, 1)
         if status > 1:
-            self._raw_failure(inst, "doStep", status)
+            raise self._failure(inst, "doStep", status)
 
     def _failure(self, inst, function, status) -> CosimError:
         """The one status checker's verdict on a status above warning, whichever path made the call (fmpy's
@@ -620,10 +620,6 @@ class Cosimulation:
         its log and the time."""
         inst.failed = status >= FMI_ERROR
         return CosimError(inst.name, function, status, inst.messages, self.time)
-
-    def _raw_failure(self, inst, function, status) -> None:
-        """:meth:`_failure`, raised, for the calls made through :class:`_RawCalls`."""
-        raise self._failure(inst, function, status)
 
     def get(self, name: str, variables) -> list[float]:
         """Current values of ``name``'s Real ``variables`` (through the status checker)."""

@@ -54,12 +54,18 @@ Drive imperfections (plant_models.drive; every one off at its default):
     v_f' = (v - v_f) / friction_lag (v_f = v when friction_lag = 0); Fs, Fc, vs, sigma2, eps = stribeck_static,
     stribeck_coulomb, stribeck_velocity, stribeck_viscous, stribeck_smoothing
   RK4 must resolve the stiff modes: max_substep |lambda| <= 2 (checked at initialisation)
-Presets: resources/drive_presets.json = {{"ideal": {{}}, "real": {{parameter name: value, ...}}}}, the values to set
-  before exitInitializationMode; "real": harmonic-drive joints (see plant_models.drive_presets for the sources):
 {preset}"""
+#: The presets paragraph of a plant with the "real" preset.
+REAL_PRESET = """Presets: resources/drive_presets.json = {{"ideal": {{}}, "real": {{parameter name: value, ...}}}}, the values to set
+  before exitInitializationMode; "real": harmonic-drive joints (see plant_models.drive_presets for the sources):
+{values}"""
+#: ... and of an arm without drive figures of its own.
+IDEAL_PRESET_ONLY = """Presets: resources/drive_presets.json = {"ideal": {}} only: this arm's source gives no drive figures; set the
+  drive parameters above to model its gears"""
 
 
 def _preset_text(name: str) -> str:
+    """The presets paragraph of the plant ``name``'s documentation, its "real" values listed."""
     from ..drive_presets import PRESETS
 
     items = [f"{k} = {v:g}" for k, v in PRESETS[name]["real"].items()]
@@ -69,7 +75,7 @@ def _preset_text(name: str) -> str:
             lines.append(line.rstrip(","))
             line = "   "
         line += f" {item},"
-    return "\n".join(lines + [line.rstrip(",")])
+    return REAL_PRESET.format(values="\n".join(lines + [line.rstrip(",")]))
 
 
 TWO_LINK_EQUATIONS = """M(q) ddq + C(q, dq) dq + G(q) + F(dq) = sat(tau) + tau_d(t) + tau_ext      (1)
@@ -140,4 +146,4 @@ def arm_spec(arm) -> PlantFmuSpec:
         equations=ARM_EQUATIONS.format(source=arm.source, base=arm.base_link or "the root", tip=arm.tip_link or "-",
                                        joints=joints, tool=arm.tool_point)
         + DRIVE_EQUATIONS.format(quantise=" -> quantisation (quantise_encoder)",
-                                 inertia="gear^2 rotor_inertia[i], then no longer in M", preset=_preset_text("elfin3")))
+                                 inertia="gear^2 rotor_inertia[i], then no longer in M", preset=IDEAL_PRESET_ONLY))

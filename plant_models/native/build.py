@@ -250,8 +250,7 @@ def build_native_plant(name, out_dir, resources: dict | None = None, fmi_version
         files["documentation/index.html"] = generate.documentation_html(table, identifier, fmi_version).encode("utf-8")
     from ..drive_presets import FILE_NAME, presets_json
 
-    presets = '{"ideal": {}}\n' if arm is not None else presets_json(name)   # no drive figures of an arbitrary arm
-    resources = {FILE_NAME: presets, **(resources or {})}
+    resources = {FILE_NAME: presets_json(None if arm is not None else name), **(resources or {})}
     for rel, content in resources.items():
         rel = str(rel)
         if rel.startswith(("/", "\\")) or ".." in Path(rel).parts:
