@@ -79,35 +79,9 @@ static void arm_rhs_drive(const void *context, double t, const double *x, double
 
     (void)t;
     for (i = 0; i < m->nx; i++) dx[i] = 0.0;
-    for (i = 0; i < N; i++) {
-        double th, v, fric, drive;
-        if (d->elastic[i]) {
-            th = x[m->motor + i];
-            v = x[m->motor + N + i];
-        } else {
-            th = q[i];
-            v = dq[i];
-        }
-        if (d->law == 0) {
-            const double *f = m->friction[i];
-            fric = f[0] * (tanh(f[1] * v) - tanh(f[2] * v)) + f[3] * tanh(f[4] * v) + f[5] * v;
-        } else {
-            double lag = d->lag[i];
-            double vf = lag > 0.0 ? x[m->memory + i] : v;
-            fric = plant_stribeck_torque(v, vf, d->fs[i], d->fc[i], d->vs[i], d->sigma2[i], d->eps[i]);
-            if (lag > 0.0) dx[m->memory + i] = (v - vf) / lag;
-        }
-        drive = ctx->applied[i];
-        if (d->ripple) drive = drive + d->ripple_a[i] * sin(d->ripple_order[i] * th + d->ripple_phase[i]);
-        if (d->elastic[i]) {
-            double spring = d->k[i] * (th - q[i]) + d->d[i] * (v - dq[i]);
-            rhs[i] = spring + ctx->ext[i];
-            dx[m->motor + i] = v;
-            dx[m->motor + N + i] = (drive - fric - spring) / m->motor_inertia[i];
-        } else {
-            rhs[i] = drive + ctx->ext[i] - fric;
-        }
-    }
+    for (i = 0; i < N; i++)
+        rhs[i] = plant_joint_drive(d, i, N, m->motor, m->memory, m->friction[i], m->motor_inertia[i], ctx->applied[i],
+                                   ctx->ext[i], x, dx);
     arm_frames(ARM_ORIGIN, q, rot, off);
     arm_rnea(ctx->links, m->rotor, rot, off, dq, zero, m->gravity, bias);
     for (i = 0; i < N; i++) rhs[i] = rhs[i] - bias[i];

@@ -152,3 +152,34 @@ int plant_substep_problem(const plant_drive *drive, double max_substep, const do
     }
     return 0;
 }
+
+double plant_joint_drive(const plant_drive *d, int i, int n, int motor, int memory, const double *friction,
+                         double motor_inertia, double applied, double ext, const double *x, double *dx)
+{
+    double th, v, fric, drive;
+    if (d->elastic[i]) {
+        th = x[motor + i];
+        v = x[motor + n + i];
+    } else {
+        th = x[i];
+        v = x[n + i];
+    }
+    if (d->law == 0) {
+        const double *f = friction;
+        fric = f[0] * (tanh(f[1] * v) - tanh(f[2] * v)) + f[3] * tanh(f[4] * v) + f[5] * v;
+    } else {
+        double lag = d->lag[i];
+        double vf = lag > 0.0 ? x[memory + i] : v;
+        fric = plant_stribeck_torque(v, vf, d->fs[i], d->fc[i], d->vs[i], d->sigma2[i], d->eps[i]);
+        if (lag > 0.0) dx[memory + i] = (v - vf) / lag;
+    }
+    drive = applied;
+    if (d->ripple) drive = drive + d->ripple_a[i] * sin(d->ripple_order[i] * th + d->ripple_phase[i]);
+    if (d->elastic[i]) {
+        double spring = d->k[i] * (th - x[i]) + d->d[i] * (v - x[n + i]);
+        dx[motor + i] = v;
+        dx[motor + n + i] = (drive - fric - spring) / motor_inertia;
+        return spring + ext;
+    }
+    return drive + ext - fric;
+}

@@ -50,6 +50,14 @@ void plant_channel_reset(plant_channel *ch, const plant_drive *drive, const doub
 void plant_channel_sample(plant_channel *ch, const plant_drive *drive, const double *angle, const double *velocity,
                           const double *resolution);
 
+/* One joint's drive imperfections in a plant's derivative (Elfin3Arm._derivative_drive, TwoLinkArm._rhs_drive):
+ * joint i of n, the state x laid out as q[n], dq[n] [, theta[n] at `motor`, dtheta[n] after it] [, vf[n] at
+ * `memory`]; `friction` the joint's (s, a, b, c, k, d) of the tanh law; `applied` sat(tau_i), `ext` tau_ext,i.
+ * Writes the motor's and the friction memory's derivatives into dx and returns the torque on the link (all but
+ * the rigid-body terms). */
+double plant_joint_drive(const plant_drive *d, int i, int n, int motor, int memory, const double *friction,
+                         double motor_inertia, double applied, double ext, const double *x, double *dx);
+
 /* drive.substep_problem: 0, or 1 with the message. */
 int plant_substep_problem(const plant_drive *drive, double max_substep, const double *inverse_mass_diagonal,
                           const double *motor_inertia, char *msg, size_t size);

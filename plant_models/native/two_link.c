@@ -100,33 +100,8 @@ static void two_link_rhs_drive(const void *context, double t, const double *x, d
     for (i = 0; i < p->nx; i++) dx[i] = 0.0;
     dx[0] = x[2];
     dx[1] = x[3];
-    for (i = 0; i < 2; i++) {
-        const double *fr = p->fr[i];
-        double th, v, fric, drive;
-        if (d->elastic[i]) {
-            th = x[p->motor + i];
-            v = x[p->motor + 2 + i];
-        } else {
-            th = x[i];
-            v = x[2 + i];
-        }
-        if (d->law == 0) {
-            fric = fr[0] * (tanh(fr[1] * v) - tanh(fr[2] * v)) + fr[3] * tanh(fr[4] * v) + fr[5] * v;
-        } else {
-            double vf = d->lag[i] > 0.0 ? x[p->memory + i] : v;
-            fric = plant_stribeck_torque(v, vf, d->fs[i], d->fc[i], d->vs[i], d->sigma2[i], d->eps[i]);
-            if (d->lag[i] > 0.0) dx[p->memory + i] = (v - vf) / d->lag[i];
-        }
-        drive = d->ripple ? ctx->u[i] + d->ripple_a[i] * sin(d->ripple_order[i] * th + d->ripple_phase[i]) : ctx->u[i];
-        if (d->elastic[i]) {
-            double spring = d->k[i] * (th - x[i]) + d->d[i] * (v - x[2 + i]);
-            torque[i] = spring + ctx->e[i];
-            dx[p->motor + i] = v;
-            dx[p->motor + 2 + i] = (drive - fric - spring) / d->j[i];
-        } else {
-            torque[i] = drive + ctx->e[i] - fric;
-        }
-    }
+    for (i = 0; i < 2; i++)
+        torque[i] = plant_joint_drive(d, i, 2, p->motor, p->memory, p->fr[i], d->j[i], ctx->u[i], ctx->e[i], x, dx);
     accelerate(p, t, x, x + 2, torque, dx + 2);
 }
 
