@@ -1,9 +1,11 @@
 """Native (C) controller FMUs, FMI 2.0 and FMI 3.0: the variables from the registry, the generated header,
 the model descriptions, the compile and the archive.
 
-The C sources are in ``pcvg_fmu/native/``: ``pcvg_core.c`` (the three laws, a mirror of
-:mod:`pcvg_fmu.core`), ``pcvg_model.c`` (variables, rules and doStep, the twin of
-:mod:`pcvg_fmu.fmi.slaves.controller`) and one glue file per FMI version.  What differs from FMU to FMU
+The C sources are in ``pcvg_fmu/native/``, in the plant side's shape (one framework, one model per build):
+``pcvg_law.h`` (the contract between the framework and a law), one law file each (``ppc_vgfeso.c`` and
+``ppc_vgfeso_as.c`` over ``ppc_family.c``, ``adrc.c``, ``pid.c``: mirrors of :mod:`pcvg_fmu.core`, their data
+one struct) over the shared kernels (``pcvg_kernels.c``), ``pcvg_model.c`` (variables, rules and doStep, the
+twin of :mod:`pcvg_fmu.fmi.slaves.controller`) and one entry-point file per FMI version.  What differs from FMU to FMU
 (kind, joint count, start values, the range table, the value-reference table, the instantiation token) is
 generated here into ``pcvg_config.h``, from the same registry and validation table as the pythonfmu FMUs,
 so the two twins have the same variables, units, descriptions, start values, bounds and rules.
@@ -31,12 +33,19 @@ from . import ccompiler, packaging
 from .margins import margins_section
 from .naming import UNITS, model_identifier
 
-__all__ = ["NATIVE_DIR", "NATIVE_SOURCES", "ALL_REALS_SUFFIX", "all_reals", "non_real_values", "Value", "controller_values", "fmi3_variables", "config_header",
+__all__ = ["NATIVE_DIR", "NATIVE_SOURCES", "LAW_SOURCES", "ALL_REALS_SUFFIX", "all_reals", "non_real_values", "Value", "controller_values", "fmi3_variables", "config_header",
            "model_description", "NativeControllerSpec", "HOST_NOTE", "STATE_VERSION"]
 
 NATIVE_DIR = Path(__file__).resolve().parent.parent / "native"
 #: The C files of every native controller FMU, and the glue of each FMI version.
-NATIVE_SOURCES = ("pcvg_core.h", "pcvg_core.c", "pcvg_model.h", "pcvg_model.c")
+#: What every native controller compiles: the floating-point contract, the law contract, the kernels the laws
+#: share and the model framework (the FMI entry points, GLUE, come on top).
+NATIVE_SOURCES = ("pcvg_fp.h", "pcvg_law.h", "pcvg_kernels.h", "pcvg_kernels.c", "pcvg_model.h", "pcvg_model.c")
+_PPC_FAMILY = ("ppc_family.h", "ppc_family.c")
+#: Each law's own files (pcvg_law.h: one law per build); the first header is the one pcvg_config.h includes.
+LAW_SOURCES = {"ppc_vgfeso": ("ppc_vgfeso.h", "ppc_vgfeso.c", *_PPC_FAMILY),
+               "ppc_vgfeso_as": ("ppc_vgfeso_as.h", "ppc_vgfeso_as.c", *_PPC_FAMILY),
+               "adrc": ("adrc.h", "adrc.c"), "pid": ("pid.h", "pid.c")}
 GLUE = {2: "fmi2_glue.c", 3: "fmi3_glue.c"}
 #: Bumped when the layout of the state block changes (serialized states of another version are refused).
 STATE_VERSION = 2
@@ -157,7 +166,6 @@ def config_header(kind_key: str, n: int, values, variables, identifier: str, tok
     """``pcvg_config.h`` for one FMU."""
     kind = get_kind(kind_key)
     params = [v for v in values if v.causality == "parameter"]
-    kinds = {"ppc_vgfeso": "PCVG_PPC_VGFESO", "ppc_vgfeso_as": "PCVG_PPC_VGFESO_AS", "adrc": "PCVG_ADRC", "pid": "PCVG_PID"}
 
     def arr(ctype, name, items, per_line=6):
         rows = [", ".join(items[i:i + per_line]) for i in range(0, len(items), per_line)]
@@ -173,7 +181,6 @@ def config_header(kind_key: str, n: int, values, variables, identifier: str, tok
 #define PCVG_CONFIG_H
 #include <math.h>
 
-#define PCVG_KIND {kinds[kind_key]}
 #define PCVG_N {n}
 #define PCVG_NPAR {len(params)}
 #define PCVG_NOUT {len(kind.outputs)}
@@ -201,6 +208,8 @@ typedef struct {{ unsigned vr; int first; int count; int stride; int type; }} pc
 static const pcvg_var pcvg_var_table[PCVG_NVARS] = {{
     {table}
 }};
+
+#include "{LAW_SOURCES[kind_key][0]}"
 #endif
 """
 
@@ -373,7 +382,8 @@ def all_reals(values) -> list[Value]:
 
 def _digest(extra: str) -> str:
     core = Path(__file__).resolve().parent.parent / "core"
-    files = [NATIVE_DIR / f for f in (*NATIVE_SOURCES, *GLUE.values())]
+    files = [NATIVE_DIR / f for f in (*NATIVE_SOURCES, *sorted({f for law in LAW_SOURCES.values() for f in law}),
+                                      *GLUE.values())]
     files += sorted(core.rglob("*.py")) + [Path(__file__), Path(packaging.__file__)]
     return packaging.source_digest(files, None, extra)
 
@@ -411,14 +421,15 @@ class NativeControllerSpec:
         if self.all_reals:
             values = all_reals(values)
         variables = (fmi2_variables if self.fmi == 2 else fmi3_variables)(values)
-        sources = (*NATIVE_SOURCES, "pcvg_config.h", GLUE[self.fmi])
+        law = LAW_SOURCES[self.kind]
+        sources = (*NATIVE_SOURCES, *law, "pcvg_config.h", GLUE[self.fmi])
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(prefix="pcvg_native_") as tmp:
             tmp = Path(tmp)
             src = tmp / "sources"
             src.mkdir()
-            for name in (*NATIVE_SOURCES, GLUE[self.fmi]):
+            for name in (*NATIVE_SOURCES, *law, GLUE[self.fmi]):
                 shutil.copyfile(NATIVE_DIR / name, src / name)
             (src / "pcvg_config.h").write_text(
                 config_header(self.kind, self.n_joints, values, variables, ident, token), encoding="utf-8")

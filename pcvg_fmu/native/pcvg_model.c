@@ -8,15 +8,13 @@
 
 static const char *const INPUT_NAMES[4] = {"q", "q_ref", "dq_ref", "ddq_ref"};
 
-size_t pcvg_core_bytes_needed(void) { return pcvg_core_size(PCVG_KIND, PCVG_N); }
+size_t pcvg_core_bytes_needed(void) { return sizeof(pcvg_law); }
 
-size_t pcvg_state_bytes(void) { return sizeof(pcvg_state) + pcvg_core_bytes_needed(); }
-
-static pcvg_core *core_of(pcvg_state *s) { return (pcvg_core *)s->core; }
+size_t pcvg_state_bytes(void) { return sizeof(pcvg_state); }
 
 void pcvg_state_reset(pcvg_state *s)
 {
-    memset(s, 0, pcvg_state_bytes());
+    memset(s, 0, sizeof *s);
     memcpy(s->v.value, pcvg_par_start, sizeof(pcvg_par_start));
     s->v.phase = PCVG_INSTANTIATED;
 }
@@ -119,10 +117,10 @@ static int check_parameters(const double *par, char *msg)
             return PCVG_ERROR;
         }
     }
-    if (pcvg_core_check(PCVG_KIND, PCVG_N, par, text, sizeof text) != 0) {
-        /* the core's message may be longer than text: ask again with the whole buffer */
+    if (pcvg_law_check(par, text, sizeof text) != 0) {
+        /* the law's message may be longer than text: ask again with the whole buffer */
         char full[PCVG_MSG - 32];
-        pcvg_core_check(PCVG_KIND, PCVG_N, par, full, sizeof full);
+        pcvg_law_check(par, full, sizeof full);
         snprintf(msg, PCVG_MSG, "invalid parameter: %s", full);
         return PCVG_ERROR;
     }
@@ -134,7 +132,7 @@ static void publish(pcvg_state *s)
     double *out = s->v.value + PCVG_NPAR + PCVG_NIN;
     int o;
     for (o = 0; o < PCVG_NOUT; o++)
-        memcpy(out + o * PCVG_N, pcvg_core_signal(core_of(s), pcvg_out_signal[o]), PCVG_N * sizeof(double));
+        memcpy(out + o * PCVG_N, pcvg_law_signal(&s->law, pcvg_out_signal[o]), PCVG_N * sizeof(double));
 }
 
 int pcvg_exit_initialization(pcvg_state *s, char *msg)
@@ -144,7 +142,7 @@ int pcvg_exit_initialization(pcvg_state *s, char *msg)
         snprintf(s->v.init_error, PCVG_MSG, "%s", msg);
         return PCVG_ERROR;
     }
-    pcvg_core_init(core_of(s), PCVG_KIND, PCVG_N, s->v.value);
+    pcvg_law_init(&s->law, s->v.value);
     s->v.has_core = 1;
     s->v.failed_init = 0;
     s->v.next_tick = 0;
@@ -159,7 +157,7 @@ static int outputs_finite(const pcvg_state *s, char *msg, double t)
     int o, i;
     char text[40];
     for (o = 0; o < PCVG_NOUT; o++) {
-        const double *sig = pcvg_core_signal((const pcvg_core *)s->core, pcvg_out_signal[o]);
+        const double *sig = pcvg_law_signal(&s->law, pcvg_out_signal[o]);
         for (i = 0; i < PCVG_N; i++) {
             if (!isfinite(sig[i])) {
                 pcvg_repr(sig[i], text, sizeof text);
@@ -215,7 +213,7 @@ int pcvg_do_step(pcvg_state *s, void *scratch, double t, double h, char *msg)
             }
         }
     }
-    ts = pcvg_core_sample_period(core_of(s));
+    ts = pcvg_law_sample_period(&s->law);
     end = t + h - v->t0 - PCVG_TICK_TOLERANCE * ts;
     if (end / ts - (double)v->next_tick > PCVG_MAX_TICKS) {
         snprintf(msg, PCVG_MSG, "doStep(h = %g s) spans more than %d samples of %g s: use a shorter communication "
@@ -224,13 +222,13 @@ int pcvg_do_step(pcvg_state *s, void *scratch, double t, double h, char *msg)
     }
     tick0 = v->next_tick;
     if ((double)tick0 * ts < end) {
-        memcpy(scratch, s->core, pcvg_core_bytes_needed());
+        memcpy(scratch, &s->law, sizeof s->law);
         while ((double)v->next_tick * ts < end) {
-            pcvg_core_step(core_of(s), (double)v->next_tick * ts, in, in + PCVG_N, in + 2 * PCVG_N, in + 3 * PCVG_N);
+            pcvg_law_step(&s->law, (double)v->next_tick * ts, in, in + PCVG_N, in + 2 * PCVG_N, in + 3 * PCVG_N);
             v->next_tick++;
         }
         if (!outputs_finite(s, msg, t)) {
-            memcpy(s->core, scratch, pcvg_core_bytes_needed());
+            memcpy(&s->law, scratch, sizeof s->law);
             v->next_tick = tick0;
             return PCVG_DISCARD;
         }

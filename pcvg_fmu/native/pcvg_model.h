@@ -3,15 +3,15 @@
  * The FMU's values live in one flat index space: the parameters (flat_params order), then the inputs
  * (q, q_ref, dq_ref, ddq_ref, joint-minor), then the outputs (the registry's order, joint-minor).  The glue
  * maps its value references onto it through the generated table (pcvg_config.h).  Everything an FMU state
- * holds is one block of pcvg_state_bytes(): the values, the clock, the phase and the controller block.
+ * holds is one struct, pcvg_state: the values, the clock, the phase and the law (pcvg_law.h); saving,
+ * restoring and serialising a state copy it whole (memcpy of sizeof(pcvg_state)).
  * It is the C twin of pcvg_fmu/fmi/slaves/controller.py and fmi/compat.py (StepContract, checked access).
  */
 #ifndef PCVG_MODEL_H
 #define PCVG_MODEL_H
 
 #include <stddef.h>
-#include "pcvg_core.h"
-#include "pcvg_config.h"
+#include "pcvg_law.h"   /* the law, and the generated pcvg_config.h */
 
 #define PCVG_NIN (4 * PCVG_N)
 #define PCVG_NOUTV (PCVG_NOUT * PCVG_N)
@@ -44,12 +44,12 @@ typedef struct {
 
 typedef struct {
     pcvg_vars v;
-    double core[];                /* pcvg_core_size(PCVG_KIND, PCVG_N) bytes */
+    pcvg_law law;                 /* the controller (has_core: set up) */
 } pcvg_state;
 
-/* Bytes of one state block (pcvg_vars + the controller). */
+/* sizeof(pcvg_state). */
 size_t pcvg_state_bytes(void);
-/* Bytes of the controller part (the scratch copy doStep needs to roll back a refused step). */
+/* sizeof(pcvg_law): the scratch copy doStep needs to roll back a refused step. */
 size_t pcvg_core_bytes_needed(void);
 
 /* Start values, phase INSTANTIATED, t0 = time = 0. */
