@@ -4,7 +4,7 @@ Flags: C99 (``-std=c99 -pedantic``, the FMU sources compile with no warning unde
 ``-O2`` without ``-ffast-math`` and with ``-ffp-contract=off`` (no fused multiply-add: each operation rounds
 as Python's does), position-independent, hidden symbols except the FMI functions (two FMUs in one process
 never share a symbol), linked against libm only.  None of these is needed for the results: the sources
-state what they depend on (the floating-point block of ``pcvg_core.h``), so a tool that rebuilds an FMU
+state what they depend on (the floating-point contract ``pcvg_fp.h``), so a tool that rebuilds an FMU
 from its ``sources/`` with its own flags gets the same binary behaviour (:mod:`pcvg_fmu.fmi.rebuild`).
 """
 from __future__ import annotations

@@ -12,7 +12,7 @@ Two ways, neither of which sees our compiler options:
   directories, preprocessor definitions and libraries (``-lm``), plus :data:`STRICT_FLAGS`
   (``-pedantic -Wall -Wextra -Werror``: a warning fails the build).  Its ``compilerOptions`` are left out
   unless asked for: what the arithmetic depends on is stated in the sources themselves (the floating-point
-  block of ``pcvg_core.h`` / ``plant.h``).
+  block of ``pcvg_fp.h`` / ``plant.h``).
 
 :func:`same_outputs` runs two FMUs on one fixed input sequence in fmpy and says where they differ, bit for bit.
 """
