@@ -55,7 +55,8 @@ the first import of an FMU's bundled packages for the whole process, and
 those may still read package data or import submodules from there.  That is
 one folder per distinct FMU build, not per instantiation.  The logger handed
 to the FMUs is one ctypes callback for the process; each Cosimulation has its
-own callback structure, released at close once its FMUs are freed.  FMU
+own callback structure, released at close once its FMUs are freed
+(:mod:`pcvg_fmu.fmi.callbacks`).  FMU
 states are checked: a freed state, or one of another Cosimulation, is refused
 with :class:`ValueError` (an FMU would dereference a dangling pointer).
 
@@ -68,19 +69,17 @@ fatal status can crash the process).
 """
 from __future__ import annotations
 
-import itertools
 import math
 import os
 import re
 import tempfile
-import weakref
 
 from fmpy.fmi1 import FMICallException
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import pythonfmu_exit
+from . import callbacks, pythonfmu_exit
 from .extraction import (EXTRACT_DIR_ENV, _EXTRACTED, _release_folder, _this_platform_only,  # noqa: F401
                          extracted_folders, extraction_root)
 from ..progress import null_progress
@@ -93,42 +92,6 @@ REFERENCE_PREFIX = "reference"
 
 #: fmi2Error: from this status on an FMU is not called again.
 FMI_ERROR = 3
-
-#: Callback structures that must outlive this module's use of them: a binary
-#: keeps the pointer to its structure until fmi2FreeInstance, and one that was
-#: never freed (it failed) may keep it for the life of the process.
-_KEEP_ALIVE: list = []
-
-#: The process's logger, allocator and deallocator callbacks (created once, never freed:
-#: fmpy's logger proxy keeps a pointer to the logger in a static variable).
-_PROCESS_CALLBACKS: dict = {}
-
-#: Cosimulations by their callback environment id (what the logger gets as ``componentEnvironment``).
-_BY_ENVIRONMENT: "weakref.WeakValueDictionary[int, Cosimulation]" = weakref.WeakValueDictionary()
-
-#: Callback structure of each Cosimulation with FMUs that may still call it.
-_STRUCTURES: dict = {}
-
-_SERIAL = itertools.count(1)
-
-
-
-def _process_logger():
-    """The one logger callback of the process: it hands each message to the Cosimulation it belongs to."""
-    if not _PROCESS_CALLBACKS:
-        from fmpy import calloc, free
-        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackLoggerTYPE
-
-        def logger(env, instance_name, status, category, message):
-            sim = _BY_ENVIRONMENT.get(env or 0)
-            if sim is not None:
-                sim._log(instance_name, status, message)
-
-        _PROCESS_CALLBACKS.update(logger=fmi2CallbackLoggerTYPE(logger),
-                                  allocate=fmi2CallbackAllocateMemoryTYPE(calloc),
-                                  free=fmi2CallbackFreeMemoryTYPE(free))
-    return _PROCESS_CALLBACKS
-
 
 class CosimState(dict):
     """What :meth:`Cosimulation.get_state` returns: a dict (``time``, ``k``, ``values``, ``fmus``,
@@ -293,8 +256,7 @@ class Cosimulation:
         self._k = 0
         self._tmpdirs = []
         self._callbacks = None
-        self._env = next(_SERIAL)          # this Cosimulation's componentEnvironment for the logger
-        _BY_ENVIRONMENT[self._env] = self
+        self._env = callbacks.register(self)   # this Cosimulation's componentEnvironment for the logger
         self._states: dict = {}            # serial -> CosimState not yet freed
         self._closed = False
         self._initialised = False
@@ -386,24 +348,7 @@ class Cosimulation:
     def _logger_callbacks(self):
         """This Cosimulation's callback structure: the process's logger, with this Cosimulation as environment."""
         if self._callbacks is None:
-            from ctypes import byref
-
-            from fmpy.fmi2 import fmi2CallbackFunctions
-
-            shared = _process_logger()
-            cb = fmi2CallbackFunctions()
-            cb.logger = shared["logger"]
-            cb.allocateMemory = shared["allocate"]
-            cb.freeMemory = shared["free"]
-            cb.componentEnvironment = self._env
-            try:
-                from fmpy.logging import addLoggerProxy
-
-                addLoggerProxy(byref(cb))
-            except Exception:  # pragma: no cover - the proxy only formats printf-style messages
-                pass
-            self._callbacks = cb
-            _STRUCTURES[self._env] = cb
+            self._callbacks = callbacks.structure(self._env)
         return self._callbacks
 
     def _log(self, instance_name, status, message) -> None:
@@ -733,7 +678,7 @@ class Cosimulation:
                             "fmus": fmus,
                             "blocks": {name: list(b.values) for name, b in self.fmus.items()
                                        if isinstance(b, PythonBlock)}},
-                           owner=self._env, serial=next(_SERIAL))
+                           owner=self._env, serial=callbacks.next_serial())
         self._states[state.serial] = state
         return state
 
@@ -816,9 +761,7 @@ class Cosimulation:
         for tmp in self._tmpdirs:          # none expected: every folder belongs to an instance
             _release_folder(tmp)
         self._tmpdirs.clear()
-        structure = _STRUCTURES.pop(self._env, None)
-        if structure is not None and keep_callbacks:
-            _KEEP_ALIVE.append(structure)
+        callbacks.release(self._env, keep=keep_callbacks)
         self._callbacks = None
         if errors:
             first = errors[0]
