@@ -388,87 +388,26 @@ def paper_host_params(kind: str) -> tuple[dict, dict]:
             {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep})
 
 
-#: libcosim run as its own process (libcosim and fmpy in one process is what tests/fmi/osp_closed_loop.py avoids).
-#: argv[1] is a JSON job: controller, plant, n, stop, params {"controller": {...}, "plant": {...}}, and
-#: optionally reference [decay, omega] (the paper's, set each step through an override manipulator, from
-#: Python: one step() per macro step) and out (a file for the rows t, q[1..n], tau[1..n] after each step).
-#: Without a reference q_ref etc. keep their start values (0) and the run is one simulate_until.
-LIBCOSIM_SCRIPT = r"""
-import json, math, sys, time
-from libcosimpy.CosimExecution import CosimExecution
-from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-from libcosimpy.CosimManipulator import CosimManipulator
-from libcosimpy.CosimObserver import CosimObserver
-from libcosimpy.CosimSlave import CosimLocalSlave
-NS = 1_000_000_000
-job = json.loads(sys.argv[1])
-n, stop, h = job["n"], job["stop"], job.get("h", 1e-3)
-log_output_level(CosimLogLevel.ERROR)
-ex = CosimExecution.from_step_size(step_size=int(round(h * NS)))
-c = ex.add_local_slave(CosimLocalSlave(fmu_path=job["controller"], instance_name="controller"))
-p = ex.add_local_slave(CosimLocalSlave(fmu_path=job["plant"], instance_name="plant"))
-refs = {idx: {v.name.decode(): v.reference for v in ex.slave_variables(idx)} for idx in (c, p)}
-for who, idx in (("controller", c), ("plant", p)):
-    for name, value in job.get("params", {}).get(who, {}).items():
-        ex.real_initial_value(idx, refs[idx][name], float(value))
-for i in range(1, n + 1):
-    ex.connect_real_variables(p, refs[p][f"q[{i}]"], c, refs[c][f"q[{i}]"])
-    ex.connect_real_variables(c, refs[c][f"tau[{i}]"], p, refs[p][f"tau[{i}]"])
-obs = CosimObserver.create_last_value()
-ex.add_observer(obs)
-q_vrs = [refs[p][f"q[{i}]"] for i in range(1, n + 1)]
-tau_vrs = [refs[c][f"tau[{i}]"] for i in range(1, n + 1)]
-rows = []
-t0 = time.perf_counter()
-if job.get("reference") is None:
-    ex.simulate_until(int(round(stop * NS)))
-else:
-    a, w = job["reference"]
-    manip = CosimManipulator.create_override()
-    ex.add_manipulator(manip)
-    ref_vrs = [refs[c][f"{b}[{i}]"] for b in ("q_ref", "dq_ref", "ddq_ref") for i in range(1, n + 1)]
-    for k in range(int(round(stop / h))):
-        t = k * h
-        ex_ = math.exp(-a * t)
-        s_, c_ = math.sin(w * t), math.cos(w * t)
-        env, denv, ddenv = 1.0 - ex_, a * ex_, -a * a * ex_
-        qd = env * s_
-        dqd = denv * s_ + env * w * c_
-        ddqd = ddenv * s_ + 2.0 * denv * w * c_ - env * w * w * s_
-        manip.slave_real_values(c, ref_vrs, [qd] * n + [dqd] * n + [ddqd] * n)
-        ex.step()
-        if "out" in job:
-            rows.append([t, *obs.last_real_values(p, q_vrs), *obs.last_real_values(c, tau_vrs)])
-wall = time.perf_counter() - t0
-if "out" in job:
-    import numpy as np
-    np.asarray(rows, dtype=float).tofile(job["out"])
-q = obs.last_real_values(p, q_vrs)
-tau = obs.last_real_values(c, tau_vrs)
-print(json.dumps({"time": ex.status().current_time / NS, "wall_s": wall, "q": list(q), "tau": list(tau)}))
-"""
+def run_libcosim(ctrl_fmu, plant_fmu, n: int, stop: float, params=None, reference_fmu=None,
+                 timeout: float = 300.0) -> dict | None:
+    """A controller + plant loop in libcosim through the project's one libcosim driver
+    (:func:`pcvg_fmu.fmi.engines.run`: an SSP archive of the loop, run in its own process): the final q and tau,
+    the stepping's wall time and the run itself.  ``reference_fmu``: the reference FMU in the loop, on the paper's
+    trajectory (else q_ref, dq_ref, ddq_ref keep their start values).  None if libcosim cannot run here."""
+    from .fmi import engines
 
-
-def run_libcosim(ctrl_fmu, plant_fmu, n: int, stop: float, params=None, reference=None, out=None,
-                 timeout: float = 300.0) -> dict:
-    """A controller + plant loop in libcosim (its own process): its final q and tau, and the wall time of
-    the stepping (see LIBCOSIM_SCRIPT).  None if libcosimpy is not installed."""
-    import importlib.util
-
-    if importlib.util.find_spec("libcosimpy") is None:
+    if engines.unavailable("libcosim"):
         return None
-    job = {"controller": str(ctrl_fmu), "plant": str(plant_fmu), "n": n, "stop": float(stop),
-           "params": params or {}}
-    if reference is not None:
-        job["reference"] = list(reference)
-    if out is not None:
-        job["out"] = str(out)
-    proc = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, json.dumps(job)], capture_output=True, text=True,
-                          timeout=timeout)
-    lines = [line for line in proc.stdout.splitlines() if line.startswith("{")]
-    if proc.returncode != 0 or not lines:
-        raise RuntimeError(f"libcosim run failed (exit {proc.returncode}): {proc.stderr[-2000:]}")
-    return json.loads(lines[-1])
+    fmus = {"controller": ctrl_fmu, "plant": plant_fmu}
+    values = {who: dict(v) for who, v in (params or {}).items()}
+    if reference_fmu is not None:
+        fmus["reference"] = reference_fmu
+        values["reference"] = {"trajectory": 0.0}
+    run = engines.run("libcosim", fmus, stop_time=float(stop), step_size=1e-3, start_values=values, timeout=timeout)
+    d = run.data
+    return {"time": float(d["time"][-1]) + run.step_size, "wall_s": run.stepping_s, "run": run,     # the end of the last step
+            "q": [float(d[f"q[{i}]"][-1]) for i in range(1, n + 1)],
+            "tau": [float(d[f"tau[{i}]"][-1]) for i in range(1, n + 1)]}
 
 
 def _master_empty_per_step_us(ctrl_fmu, plant_fmu, n: int, steps: int = 10000, repeat: int = 5) -> float:
@@ -515,6 +454,7 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
     from .fmi.build import ensure_fmus
     from .fmi.ccompiler import find_compiler
     from .fmi.loops import cosimulate_closed_loop, fmu_path, plant_path
+    from .fmi.naming import REFERENCE_MODEL_IDENTIFIER
 
     res: dict = {"aims": dict(AIMS), "notes": []}
     if find_compiler() is None:
@@ -526,7 +466,7 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
     try:
         report(f"bench --native: FMUs in {fmu_dir}")
         ensure_fmus(fmu_dir, kinds=kinds, joints=(2, 6), plants=(), native=True)
-        ensure_fmus(fmu_dir, kinds=kinds, joints=(2,), plants=("two_link",), native=False)
+        ensure_fmus(fmu_dir, kinds=kinds, joints=(2,), plants=("two_link",), reference=True, native=False)
         native_plant = None
         try:
             ensure_fmus(fmu_dir, kinds=(), joints=(), plants=("two_link",), native=True)
@@ -608,7 +548,8 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
                     ctrl = fmu_path(fmu_dir, kind, 2, native=True)
                     lc = run_libcosim(ctrl, native_plant, 2, 10.0, params)
                     row["native_libcosim_s"] = None if lc is None else lc["wall_s"]
-                    lc = run_libcosim(ctrl, native_plant, 2, 10.0, params, reference=(0.05, math.pi))
+                    lc = run_libcosim(ctrl, native_plant, 2, 10.0, params,
+                                      reference_fmu=Path(fmu_dir) / f"{REFERENCE_MODEL_IDENTIFIER}.fmu")
                     row["native_libcosim_stepped_s"] = None if lc is None else lc["wall_s"]
                 except Exception as exc:
                     res["notes"].append(f"libcosim {kind}: {exc}")
@@ -700,8 +641,8 @@ def _print(report, res, kinds, get_kind) -> None:
     py = res["two_link_loop_s"].get("ppc_vgfeso", {}).get("python_fmus_master_s")
     if ppc and py:
         report(f"  native / python FMUs in our master: {py / ppc:.1f}x faster")
-    report("  * libcosim simulate_until: Jacobi order, q_ref held at its start value 0 (no Python in its loop)")
-    report("  ** libcosim with the paper's reference set from Python before each step() (Jacobi order)")
+    report("  * libcosim (pcvg_fmu.fmi.engines, Jacobi order): q_ref held at its start value 0 (no Python in its loop)")
+    report("  ** libcosim with the paper's reference from the reference FMU (pythonfmu) in the loop (Jacobi order)")
     report("")
     e = res.get("elfin_case3")
     if e:

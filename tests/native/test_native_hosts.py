@@ -4,8 +4,9 @@
   reference computed in C) and must give the q and tau of our master with the pythonfmu FMUs (asserted to
   1e-9, bitwise reported) and, bit for bit, of our master with the same native FMUs; neither the host nor
   any native binary needs libpython, and none is mapped while the loop runs.
-* libcosim (libcosimpy) steps in Jacobi order with an integer-nanosecond clock: its communication step
-  sizes are differences of rounded times, so the plant sees steps that differ from 1 ms in the last bit.
+* libcosim (libcosimpy, through the project's one libcosim driver, pcvg_fmu.fmi.engines) steps in Jacobi order
+  with an integer-nanosecond clock: its communication step sizes are differences of rounded times, so the plant
+  sees steps that differ from 1 ms in the last bit.
   ADRC and PID loops stay within 1e-9 of our master in Jacobi order over the 10 s; the PPC-VGFESO loop
   with one step of loop delay chatters (the torque jumps between the limits), so those last-bit
   differences grow to full scale after ~1.5 s and it is compared over its first second only.
@@ -56,7 +57,7 @@ def _bitwise(a, b) -> bool:
 @pytest.fixture(scope="module")
 def env(tmp_path_factory):
     """The FMUs this module needs (built here, not the whole session set), the C host, extracted binaries."""
-    from pcvg_fmu.fmi.build import ControllerSpec, NativePlantSpec, PlantSpec
+    from pcvg_fmu.fmi.build import ControllerSpec, NativePlantSpec, PlantSpec, ReferenceSpec
     from pcvg_fmu.fmi.native_build import NativeControllerSpec
 
     root = tmp_path_factory.mktemp("native_hosts")
@@ -67,6 +68,7 @@ def env(tmp_path_factory):
         ControllerSpec(kind, 2).build(fmus)
     NativeControllerSpec("ppc_vgfeso", 6, 2).build(fmus)
     PlantSpec("two_link").build(fmus)
+    ReferenceSpec().build(fmus)
     plant, why = None, None
     try:
         plant = NativePlantSpec("two_link").build(fmus)
@@ -179,23 +181,27 @@ def test_c_host_times_the_controller_do_step(env, n, tmp_path):
 # ------------------------------------------------------------------ libcosim
 @pytest.mark.skipif(importlib.util.find_spec("libcosimpy") is None, reason="libcosimpy is not installed")
 @pytest.mark.parametrize("kind", KINDS)
-def test_libcosim_runs_the_native_loop_as_our_master(env, kind, tmp_path):
+def test_libcosim_runs_the_native_loop_as_our_master(env, kind):
+    """The paper's loop (the reference FMU on the paper's trajectory) in libcosim through the one libcosim driver
+    (pcvg_fmu.fmi.engines, as pcvg bench --native runs it) against our master in Jacobi order."""
+    from pcvg_fmu.fmi import engines
+
     _need_plant(env)
     cparams, pparams = paper_host_params(kind)
-    ctrl = fmu_file(env["fmus"], kind, 2, native=2)
-    r = run_libcosim(ctrl, env["plant"], 2, 10.0, {"controller": cparams, "plant": pparams},
-                     reference=(0.05, math.pi), out=tmp_path / "libcosim.bin")
+    ctrl, reference = fmu_file(env["fmus"], kind, 2, native=2), env["fmus"] / "PcvgElfinReference.fmu"
+    r = run_libcosim(ctrl, env["plant"], 2, 10.0, {"controller": cparams, "plant": pparams}, reference_fmu=reference)
     assert r["time"] == pytest.approx(10.0)
-    osp = np.fromfile(tmp_path / "libcosim.bin").reshape(-1, 5)
-    ours = _qtau(_master_native(env, kind, "jacobi"))
-    # libcosim's row k is read after its step k: tau computed at t_k, q at t_{k+1}
-    dtau = np.abs(osp[:, 3:] - ours[:, 3:]).max(axis=1)
-    dq = np.abs(osp[:-1, 1:3] - ours[1:, 1:3]).max(axis=1)
-    first = int(np.argmax((dtau > 0) | np.append(dq > 0, False))) if (dtau.any() or dq.any()) else None
+    osp = _qtau(r["run"].data)
+    ours = _qtau(engines.run("pcvg", {"controller": ctrl, "plant": env["plant"], "reference": reference},
+                             stop_time=10.0, order="jacobi", start_values={
+                                 "controller": cparams, "plant": pparams, "reference": {"trajectory": 0.0}}).data)
+    assert np.ptp(r["run"].data["q_ref[1]"]) > 0.5                 # the paper's reference drove the loop
+    dq, dtau = np.abs(osp[:, 1:3] - ours[:, 1:3]).max(axis=1), np.abs(osp[:, 3:] - ours[:, 3:]).max(axis=1)
+    first = int(np.argmax((dtau > 0) | (dq > 0))) if (dtau.any() or dq.any()) else None
     print(f"{kind}: libcosim (Jacobi) vs our master (Jacobi) over 10 s: max |dq| {dq.max():.3g}, max |dtau| "
           f"{dtau.max():.3g}, bitwise {not dtau.any() and not dq.any()}, first difference at row {first}; "
           f"libcosim stepping {r['wall_s']:.3f} s")
-    assert np.all(np.isfinite(osp))
+    assert np.all(np.isfinite(osp)) and len(osp) == len(ours) == STEPS
     if kind == "ppc_vgfeso":
         # one step of delay makes this loop chatter between the torque limits: last-bit differences grow
         assert np.max(np.abs(np.diff(ours[:, 3]))) > 100.0, "the Jacobi PPC loop no longer chatters: compare 10 s"
@@ -203,7 +209,7 @@ def test_libcosim_runs_the_native_loop_as_our_master(env, kind, tmp_path):
     else:
         span = STEPS
     scale = max(1.0, float(np.max(np.abs(ours[:, 3:]))))
-    assert dq[:span - 1].max() <= TOL
+    assert dq[:span].max() <= TOL
     assert dtau[:span].max() <= TOL * scale
 
 
