@@ -5,50 +5,19 @@ with fmi2Fatal (an exception): these tests assert the non-OK status and the mess
 problem.  Each call must return promptly (doStep(h = inf) used to hang).
 """
 import math
-import shutil
-import tempfile
 
 import pytest
-from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
+
+from tests.fmu_host import OK, FmuHost
 
 FMUS = ["PcvgPpcVgfeso2", "PcvgAdrc2", "PcvgPid2", "PcvgPpcVgfeso6", "TwoLinkArm", "Elfin3Arm",
         "PcvgElfinReference"]
-OK = 0
 
 
-class Instance:
+def Instance(path, params=None) -> FmuHost:
     """One FMU instance in fmpy with its log, set up and initialised at t = 0."""
-
-    def __init__(self, path, params=None):
-        self.md = read_model_description(str(path))
-        self.dir = extract(str(path), unzipdir=tempfile.mkdtemp(prefix="pcvg_contract_"))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.log = []
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
-                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="probe",
-                               fmiCallLogger=None)
-        self.slave.instantiate(loggingOn=True, callbacks=None)
-        self.slave.setupExperiment(startTime=0.0)
-        self.slave.enterInitializationMode()
-        if params:
-            self.slave.setReal([self.vr[k] for k in params], list(params.values()))
-        self.slave.exitInitializationMode()
-
-    def step(self, t, h):
-        """doStep's status (0 OK, 1 warning, 2 discard, 3 error, 4 fatal)."""
-        try:
-            self.slave.doStep(t, h)
-            return OK
-        except FMICallException as exc:
-            return exc.status
-
-    def close(self, free=True):
-        if free:
-            self.slave.terminate()
-            self.slave.freeInstance()
-        shutil.rmtree(self.dir, ignore_errors=True)
+    return FmuHost(path, name="probe").init(params)
 
 
 @pytest.fixture(params=FMUS)
@@ -60,32 +29,32 @@ def inst(request, fmu_dir):
 
 @pytest.mark.parametrize("h", [math.inf, 0.0, -1e-3, math.nan, 5.0])
 def test_a_bad_step_size_is_refused_promptly(inst, h):
-    assert inst.step(0.0, h) > OK
-    assert inst.step(0.0, 1e-3) == OK          # the instance is still usable afterwards
+    assert inst.try_step(0.0, h) > OK
+    assert inst.try_step(0.0, 1e-3) == OK          # the instance is still usable afterwards
 
 
 @pytest.mark.parametrize("t", [math.nan, -1e-3, 0.5])
 def test_a_step_must_start_where_the_last_one_ended(inst, t):
-    assert inst.step(0.0, 1e-3) == OK
-    assert inst.step(t, 1e-3) > OK              # NaN, backwards, or a forward jump over stale inputs
-    assert inst.step(1e-3, 1e-3) == OK
+    assert inst.try_step(0.0, 1e-3) == OK
+    assert inst.try_step(t, 1e-3) > OK              # NaN, backwards, or a forward jump over stale inputs
+    assert inst.try_step(1e-3, 1e-3) == OK
 
 
 def test_steps_in_sequence_are_accepted_and_a_rollback_moves_the_time(inst):
-    assert inst.step(0.0, 1e-3) == OK
+    assert inst.try_step(0.0, 1e-3) == OK
     state = inst.slave.getFMUstate()
-    assert inst.step(1e-3, 1e-3) == OK and inst.step(2e-3, 1e-3) == OK
+    assert inst.try_step(1e-3, 1e-3) == OK and inst.try_step(2e-3, 1e-3) == OK
     inst.slave.setFMUstate(state)
-    assert inst.step(1e-3, 1e-3) == OK          # after the rollback the FMU is at 1 ms again
+    assert inst.try_step(1e-3, 1e-3) == OK          # after the rollback the FMU is at 1 ms again
     inst.slave.freeFMUstate(state)
 
 
 def test_no_call_after_terminate(fmu_dir):
     for name in FMUS:
         i = Instance(fmu_dir / f"{name}.fmu")
-        assert i.step(0.0, 1e-3) == OK
+        assert i.try_step(0.0, 1e-3) == OK
         i.slave.terminate()
-        assert i.step(1e-3, 1e-3) > OK, name
+        assert i.try_step(1e-3, 1e-3) > OK, name
         i.slave.freeInstance()
         i.close(free=False)
 
@@ -152,6 +121,6 @@ def test_an_input_out_of_range_is_refused(fmu_dir, name, value):
     i = Instance(fmu_dir / "PcvgPpcVgfeso2.fmu")
     tau = i.slave.getReal([i.vr["tau[1]"]])
     i.slave.setReal([i.vr[name]], [value])
-    assert i.step(0.0, 1e-3) > OK
+    assert i.try_step(0.0, 1e-3) > OK
     assert i.slave.getReal([i.vr["tau[1]"]]) == tau     # outputs keep their last values
     i.close()

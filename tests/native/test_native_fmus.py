@@ -14,7 +14,6 @@ import zipfile
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
-from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
@@ -23,6 +22,7 @@ from pcvg_fmu.fmi.ccompiler import find_compiler
 from pcvg_fmu.fmi.loops import LoopConfig, cosimulate_closed_loop
 from pcvg_fmu.fmi.master import CosimError, Cosimulation
 from pcvg_fmu.references.trajectories import PaperTwoLinkReference
+from tests.fmu_host import FmuHost
 
 pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler: the native FMUs are not built")
 
@@ -35,92 +35,28 @@ def _name(kind, n, fmi=None):
     return base + (f"_fmi{fmi}" if fmi else "")
 
 
-class Fmu:
-    """One instance through plain fmpy, FMI 2 or 3, initialised at t = 0 (``params`` set in initialisation)."""
+class Fmu(FmuHost):
+    """One controller instance (tests/fmu_host.py), FMI 2 or 3, initialised at t = 0 with ``params`` set in
+    initialisation (``init_status``: what exitInitializationMode returned); per-joint quantities by base name."""
 
     def __init__(self, path, params=None, token=None):
-        self.md = read_model_description(str(path))
-        self.fmi = 3 if self.md.fmiVersion.startswith("3") else 2
-        self.dir = extract(str(path), unzipdir=tempfile.mkdtemp(prefix="pcvg_native_test_"))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.var = {v.name: v for v in self.md.modelVariables}
-        kw = dict(unzipDirectory=self.dir, modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="t")
-        self.messages = []
-        if self.fmi == 2:
-            # fmpy routes every FMI 2 message through one process-wide proxy: our master's logger, whose
-            # messages for instances it does not run are kept as "orphans"
-            self._sim = Cosimulation(1e-3)
-            self.slave = FMU2Slave(guid=token or self.md.guid, **kw)
-            self.slave.instantiate(loggingOn=True, callbacks=self._sim._logger_callbacks())
-            self.slave.setupExperiment(startTime=0.0)
-            self.slave.enterInitializationMode()
-        else:
-            self.slave = FMU3Slave(guid=token or self.md.instantiationToken, **kw)
-            self.slave.instantiate(loggingOn=True, logMessage=lambda env, status, cat, msg: self.messages.append(
-                msg.decode()))
-            self.slave.enterInitializationMode(startTime=0.0)
+        super().__init__(path, name="t", token=token)
+        self.enter_init()
         for name, value in (params or {}).items():
             self.set(name, value)
         self.init_status = self.status(self.slave.exitInitializationMode)
 
-    @staticmethod
-    def status(call, *args):
-        try:
-            call(*args)
-            return OK
-        except FMICallException as exc:
-            return exc.status
-
     def set(self, name, value):
         """``name``: "k2[1]" (FMI 2) or an array name with a list (FMI 3), or a scalar."""
-        if self.fmi == 2:
-            self.slave.setReal([self.vr[name]], [float(value)])
-        else:
-            base, _, idx = name.partition("[")
-            if idx:
-                values = self.get(base)
-                values[int(idx[:-1]) - 1] = float(value)
-                self.slave.setFloat64([self.vr[base]], values)
-            else:
-                self.slave.setFloat64([self.vr[name]], list(np.atleast_1d(value).astype(float)))
+        super().set({name: value})
 
-    def get(self, base, n=None):
-        """All values of per-joint quantity ``base`` (or a scalar) as a list."""
-        if self.fmi == 2:
-            names = [f"{base}[{i}]" for i in range(1, 100) if f"{base}[{i}]" in self.vr] or [base]
-            var = self.var[names[0]]
-            if var.type == "Boolean":
-                return [float(x) for x in self.slave.getBoolean([self.vr[x] for x in names])]
-            return list(self.slave.getReal([self.vr[x] for x in names]))
-        var = self.var[base]
-        count = int(var.dimensions[0].start) if var.dimensions else 1
-        if var.type == "Boolean":
-            return [float(x) for x in self.slave.getBoolean([self.vr[base]], nValues=count)]
-        return list(self.slave.getFloat64([self.vr[base]], nValues=count))
-
-    def inputs(self, q, q_ref, dq_ref, ddq_ref):
-        if self.fmi == 2:
-            n = len(q)
-            vrs = [self.vr[f"{b}[{i}]"] for b in ("q", "q_ref", "dq_ref", "ddq_ref") for i in range(1, n + 1)]
-            self.slave.setReal(vrs, list(q) + list(q_ref) + list(dq_ref) + list(ddq_ref))
-        else:
-            self.slave.setFloat64([self.vr[b] for b in ("q", "q_ref", "dq_ref", "ddq_ref")],
-                                  list(q) + list(q_ref) + list(dq_ref) + list(ddq_ref))
-
-    @property
-    def log(self) -> str:
-        return "\n".join(self._sim._orphan_messages if self.fmi == 2 else self.messages)
-
-    def step(self, t, h):
-        return self.status(self.slave.doStep, t, h)
+    get = FmuHost.joint
+    inputs = FmuHost.set_joint_inputs
+    step = FmuHost.try_step
 
     def close(self):
-        if self.init_status == OK:     # as the master: a failed initialisation is freed, not terminated (FMI)
-            self.slave.terminate()
-        self.slave.freeInstance()
-        shutil.rmtree(self.dir, ignore_errors=True)
-        if self.fmi == 2:
-            self._sim.close()
+        # as the master: a failed initialisation is freed, not terminated (FMI)
+        super().close(terminate=self.init_status == OK)
 
 
 def _inputs(n, steps, seed=0, ts=1e-3):
