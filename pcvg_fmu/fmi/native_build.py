@@ -31,13 +31,15 @@ from . import ccompiler, packaging
 from .margins import margins_section
 from .naming import UNITS, model_identifier
 
-__all__ = ["NATIVE_DIR", "NATIVE_SOURCES", "ALL_REALS_SUFFIX", "all_reals", "non_real_values", "Value", "controller_values", "fmi3_variables", "config_header",
+__all__ = ["NATIVE_DIR", "NATIVE_SOURCES", "FRAMEWORK_SOURCES", "ALL_REALS_SUFFIX", "all_reals", "non_real_values", "Value", "controller_values", "fmi3_variables", "config_header",
            "model_description", "NativeControllerSpec", "HOST_NOTE", "STATE_VERSION"]
 
 NATIVE_DIR = Path(__file__).resolve().parent.parent / "native"
 #: The C files of every native controller FMU, and the glue of each FMI version.
 NATIVE_SOURCES = ("pcvg_core.h", "pcvg_core.c", "pcvg_model.h", "pcvg_model.c")
 GLUE = {2: "fmi2_glue.c", 3: "fmi3_glue.c"}
+#: The FMI-version-independent framework under both glue files (instance, life cycle, checked access, FMU state).
+FRAMEWORK_SOURCES = ("pcvg_framework.h", "pcvg_framework.c")
 #: Bumped when the layout of the state block changes (serialized states of another version are refused).
 STATE_VERSION = 2
 
@@ -373,7 +375,7 @@ def all_reals(values) -> list[Value]:
 
 def _digest(extra: str) -> str:
     core = Path(__file__).resolve().parent.parent / "core"
-    files = [NATIVE_DIR / f for f in (*NATIVE_SOURCES, *GLUE.values())]
+    files = [NATIVE_DIR / f for f in (*NATIVE_SOURCES, *FRAMEWORK_SOURCES, *GLUE.values())]
     files += sorted(core.rglob("*.py")) + [Path(__file__), Path(packaging.__file__)]
     return packaging.source_digest(files, None, extra)
 
@@ -411,14 +413,14 @@ class NativeControllerSpec:
         if self.all_reals:
             values = all_reals(values)
         variables = (fmi2_variables if self.fmi == 2 else fmi3_variables)(values)
-        sources = (*NATIVE_SOURCES, "pcvg_config.h", GLUE[self.fmi])
+        sources = (*NATIVE_SOURCES, *FRAMEWORK_SOURCES, "pcvg_config.h", GLUE[self.fmi])
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(prefix="pcvg_native_") as tmp:
             tmp = Path(tmp)
             src = tmp / "sources"
             src.mkdir()
-            for name in (*NATIVE_SOURCES, GLUE[self.fmi]):
+            for name in (*NATIVE_SOURCES, *FRAMEWORK_SOURCES, GLUE[self.fmi]):
                 shutil.copyfile(NATIVE_DIR / name, src / name)
             (src / "pcvg_config.h").write_text(
                 config_header(self.kind, self.n_joints, values, variables, ident, token), encoding="utf-8")

@@ -1,100 +1,33 @@
-/* fmi3_glue.c: the FMI 3.0 co-simulation interface of a native controller FMU, over pcvg_model.
+/* fmi3_glue.c: the FMI 3.0 co-simulation entry points of a native controller FMU, a thin layer over
+ * pcvg_framework.c (the same life cycle, rules and state as fmi2_glue.c).
  *
  * Per-joint variables are arrays (Dimension n); value reference 0 is the independent variable time.
  * Every function of fmi3Functions.h is defined: those for model exchange, scheduled execution, clocks,
  * event mode, configuration mode and derivatives return fmi3Error with a message saying so.
  */
-#include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "fmi3Functions.h"
-#include "pcvg_model.h"
+#include "pcvg_framework.h"
 
+#define C ((pcvg_instance *)instance)
+#define CHECK_INSTANCE()          \
+    do {                          \
+        if (instance == NULL)     \
+            return fmi3Error;     \
+    } while (0)
 
-typedef struct {
-    fmi3InstanceEnvironment env;
-    fmi3LogMessageCallback log;
-    char *name;
-    int logging;
-    pcvg_state *s;
-    void *scratch;
-    char msg[PCVG_MSG];
-} glue;
-
-static const char *category(int status)
+/* The FMI 3 logger takes the message as a plain string: it goes verbatim. */
+static void fmi3_log(const pcvg_instance *c, int status, const char *category, const char *message)
 {
-    switch (status) {
-    case PCVG_WARNING: return "logStatusWarning";
-    case PCVG_DISCARD: return "logStatusDiscard";
-    case PCVG_ERROR: return "logStatusError";
-    case PCVG_FATAL: return "logStatusFatal";
-    default: return "logAll";
-    }
+    fmi3LogMessageCallback logger = (fmi3LogMessageCallback)c->host;
+    if (logger != NULL)
+        logger((fmi3InstanceEnvironment)c->env, (fmi3Status)status, category, message);
 }
 
-static void say(glue *c, int status, const char *fmt, ...)
-{
-    va_list ap;
-    char text[PCVG_MSG];            /* the arguments may be c->msg itself */
-    va_start(ap, fmt);
-    vsnprintf(text, sizeof text, fmt, ap);
-    va_end(ap);
-    memcpy(c->msg, text, sizeof text);
-    if (c->log && (status != PCVG_OK || c->logging))
-        c->log(c->env, (fmi3Status)status, category(status), c->msg);
-}
-
-#define INSTANCE(c_)                                                                                      \
-    glue *c_ = (glue *)(instance);                                                                \
-    if (!c_)                                                                                              \
-        return fmi3Error;
-
-static const pcvg_var *variable(glue *c, fmi3ValueReference vr, int type, const char *fn)
-{
-    const pcvg_var *var;
-    char name[64];
-    static const char *const TYPES[] = {"Float64", "Boolean", "Float64"};
-    if (vr >= PCVG_NVARS) {
-        say(c, PCVG_ERROR, "%s: valueReference %u is not a variable of this FMU", fn, (unsigned)vr);
-        return NULL;
-    }
-    var = &pcvg_var_table[vr];
-    if ((type == PCVG_TYPE_BOOLEAN) != (var->type == PCVG_TYPE_BOOLEAN)) {
-        if (var->first >= 0)
-            pcvg_index_name(var->first, name, sizeof name);
-        else
-            snprintf(name, sizeof name, "time");
-        say(c, PCVG_ERROR, "%s: %s (valueReference %u) is a %s, not a %s", fn, name, (unsigned)vr,
-            TYPES[var->type], TYPES[type]);
-        return NULL;
-    }
-    return var;
-}
-
-/* Number of values the variables of vr[] hold, or -1 (message set). */
-static long count_values(glue *c, const fmi3ValueReference vr[], size_t nvr, int type, const void *values,
-                         size_t nValues, const char *fn)
-{
-    size_t k, total = 0;
-    if ((nvr > 0 && !vr) || (nValues > 0 && !values)) {     /* never dereferenced */
-        say(c, PCVG_ERROR, "%s: the %s are NULL", fn, vr || nvr == 0 ? "values" : "value references");
-        return -1;
-    }
-    for (k = 0; k < nvr; k++) {
-        const pcvg_var *var = variable(c, vr[k], type, fn);
-        if (!var)
-            return -1;
-        total += (size_t)var->count;
-    }
-    if (total != nValues) {
-        say(c, PCVG_ERROR, "%s: the variables hold %zu values, nValues is %zu", fn, total, nValues);
-        return -1;
-    }
-    return (long)total;
-}
+static void put_flag(void *values, size_t k, int flag) { ((fmi3Boolean *)values)[k] = flag != 0; }
+static int take_flag(const void *values, size_t k) { return ((const fmi3Boolean *)values)[k] ? 1 : 0; }
 
 /* ------------------------------------------------------------------ common functions */
 const char *fmi3GetVersion(void) { return fmi3Version; }
@@ -102,14 +35,8 @@ const char *fmi3GetVersion(void) { return fmi3Version; }
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
                                const fmi3String categories[])
 {
-    char msg[PCVG_MSG];
-    INSTANCE(c);
-    if (pcvg_check_log_categories(nCategories, categories, "fmi3SetDebugLogging", msg)) {
-        say(c, PCVG_ERROR, "%s", msg);
-        return fmi3Error;
-    }
-    c->logging = loggingOn ? 1 : 0;
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_set_debug_logging(C, loggingOn, nCategories, categories, "fmi3SetDebugLogging");
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
@@ -121,43 +48,43 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3LogMessageCallback logMessage,
                                          fmi3IntermediateUpdateCallback intermediateUpdate)
 {
-    (void)resourcePath; (void)visible; (void)earlyReturnAllowed; (void)requiredIntermediateVariables; (void)intermediateUpdate;
-    glue tmp, *c;
-    const char *why = NULL;
-    memset(&tmp, 0, sizeof tmp);
-    tmp.env = instanceEnvironment;
-    tmp.log = logMessage;
-    if (!instanceName || !instanceName[0])
-        why = "the instance name must not be empty";
-    else if (!instantiationToken || strcmp(instantiationToken, PCVG_TOKEN) != 0)
-        why = "the instantiationToken does not match this FMU's modelDescription.xml (" PCVG_TOKEN ")";
-    else if (eventModeUsed)
-        why = "event mode is not supported (hasEventMode is false)";
-    else if (nRequiredIntermediateVariables > 0)
-        why = "intermediate variable access is not supported";
-    if (why) {
-        say(&tmp, PCVG_ERROR, "fmi3InstantiateCoSimulation: %s", why);
+    void (*host)(void) = (void (*)(void))logMessage;
+    (void)resourcePath;
+    (void)visible;
+    /* earlyReturnAllowed and intermediateUpdate say what the importer can handle; this FMU never returns early
+     * and never calls back (providesIntermediateUpdate = false), so both are accepted and unused. */
+    (void)earlyReturnAllowed;
+    (void)intermediateUpdate;
+    /* FMI 3.0, fmi3InstantiateCoSimulation: eventModeUsed "may only be fmi3True, if hasEventMode = true,
+     * otherwise the FMU must raise an error" (hasEventMode = false here) */
+    if (eventModeUsed) {
+        pcvg_fw_log_orphan(instanceName, fmi3_log, host, instanceEnvironment, PCVG_ERROR,
+                           "fmi3InstantiateCoSimulation: event mode is not supported (hasEventMode is false)");
         return NULL;
     }
-    c = (glue *)calloc(1, sizeof(glue));
-    if (!c)
-        return NULL;
-    *c = tmp;
-    instanceName = instanceName ? instanceName : "?";
-    c->name = (char *)malloc(strlen(instanceName) + 1);
-    c->s = (pcvg_state *)calloc(1, pcvg_state_bytes());
-    c->scratch = calloc(1, pcvg_core_bytes_needed());
-    if (!c->name || !c->s || !c->scratch) {
-        free(c->name);
-        free(c->s);
-        free(c->scratch);
-        free(c);
+    /* FMI 3.0: "All variables referenced in this set [requiredIntermediateVariables] must be marked with the
+     * attribute intermediateUpdate = "true""; none of this FMU's is. */
+    if (nRequiredIntermediateVariables > 0) {
+        if (requiredIntermediateVariables == NULL)
+            pcvg_fw_log_orphan(instanceName, fmi3_log, host, instanceEnvironment, PCVG_ERROR,
+                               "fmi3InstantiateCoSimulation: requiredIntermediateVariables is NULL "
+                               "(nRequiredIntermediateVariables = %lu)", (unsigned long)nRequiredIntermediateVariables);
+        else
+            pcvg_fw_log_orphan(instanceName, fmi3_log, host, instanceEnvironment, PCVG_ERROR,
+                               "fmi3InstantiateCoSimulation: requiredIntermediateVariables: valueReference %u is not "
+                               "a variable with intermediateUpdate = \"true\" (this FMU has none: "
+                               "providesIntermediateUpdate = false)", (unsigned)requiredIntermediateVariables[0]);
         return NULL;
     }
-    strcpy(c->name, instanceName);
-    c->logging = loggingOn ? 1 : 0;
-    pcvg_state_reset(c->s);
-    return c;
+    return (fmi3Instance)pcvg_fw_new(instanceName, instantiationToken, fmi3_log, host, instanceEnvironment, NULL,
+                                     NULL, "Float64", loggingOn, "fmi3InstantiateCoSimulation");
+}
+
+static fmi3Instance not_co_simulation(fmi3String name, fmi3InstanceEnvironment env, fmi3LogMessageCallback logger,
+                                      const char *function, const char *why)
+{
+    pcvg_fw_log_orphan(name, fmi3_log, (void (*)(void))logger, env, PCVG_ERROR, "%s: %s", function, why);
+    return NULL;
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
@@ -165,11 +92,9 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage)
 {
-    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
-    if (logMessage)
-        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                   "fmi3InstantiateModelExchange: this is a co-simulation FMU; model exchange is not supported");
-    return NULL;
+    (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
+    return not_co_simulation(instanceName, instanceEnvironment, logMessage, "fmi3InstantiateModelExchange",
+                             "this is a co-simulation FMU; model exchange is not supported");
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
@@ -179,318 +104,171 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
                                                fmi3LockPreemptionCallback lockPreemption,
                                                fmi3UnlockPreemptionCallback unlockPreemption)
 {
-    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn; (void)clockUpdate; (void)lockPreemption; (void)unlockPreemption;
-    if (logMessage)
-        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                   "fmi3InstantiateScheduledExecution: scheduled execution is not supported");
-    return NULL;
+    (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn; (void)clockUpdate;
+    (void)lockPreemption; (void)unlockPreemption;
+    return not_co_simulation(instanceName, instanceEnvironment, logMessage, "fmi3InstantiateScheduledExecution",
+                             "scheduled execution is not supported");
 }
 
-void fmi3FreeInstance(fmi3Instance instance)
-{
-    glue *c = (glue *)instance;
-    if (!c)
-        return;
-    free(c->scratch);
-    free(c->s);
-    free(c->name);
-    free(c);
-}
+void fmi3FreeInstance(fmi3Instance instance) { pcvg_fw_free(C); }
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
 {
+    int status;
     (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
-    INSTANCE(c);
-    if (c->s->v.phase != PCVG_INSTANTIATED) {
-        say(c, PCVG_ERROR, "fmi3EnterInitializationMode: only allowed once, after instantiation or reset");
-        return fmi3Error;
-    }
-    if (!isfinite(startTime)) {
-        say(c, PCVG_ERROR, "fmi3EnterInitializationMode: startTime = %g must be finite", startTime);
-        return fmi3Error;
-    }
-    pcvg_set_start_time(c->s, startTime);
-    c->s->v.phase = PCVG_INITIALIZING;
-    return fmi3OK;
+    CHECK_INSTANCE();
+    status = pcvg_fw_setup(C, startTime, "fmi3EnterInitializationMode");
+    if (status != PCVG_OK)
+        return (fmi3Status)status;
+    return (fmi3Status)pcvg_fw_enter_initialization(C, "fmi3EnterInitializationMode");
 }
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
 {
-    int status;
-    INSTANCE(c);
-    if (c->s->v.phase != PCVG_INITIALIZING) {
-        say(c, PCVG_ERROR, "fmi3ExitInitializationMode: not in initialization mode");
-        return fmi3Error;
-    }
-    status = pcvg_exit_initialization(c->s, c->msg);
-    if (status != PCVG_OK)
-        say(c, status, "%s", c->msg);
-    return (fmi3Status)status;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_exit_initialization(C, "fmi3ExitInitializationMode");
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance)
 {
-    INSTANCE(c);
-    if (c->s->v.phase == PCVG_TERMINATED) {
-        say(c, PCVG_ERROR, "fmi3Terminate: already terminated");
-        return fmi3Error;
-    }
-    if (c->s->v.phase != PCVG_STEPPING) {
-        say(c, PCVG_ERROR, "fmi3Terminate: only allowed after fmi3ExitInitializationMode");
-        return fmi3Error;
-    }
-    c->s->v.phase = PCVG_TERMINATED;
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_terminate(C, "fmi3Terminate");
 }
 
 fmi3Status fmi3Reset(fmi3Instance instance)
 {
-    INSTANCE(c);
-    pcvg_state_reset(c->s);
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_reset(C, "fmi3Reset");
 }
 
 /* ------------------------------------------------------------------ Float64 and Boolean */
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[],
                           size_t nValues)
 {
-    size_t k, at = 0;
-    int e;
-    INSTANCE(c);
-    if (count_values(c, vr, nvr, PCVG_TYPE_REAL, values, nValues, "fmi3GetFloat64") < 0)
-        return fmi3Error;
-    for (k = 0; k < nvr; k++) {
-        const pcvg_var *var = &pcvg_var_table[vr[k]];
-        if (var->first < 0) {
-            values[at++] = c->s->v.time;
-            continue;
-        }
-        for (e = 0; e < var->count; e++)
-            values[at++] = pcvg_get(c->s, var->first + e * var->stride);
-    }
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_get_real(C, vr, nvr, values, nValues, "fmi3GetFloat64");
 }
 
 fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean values[],
                           size_t nValues)
 {
-    size_t k, at = 0;
-    int e;
-    INSTANCE(c);
-    if (count_values(c, vr, nvr, PCVG_TYPE_BOOLEAN, values, nValues, "fmi3GetBoolean") < 0)
-        return fmi3Error;
-    for (k = 0; k < nvr; k++) {
-        const pcvg_var *var = &pcvg_var_table[vr[k]];
-        for (e = 0; e < var->count; e++)
-            values[at++] = pcvg_get(c->s, var->first + e * var->stride) != 0.0;
-    }
-    return fmi3OK;
-}
-
-static fmi3Status set_values(glue *c, const fmi3ValueReference vr[], size_t nvr, const double *reals,
-                             const fmi3Boolean *flags, size_t nValues, const char *fn)
-{
-    size_t k, at = 0;
-    int e, type = flags ? PCVG_TYPE_BOOLEAN : PCVG_TYPE_REAL;
-    if (count_values(c, vr, nvr, type, flags ? (const void *)flags : (const void *)reals, nValues, fn) < 0)
-        return fmi3Error;
-    for (k = 0; k < nvr; k++) {
-        const pcvg_var *var = &pcvg_var_table[vr[k]];
-        if (var->first < 0) {
-            say(c, PCVG_ERROR, "%s: time (valueReference %u) is the independent variable: it cannot be set", fn,
-                (unsigned)vr[k]);
-            return fmi3Error;
-        }
-        for (e = 0; e < var->count; e++, at++) {
-            double v = flags ? (flags[at] ? 1.0 : 0.0) : reals[at];
-            if (pcvg_set(c->s, var->first + e * var->stride, v, c->msg) != PCVG_OK) {
-                say(c, PCVG_ERROR, "%s: %s", fn, c->msg);
-                return fmi3Error;
-            }
-        }
-    }
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_get_boolean(C, vr, nvr, values, nValues, put_flag, "fmi3GetBoolean");
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           const fmi3Float64 values[], size_t nValues)
 {
-    INSTANCE(c);
-    return set_values(c, vr, nvr, values, NULL, nValues, "fmi3SetFloat64");
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_set_real(C, vr, nvr, values, nValues, "fmi3SetFloat64");
 }
 
 fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           const fmi3Boolean values[], size_t nValues)
 {
-    INSTANCE(c);
-    return set_values(c, vr, nvr, NULL, values, nValues, "fmi3SetBoolean");
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_set_boolean(C, vr, nvr, values, nValues, take_flag, "fmi3SetBoolean");
 }
 
 /* ------------------------------------------------------------------ types this FMU has no variables of */
-static fmi3Status none_of(fmi3Instance instance, size_t nvr, const char *fn)
-{
-    INSTANCE(c);
-    if (nvr == 0)
-        return fmi3OK;
-    say(c, PCVG_ERROR, "%s: this FMU has no variables of that type", fn);
-    return fmi3Error;
-}
-
-#define NO_GET(fn, T)                                                                                       \
-    fmi3Status fn(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, T values[], size_t nValues) \
-    {                                                                                                       \
-        (void)vr; (void)values; (void)nValues;                                                              \
-        return none_of(instance, nvr, #fn);                                                                 \
+#define NO_VARIABLES(fn, type, constness, ctype)                                                                \
+    fmi3Status fn(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, constness ctype values[],  \
+                  size_t nValues)                                                                               \
+    {                                                                                                           \
+        (void)vr; (void)values; (void)nValues;                                                                  \
+        CHECK_INSTANCE();                                                                                       \
+        return (fmi3Status)pcvg_fw_refuse_type(C, nvr, type, #fn);                                             \
     }
-#define NO_SET(fn, T)                                                                                       \
-    fmi3Status fn(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const T values[],       \
-                  size_t nValues)                                                                           \
-    {                                                                                                       \
-        (void)vr; (void)values; (void)nValues;                                                              \
-        return none_of(instance, nvr, #fn);                                                                 \
-    }
-
-NO_GET(fmi3GetFloat32, fmi3Float32)
-NO_GET(fmi3GetInt8, fmi3Int8)
-NO_GET(fmi3GetUInt8, fmi3UInt8)
-NO_GET(fmi3GetInt16, fmi3Int16)
-NO_GET(fmi3GetUInt16, fmi3UInt16)
-NO_GET(fmi3GetInt32, fmi3Int32)
-NO_GET(fmi3GetUInt32, fmi3UInt32)
-NO_GET(fmi3GetInt64, fmi3Int64)
-NO_GET(fmi3GetUInt64, fmi3UInt64)
-NO_GET(fmi3GetString, fmi3String)
-NO_SET(fmi3SetFloat32, fmi3Float32)
-NO_SET(fmi3SetInt8, fmi3Int8)
-NO_SET(fmi3SetUInt8, fmi3UInt8)
-NO_SET(fmi3SetInt16, fmi3Int16)
-NO_SET(fmi3SetUInt16, fmi3UInt16)
-NO_SET(fmi3SetInt32, fmi3Int32)
-NO_SET(fmi3SetUInt32, fmi3UInt32)
-NO_SET(fmi3SetInt64, fmi3Int64)
-NO_SET(fmi3SetUInt64, fmi3UInt64)
-NO_SET(fmi3SetString, fmi3String)
+#define NOTHING
+NO_VARIABLES(fmi3GetFloat32, "Float32", NOTHING, fmi3Float32)
+NO_VARIABLES(fmi3GetInt8, "Int8", NOTHING, fmi3Int8)
+NO_VARIABLES(fmi3GetUInt8, "UInt8", NOTHING, fmi3UInt8)
+NO_VARIABLES(fmi3GetInt16, "Int16", NOTHING, fmi3Int16)
+NO_VARIABLES(fmi3GetUInt16, "UInt16", NOTHING, fmi3UInt16)
+NO_VARIABLES(fmi3GetInt32, "Int32", NOTHING, fmi3Int32)
+NO_VARIABLES(fmi3GetUInt32, "UInt32", NOTHING, fmi3UInt32)
+NO_VARIABLES(fmi3GetInt64, "Int64", NOTHING, fmi3Int64)
+NO_VARIABLES(fmi3GetUInt64, "UInt64", NOTHING, fmi3UInt64)
+NO_VARIABLES(fmi3GetString, "String", NOTHING, fmi3String)
+NO_VARIABLES(fmi3SetFloat32, "Float32", const, fmi3Float32)
+NO_VARIABLES(fmi3SetInt8, "Int8", const, fmi3Int8)
+NO_VARIABLES(fmi3SetUInt8, "UInt8", const, fmi3UInt8)
+NO_VARIABLES(fmi3SetInt16, "Int16", const, fmi3Int16)
+NO_VARIABLES(fmi3SetUInt16, "UInt16", const, fmi3UInt16)
+NO_VARIABLES(fmi3SetInt32, "Int32", const, fmi3Int32)
+NO_VARIABLES(fmi3SetUInt32, "UInt32", const, fmi3UInt32)
+NO_VARIABLES(fmi3SetInt64, "Int64", const, fmi3Int64)
+NO_VARIABLES(fmi3SetUInt64, "UInt64", const, fmi3UInt64)
+NO_VARIABLES(fmi3SetString, "String", const, fmi3String)
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, size_t valueSizes[],
                          fmi3Binary values[], size_t nValues)
 {
     (void)vr; (void)valueSizes; (void)values; (void)nValues;
-    return none_of(instance, nvr, "fmi3GetBinary");
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_refuse_type(C, nvr, "Binary", "fmi3GetBinary");
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const size_t valueSizes[],
                          const fmi3Binary values[], size_t nValues)
 {
     (void)vr; (void)valueSizes; (void)values; (void)nValues;
-    return none_of(instance, nvr, "fmi3SetBinary");
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_refuse_type(C, nvr, "Binary", "fmi3SetBinary");
 }
 
 fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Clock values[])
 {
     (void)vr; (void)values;
-    return none_of(instance, nvr, "fmi3GetClock");
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_refuse_type(C, nvr, "Clock", "fmi3GetClock");
 }
 
 fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Clock values[])
 {
     (void)vr; (void)values;
-    return none_of(instance, nvr, "fmi3SetClock");
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_refuse_type(C, nvr, "Clock", "fmi3SetClock");
 }
 
 /* ------------------------------------------------------------------ FMU state */
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state)
 {
-    INSTANCE(c);
-    if (!state) {
-        say(c, PCVG_ERROR, "fmi3GetFMUState: FMUState pointer is NULL");
-        return fmi3Error;
-    }
-    if (*state == NULL)
-        *state = malloc(pcvg_state_bytes());
-    if (*state == NULL) {
-        say(c, PCVG_ERROR, "fmi3GetFMUState: out of memory");
-        return fmi3Error;
-    }
-    memcpy(*state, c->s, pcvg_state_bytes());
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_get_state(C, state, "fmi3GetFMUState");
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state)
 {
-    INSTANCE(c);
-    if (!state) {
-        say(c, PCVG_ERROR, "fmi3SetFMUState: the FMUState is NULL (freed or never taken)");
-        return fmi3Error;
-    }
-    memcpy(c->s, state, pcvg_state_bytes());
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_set_state(C, state, "fmi3SetFMUState");
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state)
 {
-    INSTANCE(c);
-    if (state && *state) {
-        free(*state);
-        *state = NULL;
-    }
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_free_state(C, state, "fmi3FreeFMUState");
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size)
 {
-    (void)state;
-    INSTANCE(c);
-    if (!size) {
-        say(c, PCVG_ERROR, "fmi3SerializedFMUStateSize: the size pointer is NULL");
-        return fmi3Error;
-    }
-    *size = pcvg_serialized_bytes();
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_serialized_size(C, state, size, "fmi3SerializedFMUStateSize");
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte serializedState[], size_t size)
 {
-    INSTANCE(c);
-    if (state && !serializedState) {
-        say(c, PCVG_ERROR, "fmi3SerializeFMUState: the buffer is NULL");
-        return fmi3Error;
-    }
-    if (!state || pcvg_serialize(state, (unsigned char *)serializedState, size) != 0) {
-        say(c, PCVG_ERROR, "fmi3SerializeFMUState: %s", state ? "buffer too small" : "the FMUState is NULL");
-        return fmi3Error;
-    }
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_serialize(C, state, (unsigned char *)serializedState, size, "fmi3SerializeFMUState");
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *state)
 {
-    void *mine = NULL;
-    int status;
-    INSTANCE(c);
-    if (!state || !serializedState) {
-        say(c, PCVG_ERROR, "fmi3DeserializeFMUState: %s",
-            state ? "the serialized state is NULL" : "the FMUState pointer is NULL");
-        return fmi3Error;
-    }
-    if (*state == NULL)
-        *state = mine = malloc(pcvg_state_bytes());
-    if (*state == NULL) {
-        say(c, PCVG_ERROR, "fmi3DeserializeFMUState: out of memory");
-        return fmi3Error;
-    }
-    status = pcvg_deserialize((const unsigned char *)serializedState, size, *state);
-    if (status != 0) {
-        if (mine != NULL) {
-            free(mine);
-            *state = NULL;
-        }
-        say(c, PCVG_ERROR, "fmi3DeserializeFMUState: %s", status == 1 ?
-            "the size is not that of a state of this FMU" : "the bytes are not a state of this FMU");
-        return fmi3Error;
-    }
-    return fmi3OK;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_deserialize(C, (const unsigned char *)serializedState, size, state,
+                                           "fmi3DeserializeFMUState");
 }
 
 /* ------------------------------------------------------------------ co-simulation */
@@ -499,12 +277,10 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                       fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn,
                       fmi3Float64 *lastSuccessfulTime)
 {
-    (void)noSetFMUStatePriorToCurrentPoint;
     int status;
-    INSTANCE(c);
-    status = pcvg_do_step(c->s, c->scratch, currentCommunicationPoint, communicationStepSize, c->msg);
-    if (status != PCVG_OK)
-        say(c, status, "fmi3DoStep: %s", c->msg);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    CHECK_INSTANCE();
+    status = pcvg_fw_do_step(C, currentCommunicationPoint, communicationStepSize, "fmi3DoStep");
     if (eventHandlingNeeded)
         *eventHandlingNeeded = fmi3False;
     if (terminateSimulation)
@@ -512,16 +288,15 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     if (earlyReturn)
         *earlyReturn = fmi3False;
     if (lastSuccessfulTime)
-        *lastSuccessfulTime = c->s->v.time;
+        *lastSuccessfulTime = pcvg_fw_time(C);
     return (fmi3Status)status;
 }
 
 /* ------------------------------------------------------------------ not supported by this FMU */
-static fmi3Status unsupported(fmi3Instance instance, const char *fn, const char *why)
+static fmi3Status unsupported(fmi3Instance instance, const char *function, const char *why)
 {
-    INSTANCE(c);
-    say(c, PCVG_ERROR, "%s: %s", fn, why);
-    return fmi3Error;
+    CHECK_INSTANCE();
+    return (fmi3Status)pcvg_fw_unsupported(C, function, why);
 }
 
 #define CS_ONLY "this is a co-simulation FMU without event mode; model exchange is not supported"

@@ -108,7 +108,6 @@ static void set_defaults(plant_state *s)
 {
     memset(s, 0, sizeof *s);
     s->mode = PLANT_INSTANTIATED;
-    s->last_step_status = PLANT_OK;
     memcpy(s->p, PARAM_DEFAULTS, sizeof s->p);
     memcpy(s->u, INPUT_START, sizeof s->u);
     memcpy(s->y, OUTPUT_INITIAL, sizeof s->y);
@@ -400,7 +399,6 @@ plant_status plant_do_step(plant_instance *c, double t, double h, const char *fu
     /* PlantSlave.do_step */
     for (k = 0; k < PLANT_N_INPUTS; k++) {
         if (!isfinite(c->s.u[k])) {
-            c->s.last_step_status = PLANT_DISCARD;
             return fail(c, PLANT_DISCARD, "%s: input %s = %s at t = %g s must be finite (the step is refused; the "
                         "outputs keep their values)", function, INPUT_NAMES[k], plant_repr(c->s.u[k], a, sizeof a), t);
         }
@@ -409,7 +407,6 @@ plant_status plant_do_step(plant_instance *c, double t, double h, const char *fu
     memcpy(y_saved, c->s.y, sizeof y_saved);
     if (plant_model_step(&c->s.model, c->s.u, h, why, sizeof why)) {
         memcpy(&c->s.model, &saved, sizeof saved);
-        c->s.last_step_status = PLANT_DISCARD;
         return fail(c, PLANT_DISCARD, "%s: at t = %g s: %s", function, t, why);
     }
     plant_model_publish(&c->s.model, c->s.y);
@@ -418,18 +415,16 @@ plant_status plant_do_step(plant_instance *c, double t, double h, const char *fu
             plant_repr(c->s.y[k], a, sizeof a);
             memcpy(&c->s.model, &saved, sizeof saved);
             memcpy(c->s.y, y_saved, sizeof y_saved);
-            c->s.last_step_status = PLANT_DISCARD;
             return fail(c, PLANT_DISCARD, "%s: output %s = %s at t = %g s is not finite: the step is refused and the "
                         "outputs keep their last finite values", function, OUTPUT_NAMES[k], a, t);
         }
     }
     c->s.time = t + h;
-    c->s.last_step_status = PLANT_OK;
     return PLANT_OK;
 }
 
 /* ------------------------------------------------------------------------------------------- FMU state */
-#define PLANT_STATE_TAG "plant_models native state 1 " PLANT_GUID
+#define PLANT_STATE_TAG "plant_models native state 2 " PLANT_GUID
 
 static int is_ours(const plant_saved_state *saved)
 {
@@ -464,9 +459,12 @@ plant_status plant_set_state(plant_instance *c, const void *state, const char *f
     return PLANT_OK;
 }
 
+/* FMI 2.0.4 and 3.0, fmi2FreeFMUstate / fmi3FreeFMUState: "If a null pointer is provided, the call is ignored." */
 plant_status plant_free_state(plant_instance *c, void **state, const char *function)
 {
-    if (state == NULL) return fail(c, PLANT_ERROR, "%s: the state pointer is NULL", function);
+    (void)c;
+    (void)function;
+    if (state == NULL || *state == NULL) return PLANT_OK;
     free(*state);
     *state = NULL;
     return PLANT_OK;

@@ -33,7 +33,6 @@ typedef void (*plant_logger)(const plant_instance *c, plant_status status, const
 /* Everything a saved FMU state restores: the life-cycle state, time, parameters, inputs, outputs, the arm. */
 typedef struct {
     int mode;
-    int last_step_status;
     double t0;          /* start time (setupExperiment / enterInitializationMode) */
     double time;        /* where the next doStep must start */
     double p[PLANT_N_PARAMS];

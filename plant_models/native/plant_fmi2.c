@@ -337,6 +337,9 @@ fmi2Status fmi2CancelStep(fmi2Component c)
     return fmi2Error;
 }
 
+/* FMI 2.0, fmi2Get*Status: "If a status is required which cannot be retrieved by the slave it returns
+ * fmi2Discard."  fmi2DoStepStatus and fmi2PendingStatus "can be called when the fmi2DoStep function returned
+ * fmi2Pending", which it never does here: both are Discard, as every kind not provided. */
 static fmi2Status no_status(fmi2Component c, const char *function, fmi2StatusKind s)
 {
     plant_log(C, PLANT_DISCARD, "%s: status kind %d is not provided (no asynchronous step: doStep never returns "
@@ -356,9 +359,7 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 {
     CHECK_INSTANCE(c);
     CHECK_VALUE("fmi2GetStatus");
-    if (s != fmi2DoStepStatus) return no_status(c, "fmi2GetStatus", s);
-    *value = (fmi2Status)C->s.last_step_status;
-    return fmi2OK;
+    return no_status(c, "fmi2GetStatus", s);
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)

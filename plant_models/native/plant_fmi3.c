@@ -79,9 +79,9 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
 {
     (void)resourcePath;
     (void)visible;
+    /* earlyReturnAllowed and intermediateUpdate say what the importer can handle; this FMU never returns early
+     * and never calls back (providesIntermediateUpdate = false), so both are accepted and unused. */
     (void)earlyReturnAllowed;
-    (void)requiredIntermediateVariables;
-    (void)nRequiredIntermediateVariables;
     (void)intermediateUpdate;
     /* FMI 3.0, fmi3InstantiateCoSimulation: eventModeUsed "may only be fmi3True, if hasEventMode = true,
      * otherwise the FMU must raise an error" (hasEventMode = false here) */
@@ -89,6 +89,20 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
         if (logMessage != NULL)
             logMessage(instanceEnvironment, fmi3Error, "logStatusError",
                        "fmi3InstantiateCoSimulation: event mode is not supported (hasEventMode is false)");
+        return NULL;
+    }
+    /* FMI 3.0: "All variables referenced in this set [requiredIntermediateVariables] must be marked with the
+     * attribute intermediateUpdate = "true""; none of this FMU's is. */
+    if (nRequiredIntermediateVariables > 0) {
+        char message[300];
+        if (requiredIntermediateVariables == NULL)
+            snprintf(message, sizeof message, "fmi3InstantiateCoSimulation: requiredIntermediateVariables is NULL "
+                     "(nRequiredIntermediateVariables = %lu)", (unsigned long)nRequiredIntermediateVariables);
+        else
+            snprintf(message, sizeof message, "fmi3InstantiateCoSimulation: requiredIntermediateVariables: "
+                     "valueReference %u is not a variable with intermediateUpdate = \"true\" (this FMU has none: "
+                     "providesIntermediateUpdate = false)", (unsigned)requiredIntermediateVariables[0]);
+        if (logMessage != NULL) logMessage(instanceEnvironment, fmi3Error, "logStatusError", message);
         return NULL;
     }
     return (fmi3Instance)plant_new(instanceName, instantiationToken, fmi3_log, (void (*)(void))logMessage,

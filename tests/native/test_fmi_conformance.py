@@ -15,10 +15,24 @@ The two native frameworks are independent C code; this suite holds them to the s
 - FMI 3 ``eventModeUsed = true`` on an FMU with ``hasEventMode = false``: the FMU refuses to instantiate (FMI
   3.0, fmi3InstantiateCoSimulation: the flag "may only be fmi3True, if hasEventMode = true, otherwise the FMU
   must raise an error");
+- FMI 3 intermediate variables: ``nRequiredIntermediateVariables > 0`` is refused at instantiation (FMI 3.0:
+  "All variables referenced in this set must be marked with the attribute intermediateUpdate = "true"", and
+  none is); ``earlyReturnAllowed`` and an ``intermediateUpdate`` callback are the importer's capabilities and
+  are accepted (the FMU never returns early nor calls back);
+- ``fmi2GetStatus(fmi2DoStepStatus)``: Discard with a message (FMI 2.0: it "can be called when the fmi2DoStep
+  function returned fmi2Pending", which these FMUs never return, and "if a status is required which cannot be
+  retrieved by the slave it returns fmi2Discard"); a NULL value pointer is an Error, no crash;
 - get / set FMU state and serialize / deserialize: a round trip is bit for bit; NULL pointers are refused;
+  a state or serialized bytes of another FMU are refused (the saved state carries a tag naming its FMU);
+  freeing a NULL state (``*state == NULL`` or ``state == NULL``) is OK (FMI 2.0 and 3.0: "If a null pointer is
+  provided, the call is ignored");
 - an unknown value reference is refused with Error and a message naming it; NULL arrays are refused.
+
+``PCVG_CONFORMANCE_FMUS=PcvgPid2_fmi2,TwoLinkArm_fmi3`` runs the suite on those FMUs only (of the folder
+``PCVG_TEST_FMU_DIR``): how to hold one FMU, e.g. a deliberately broken copy, to the rules.
 """
 import ctypes
+import os
 import struct
 import zipfile
 from ctypes import (CDLL, CFUNCTYPE, POINTER, byref, c_bool, c_char_p, c_double, c_int, c_size_t, c_uint,
@@ -31,6 +45,8 @@ CONTROLLERS = [f"{kind}{n}" for kind in ("PcvgPpcVgfeso", "PcvgPpcVgfesoAs", "Pc
 PLANTS = ["TwoLinkArm", "Elfin3Arm"]
 URDF = "urdf:two_link"          # plant_models.arms.make.make_plant_fmus(plant_models/data/two_link.urdf)
 FMUS = [f"{name}_fmi{v}" for name in CONTROLLERS + PLANTS + [URDF] for v in (2, 3)]
+if os.environ.get("PCVG_CONFORMANCE_FMUS"):          # a chosen few (see the module's docstring)
+    FMUS = [k.strip() for k in os.environ["PCVG_CONFORMANCE_FMUS"].split(",") if k.strip()]
 
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
 SPECIALS = 'noSuch%s%d%n%%%x%.3f%'     # printf conversions, a "%%" and a lone trailing "%"
@@ -61,18 +77,34 @@ def urdf_fmus(tmp_path_factory):
 _LOADED: dict = {}
 
 
-@pytest.fixture
-def fmu(request, fmu_dir, urdf_fmus, tmp_path_factory):
-    key = request.param
+def _load(request, key: str, fmu_dir, tmp_path_factory):
     if key not in _LOADED:
         name, version = key.rsplit("_fmi", 1)
-        path = urdf_fmus[version] if name == URDF else Path(fmu_dir) / f"{key}.fmu"
+        path = (request.getfixturevalue("urdf_fmus")[version] if name == URDF
+                else Path(fmu_dir) / f"{key}.fmu")
         assert path.exists(), f"{path} was not built"
         folder = tmp_path_factory.mktemp(key.replace(":", "_"))
         with zipfile.ZipFile(path) as z:
             z.extractall(folder)
         _LOADED[key] = (Fmi2 if version == "2" else Fmi3)(folder)
     return _LOADED[key]
+
+
+@pytest.fixture
+def fmu(request, fmu_dir, tmp_path_factory):
+    return _load(request, request.param, fmu_dir, tmp_path_factory)
+
+
+@pytest.fixture
+def other_fmu(request, fmu, fmu_dir, tmp_path_factory):
+    """Another FMU of the same FMI version (a plant for a controller, a controller for a plant), or None if it
+    was not built (PCVG_TEST_FMU_DIR with a chosen few)."""
+    mid = fmu.mid.rsplit("_fmi", 1)[0]
+    name = "TwoLinkArm" if mid.startswith("Pcvg") else "PcvgPid2"
+    key = f"{name}_fmi{fmu.version}"
+    if not (Path(fmu_dir) / f"{key}.fmu").exists():
+        return None
+    return _load(request, key, fmu_dir, tmp_path_factory)
 
 
 def pytest_generate_tests(metafunc):
@@ -288,9 +320,16 @@ class Fmi3(Binding):
         self.fmi3SetTime = self.fn("fmi3SetTime", c_int, c, c_double)
         self.last_step = None
 
-    def instantiate(self, token=None, logging=False, event_mode=False, name=b"conformance"):
+    INTERMEDIATE = CFUNCTYPE(None, c_void_p, c_double, c_bool, c_bool, c_bool, c_bool, POINTER(c_bool),
+                             POINTER(c_double))
+
+    def instantiate(self, token=None, logging=False, event_mode=False, name=b"conformance", early_return=False,
+                    required=None, n_required=None, intermediate_update=None):
+        n = (len(required) if required else 0) if n_required is None else n_required
+        array = (c_uint * len(required))(*required) if required else None
         return self.fmi3InstantiateCoSimulation(name, (token or self.token).encode(), b"", False,
-                                                logging, event_mode, False, None, 0, None, self._logger, None)
+                                                logging, event_mode, early_return, array, n, None, self._logger,
+                                                intermediate_update)
 
     def free(self, c):
         self.fmi3FreeInstance(c)
@@ -418,7 +457,6 @@ def test_statuses(fmu):
             assert fmu.do_step(c, k * h, h) == OK
         if fmu.version == 2:
             value, real = c_int(-1), c_double(-1.0)
-            assert fmu.call("getStatus", c, 0, byref(value)) == OK and value.value == OK      # fmi2DoStepStatus
             assert fmu.call("getRealStatus", c, 2, byref(real)) == OK and real.value == 3 * h  # LastSuccessfulTime
             assert fmu.call("getBooleanStatus", c, 3, byref(value)) == OK and value.value == 0  # fmi2Terminated
             assert fmu.call("getIntegerStatus", c, 0, byref(value)) == DISCARD
@@ -434,6 +472,81 @@ def test_statuses(fmu):
         fmu.refused("doStep", c, 0.0, h, 1)
         fmu.refused("doStep", c, 3 * h, 0.0, 1)
         assert fmu.do_step(c, 3 * h, h) == OK                                     # still usable
+    finally:
+        fmu.free(c)
+
+
+@fmi2_only
+def test_do_step_status_is_for_an_asynchronous_step_only(fmu):
+    """fmi2GetStatus(fmi2DoStepStatus) and (fmi2PendingStatus): Discard with a message, value untouched: doStep
+    never returned fmi2Pending (FMI 2.0: "Can be called when the fmi2DoStep function returned fmi2Pending" and
+    "If a status is required which cannot be retrieved by the slave it returns fmi2Discard"); the same after an
+    OK step, a refused step and a failed call of another function."""
+    c = fmu.running()
+    try:
+        value = c_int(-1)
+        for setup in ("fresh", "stepped", "refused step", "refused set"):
+            if setup == "stepped":
+                assert fmu.do_step(c, 0.0, fmu.step) == OK
+            elif setup == "refused step":
+                fmu.refused("doStep", c, 0.0, fmu.step, 1)
+            elif setup == "refused set":
+                fmu.refused("setReal", *fmu.set_args(c, BAD_VR, [0.0]))
+            for kind in (0, 1):                                     # fmi2DoStepStatus, fmi2PendingStatus
+                before = len(fmu.messages)
+                assert fmu.call("getStatus", c, kind, byref(value)) == DISCARD, setup
+                assert value.value == -1 and len(fmu.messages) > before, setup
+                status, category, text = fmu.last()
+                assert status == DISCARD and category == "logStatusDiscard" and "fmi2Pending" in text, text
+    finally:
+        fmu.free(c)
+
+
+@fmi2_only
+def test_status_getters_refuse_a_null_value_pointer(fmu):
+    """Every fmi2Get*Status with value = NULL: Error and a message, no crash."""
+    in_child(fmu, "_null_status_pointers")
+
+
+def _null_status_pointers(fmu):
+    c = fmu.running()
+    assert fmu.do_step(c, 0.0, fmu.step) == OK
+    fmu.getStringStatus = fmu.fn("fmi2GetStringStatus", c_int, c_void_p, c_int, POINTER(c_char_p))
+    for name, kinds in (("getStatus", (0, 1, 2, 3)), ("getRealStatus", (2,)), ("getIntegerStatus", (0,)),
+                        ("getBooleanStatus", (3,)), ("getStringStatus", (1,))):
+        for kind in kinds:
+            fmu.refused(name, c, kind, None, contains=("NULL",))
+    assert fmu.do_step(c, fmu.step, fmu.step) == OK
+    fmu.free(c)
+
+
+@fmi3_only
+def test_intermediate_variable_requests(fmu):
+    """requiredIntermediateVariables names variables with intermediateUpdate = "true" (FMI 3.0: "All variables
+    referenced in this set must be marked with the attribute intermediateUpdate"), and none of these FMUs has one
+    (providesIntermediateUpdate = false): nRequiredIntermediateVariables > 0 fails instantiation with a message.
+    earlyReturnAllowed and an intermediateUpdate callback are what the importer can handle: accepted, unused."""
+    assert not fmu.md.coSimulation.providesIntermediateUpdate
+    assert not any(getattr(v, "intermediateUpdate", False) for v in fmu.md.modelVariables)
+    output = fmu.outputs[0].valueReference
+    for kw in (dict(required=[output]), dict(required=[fmu.inputs[0].valueReference, output]),
+               dict(required=None, n_required=1)):
+        before = len(fmu.messages)
+        assert not fmu.instantiate(**kw), kw
+        assert len(fmu.messages) > before, kw
+        status, category, text = fmu.last()
+        assert status == ERROR and category == "logStatusError", text
+        assert "fmi3InstantiateCoSimulation" in text and "requiredIntermediateVariables" in text, text
+    calls = []
+    callback = fmu.INTERMEDIATE(lambda *args: calls.append(args))
+    c = fmu.instantiate(early_return=True, intermediate_update=callback)
+    assert c
+    try:
+        fmu.initialise(c)
+        assert fmu.do_step(c, 0.0, fmu.step) == OK
+        flags, last = fmu.last_step
+        assert flags == [False, False, False] and last == fmu.step             # no early return
+        assert not calls                                                        # never called back
     finally:
         fmu.free(c)
 
@@ -592,6 +705,65 @@ def _null_pointers(fmu):
         assert fmu.do_step(c, 0.0, fmu.step) == OK
     finally:
         fmu.free(c)
+
+
+def test_a_state_of_another_fmu_is_refused(fmu, other_fmu):
+    """The saved state names the FMU it belongs to: setFMUstate, serialize and getFMUstate (overwriting) refuse a
+    state that is not one of this FMU, deserialize refuses bytes that are not; this FMU's own are accepted."""
+    c = fmu.running()
+    state, blank = c_void_p(), (c_uint8 * 65536)()                 # zeros: no FMU's state
+    try:
+        assert fmu.call("getState", c, byref(state)) == OK
+        size = c_size_t(0)
+        assert fmu.call("stateSize", c, state, byref(size)) == OK
+        blob = (c_uint8 * size.value)()
+        assert fmu.call("serialize", c, state, blob, size.value) == OK
+        foreign = c_void_p(ctypes.addressof(blank))
+        fmu.refused("setState", c, foreign, contains=("not a state of this FMU",))
+        fmu.refused("serialize", c, foreign, blob, size.value, contains=("not a state of this FMU",))
+        fmu.refused("getState", c, byref(foreign), contains=("not a state of this FMU",))
+        forged = (c_uint8 * size.value)(*blob)
+        forged[0] ^= 0xFF                                           # the tag is the first thing in the bytes
+        copy = c_void_p()
+        fmu.refused("deserialize", c, forged, size.value, byref(copy), contains=("not a", "state of this FMU"))
+        assert not copy.value
+        if other_fmu is not None:                                   # a real state of another FMU
+            o = other_fmu.running()
+            theirs = c_void_p()
+            try:
+                assert other_fmu.call("getState", o, byref(theirs)) == OK
+                fmu.refused("setState", c, theirs, contains=("not a state of this FMU",))
+                their_size = c_size_t(0)
+                assert other_fmu.call("stateSize", o, theirs, byref(their_size)) == OK
+                their_blob = (c_uint8 * their_size.value)()
+                assert other_fmu.call("serialize", o, theirs, their_blob, their_size.value) == OK
+                fmu.refused("deserialize", c, their_blob, their_size.value, byref(copy))
+                assert not copy.value
+                assert other_fmu.call("freeState", o, byref(theirs)) == OK
+            finally:
+                other_fmu.free(o)
+        assert fmu.call("deserialize", c, blob, size.value, byref(copy)) == OK and copy.value   # its own: fine
+        assert fmu.call("setState", c, copy) == OK
+        assert fmu.do_step(c, 0.0, fmu.step) == OK
+        for s in (state, copy):
+            assert fmu.call("freeState", c, byref(s)) == OK
+    finally:
+        fmu.free(c)
+
+
+def test_freeing_a_null_state_is_ignored(fmu):
+    """freeFMUstate with *state == NULL or state == NULL: OK, nothing happens (FMI 2.0 fmi2FreeFMUstate and FMI
+    3.0 fmi3FreeFMUState: "If a null pointer is provided, the call is ignored")."""
+    in_child(fmu, "_free_null_states")
+
+
+def _free_null_states(fmu):
+    c = fmu.running()
+    empty = c_void_p()
+    assert fmu.call("freeState", c, byref(empty)) == OK and not empty.value
+    assert fmu.call("freeState", c, None) == OK
+    assert fmu.do_step(c, 0.0, fmu.step) == OK
+    fmu.free(c)
 
 
 def test_both_builders_share_one_flag_set():

@@ -566,10 +566,11 @@ def test_a_non_finite_input_is_discarded_and_the_outputs_keep_their_values(name,
         assert status(h.fmu.doStep, h.t, STEP) == 2
         assert h.messages[-1][0] == 2 and f"input tau_ext[2] = {bad!r}" in h.last() and "must be finite" in h.last()
         assert h.get(outputs) == before
-        assert h.fmu.getStatus(fmi2DoStepStatus) == 2
+        # fmi2DoStepStatus is for an asynchronous step (fmi2Pending), which this FMU never has: Discard
+        assert status(h.fmu.getStatus, fmi2DoStepStatus) == 2
     h.set({"tau_ext[2]": 0.0})
     h.step()                                        # the instance goes on from where it was
-    assert h.get(outputs) != before and h.fmu.getStatus(fmi2DoStepStatus) == 0
+    assert h.get(outputs) != before
     h.free()
 
 
@@ -687,7 +688,7 @@ def test_what_the_fmu_does_not_do_fails_with_a_message(unzipped):
     h.step()
     h.step()
     assert h.fmu.getRealStatus(fmi2LastSuccessfulTime) == h.t
-    assert h.fmu.getStatus(fmi2DoStepStatus) == 0
+    assert status(h.fmu.getStatus, fmi2DoStepStatus) == 2 and "fmi2Pending" in h.last()
     assert h.fmu.getTypesPlatform() == "default" and h.fmu.getVersion() == "2.0"
     assert status(h.fmu.setDebugLogging, True, ["logAll", "logStatusError"]) == 0
     assert status(h.fmu.setDebugLogging, True, ["noSuchCategory"]) == 3 and "noSuchCategory" in h.last()
