@@ -7,8 +7,7 @@
  * host's logger decides what to show); debug logging adds nothing.  Memory comes from the host's
  * allocateMemory / freeMemory when it gives them.
  */
-#include <stdio.h>
-#include <string.h>
+#include <stddef.h>
 
 #include "fmi2Functions.h"
 #include "pcvg_framework.h"

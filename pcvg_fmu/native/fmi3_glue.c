@@ -5,8 +5,7 @@
  * Every function of fmi3Functions.h is defined: those for model exchange, scheduled execution, clocks,
  * event mode, configuration mode and derivatives return fmi3Error with a message saying so.
  */
-#include <stdio.h>
-#include <string.h>
+#include <stddef.h>
 
 #include "fmi3Functions.h"
 #include "pcvg_framework.h"
