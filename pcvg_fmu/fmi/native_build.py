@@ -31,7 +31,7 @@ from . import ccompiler, packaging
 from .margins import margins_section
 from .naming import UNITS, model_identifier
 
-__all__ = ["NATIVE_DIR", "NATIVE_SOURCES", "FRAMEWORK_SOURCES", "ALL_REALS_SUFFIX", "all_reals", "non_real_values", "Value", "controller_values", "fmi3_variables", "config_header",
+__all__ = ["NATIVE_DIR", "NATIVE_SOURCES", "ALL_REALS_SUFFIX", "all_reals", "non_real_values", "Value", "controller_values", "fmi3_variables", "config_header",
            "model_description", "NativeControllerSpec", "HOST_NOTE", "STATE_VERSION"]
 
 NATIVE_DIR = Path(__file__).resolve().parent.parent / "native"
