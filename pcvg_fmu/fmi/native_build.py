@@ -11,6 +11,16 @@ so the two twins have the same variables, units, descriptions, start values, bou
 FMI 2: one ScalarVariable per value, named and ordered exactly as in the pythonfmu FMU (``q[1]``,
 value references from 0).  FMI 3: value reference 0 is ``time``; every per-joint quantity is one array
 variable (``q``, ``tau``, ``k2``, ``friction_g1`` ... with ``<Dimension start="n"/>``).
+
+The XML writers have one shape, the same in :mod:`plant_models.native.generate` (written in both, as neither
+package imports the other): :func:`model_description` (kind, joint count, FMI version, values, variables,
+identifier, token, sources) writes both FMI versions, the version a parameter, through one helper per part of
+the file, in the file's order: ``_header`` (the root and its attributes), ``_cosim`` (``CoSimulation``, with FMI
+2's ``SourceFiles``), ``_units`` (``UnitDefinitions`` of the units used), ``_common`` (``LogCategories`` and
+``DefaultExperiment``), ``_variables`` (``ModelVariables``; it returns what ``ModelStructure`` refers to a
+variable by) and ``_structure`` (``ModelStructure``); :func:`build_description` (identifier, sources, compiler
+options) writes ``sources/buildDescription.xml``. Both files are serialised by ``_pretty`` (minidom, two-space
+indent, UTF-8 declaration). tests/fmi/test_writer_shape.py keeps the two writers' output in the same shape.
 """
 from __future__ import annotations
 
@@ -206,6 +216,8 @@ static const pcvg_var pcvg_var_table[PCVG_NVARS] = {{
 
 
 # ------------------------------------------------------------------ model descriptions
+# The writer's shape is plant_models.native.generate's (see the top of this module): model_description ->
+# _header, _cosim, _units, _common, _variables, _structure, then _pretty; build_description -> _pretty.
 def _num(x) -> str:
     return repr(float(x))
 
@@ -220,7 +232,14 @@ def _bounds(v: Value) -> dict:
     return out
 
 
-def _header(root_tag: str, fmi: int, identifier: str, token: str, description: str) -> ET.Element:
+def _pretty(root: ET.Element) -> bytes:
+    """The one serialisation of both files: minidom's pretty print, two-space indent, UTF-8 declaration."""
+    return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
+
+
+def _header(fmi: int, identifier: str, token: str, description: str) -> ET.Element:
+    """The root ``fmiModelDescription``: version, name, GUID (FMI 2) or instantiation token (FMI 3), description,
+    the tool's header attributes, the naming convention (and FMI 2's event indicator count)."""
     from .metadata import header_attributes
 
     attrs = {"fmiVersion": f"{fmi}.0", "modelName": identifier,
@@ -228,10 +247,12 @@ def _header(root_tag: str, fmi: int, identifier: str, token: str, description: s
              **header_attributes("native C build"), "variableNamingConvention": "structured"}
     if fmi == 2:
         attrs["numberOfEventIndicators"] = "0"
-    return ET.Element(root_tag, attrs)
+    return ET.Element("fmiModelDescription", attrs)
 
 
 def _cosim(root, fmi: int, identifier: str, sources) -> None:
+    """``CoSimulation`` with its capability flags; FMI 2 lists the C files in ``SourceFiles`` (FMI 3: in
+    buildDescription.xml)."""
     attrs = {"modelIdentifier": identifier, "canHandleVariableCommunicationStepSize": "true",
              "canBeInstantiatedOnlyOncePerProcess": "false"}
     if fmi == 2:
@@ -252,12 +273,17 @@ def _cosim(root, fmi: int, identifier: str, sources) -> None:
                 ET.SubElement(files, "File", name=name)
 
 
-def _common(root, fmi: int, values) -> None:
-    used = sorted({v.unit for v in values if v.unit})
+def _units(root, used) -> None:
+    """``UnitDefinitions`` of the units the variables use, sorted; a unit without a definition is an error."""
+    used = sorted(set(used))
     missing = set(used) - set(UNITS)
     if missing:
         raise ValueError(f"units without a definition: {sorted(missing)}")
     root.append(packaging.unit_definitions({u: UNITS[u] for u in used}))
+
+
+def _common(root, fmi: int) -> None:
+    """``LogCategories`` and ``DefaultExperiment``."""
     cats = ET.SubElement(root, "LogCategories")
     for name, text in (("logStatusWarning", "warnings"), ("logStatusDiscard", "refused steps (non-finite values)"),
                        ("logStatusError", "errors: bad parameters, bad calls"), ("logStatusFatal", "fatal errors"),
@@ -266,14 +292,10 @@ def _common(root, fmi: int, values) -> None:
     ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime="10.0", stepSize="0.001")
 
 
-def model_description(kind_key: str, n: int, fmi: int, values, variables, identifier: str, token: str,
-                      sources) -> bytes:
-    """modelDescription.xml of the native FMU (FMI 2 or 3)."""
-    kind = get_kind(kind_key)
-    description = f"{kind.title} joint controller for {n} joints (Chen et al., Symmetry 2024, 16, 423), native C"
-    root = _header("fmiModelDescription", fmi, identifier, token, description)
-    _cosim(root, fmi, identifier, sources)
-    _common(root, fmi, values)
+def _variables(root, fmi: int, variables) -> dict:
+    """``ModelVariables``: FMI 2, one ScalarVariable per value; FMI 3, the time, then Float64 / Boolean scalars and
+    arrays.  Returns what ``ModelStructure`` refers to a variable by: FMI 2, name -> index; FMI 3, name -> value
+    reference."""
     mv = ET.SubElement(root, "ModelVariables")
     index_of = {}
     for var in variables:
@@ -305,36 +327,61 @@ def model_description(kind_key: str, n: int, fmi: int, values, variables, identi
             node = ET.SubElement(mv, "Boolean" if v0.boolean else "Float64", attrs)
             if v0.joint is not None:
                 ET.SubElement(node, "Dimension", start=str(var.count))
+    return index_of if fmi == 2 else {var.name: var.vr for var in variables}
+
+
+def _structure(root, fmi: int, variables, ref) -> None:
+    """``ModelStructure``: the outputs (no direct feedthrough) and the initial unknowns with their dependencies
+    (FMI 2: ``Outputs`` / ``InitialUnknowns`` by index; FMI 3: ``Output`` / ``InitialUnknown`` by value reference)."""
     ms = ET.SubElement(root, "ModelStructure")
     outputs = [var for var in variables if var.first >= 0 and var.values[0].causality == "output"]
     if fmi == 2:
         out_node = ET.SubElement(ms, "Outputs")
         for var in outputs:
-            ET.SubElement(out_node, "Unknown", index=str(index_of[var.name]), dependencies="")
+            ET.SubElement(out_node, "Unknown", index=str(ref[var.name]), dependencies="")
         init_node = ET.SubElement(ms, "InitialUnknowns")
         for var in outputs:
-            deps = " ".join(str(index_of[d]) for d in var.values[0].init_deps)
-            ET.SubElement(init_node, "Unknown", index=str(index_of[var.name]), dependencies=deps)
+            deps = " ".join(str(ref[d]) for d in var.values[0].init_deps)
+            ET.SubElement(init_node, "Unknown", index=str(ref[var.name]), dependencies=deps)
     else:
-        vr_of = {var.name: var.vr for var in variables}
         for var in outputs:
             ET.SubElement(ms, "Output", valueReference=str(var.vr), dependencies="")
         for var in outputs:
-            deps = sorted({vr_of[d.partition("[")[0]] for v in var.values for d in v.init_deps})
+            deps = sorted({ref[d.partition("[")[0]] for v in var.values for d in v.init_deps})
             ET.SubElement(ms, "InitialUnknown", valueReference=str(var.vr), dependencies=" ".join(map(str, deps)))
-    return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
 
 
-def build_description(identifier: str, sources) -> bytes:
-    """sources/buildDescription.xml (FMI 3): how a tool rebuilds the binary."""
+def model_description(kind_key: str, n: int, fmi: int, values, variables, identifier: str, token: str,
+                      sources) -> bytes:
+    """modelDescription.xml of the native FMU, FMI ``fmi`` (2 or 3)."""
+    kind = get_kind(kind_key)
+    description = f"{kind.title} joint controller for {n} joints (Chen et al., Symmetry 2024, 16, 423), native C"
+    root = _header(fmi, identifier, token, description)
+    _cosim(root, fmi, identifier, sources)
+    _units(root, (v.unit for v in values if v.unit))
+    _common(root, fmi)
+    ref = _variables(root, fmi, variables)
+    _structure(root, fmi, variables, ref)
+    return _pretty(root)
+
+
+#: buildDescription.xml's compilerOptions: what the arithmetic depends on (the sources state it too).
+COMPILER_OPTIONS = "-ffp-contract=off"
+
+
+def build_description(identifier: str, sources, compiler_options: str = COMPILER_OPTIONS) -> bytes:
+    """sources/buildDescription.xml (FMI 3): how a tool rebuilds the binary (the C files, C99, libm)."""
     root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
     cfg = ET.SubElement(root, "BuildConfiguration", modelIdentifier=identifier)
-    files = ET.SubElement(cfg, "SourceFileSet", language="C99", compilerOptions="-ffp-contract=off")
+    attrs = {"language": "C99"}
+    if compiler_options:
+        attrs["compilerOptions"] = compiler_options
+    files = ET.SubElement(cfg, "SourceFileSet", attrs)
     for name in sources:
         if name.endswith(".c"):
             ET.SubElement(files, "SourceFile", name=name)
     ET.SubElement(cfg, "Library", name="m")
-    return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
+    return _pretty(root)
 
 
 def _doc_rows(values, variables, fmi: int):

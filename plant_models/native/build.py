@@ -241,9 +241,7 @@ def build_native_plant(name, out_dir, resources: dict | None = None, fmi_version
                 identifier, sources, " ".join(f for f in CFLAGS if f.startswith(("-std", "-ffp", "-fno-fast")))))
         binary = Path(tmp) / f"{identifier}{suffix}"
         _compile(cc, [src / f for f in sources], binary, [src, headers])
-        files["modelDescription.xml"] = (
-            generate.model_description(table, identifier, guid, sources) if fmi_version == 2
-            else generate.model_description_fmi3(table, identifier, guid))
+        files["modelDescription.xml"] = generate.model_description(table, fmi_version, identifier, guid, sources)
         files[f"binaries/{platform}/{identifier}{suffix}"] = binary.read_bytes()
         for f in sorted(src.iterdir()):
             files[f"sources/{f.name}"] = f.read_bytes()

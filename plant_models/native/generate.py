@@ -10,9 +10,19 @@ from its parameter class and kernels, written as ``repr`` of the floats (exact).
 * :func:`fmi_variables`: the FMU's variables: FMI 2, the Python FMU's scalars; FMI 3, the time and the
   per-joint variables as arrays;
 * :func:`config_header`: ``plant_config.h``, the header the C framework and model are compiled with;
-* :func:`model_description` (FMI 2.0), :func:`model_description_fmi3` and :func:`build_description`
-  (FMI 3.0): ``modelDescription.xml`` and ``sources/buildDescription.xml``;
+* :func:`model_description` (FMI 2.0 and 3.0) and :func:`build_description` (FMI 3.0): ``modelDescription.xml``
+  and ``sources/buildDescription.xml``;
 * :func:`documentation_html`: ``documentation/index.html``.
+
+The XML writers have one shape, the same in ``pcvg_fmu.fmi.native_build`` (written in both, as neither package
+imports the other): :func:`model_description` (table, FMI version, identifier, token, sources) writes both FMI
+versions, the version a parameter, through one helper per part of the file, in the file's order: ``_header``
+(the root and its attributes), ``_cosim`` (``CoSimulation``, with FMI 2's ``SourceFiles``), ``_units``
+(``UnitDefinitions`` of the units used), ``_common`` (``LogCategories`` and ``DefaultExperiment``),
+``_variables`` (``ModelVariables``; it returns what ``ModelStructure`` refers to a variable by) and
+``_structure`` (``ModelStructure``); :func:`build_description` (identifier, sources, compiler options) writes
+``sources/buildDescription.xml``. Both files are serialised by ``_pretty`` (minidom, two-space indent, UTF-8
+declaration). tests/fmi/test_writer_shape.py keeps the two writers' output in the same shape.
 """
 from __future__ import annotations
 
@@ -28,7 +38,7 @@ from xml.dom.minidom import parseString
 from xml.etree import ElementTree as ET
 
 __all__ = ["Variable", "PlantTable", "FmiVariable", "NativeModel", "NATIVE_MODELS", "plant_table", "fmi_variables",
-           "config_header", "model_description", "model_description_fmi3", "build_description", "documentation_html",
+           "config_header", "model_description", "build_description", "documentation_html",
            "GENERATION_TOOL"]
 
 GENERATION_TOOL = "plant_models.native"
@@ -499,13 +509,8 @@ def config_header(table: PlantTable, model_identifier: str, guid: str, fmi_versi
 
 
 # ------------------------------------------------------------------------------------ modelDescription.xml
-def _unit_definitions(parent: ET.Element, units: dict, used: set) -> None:
-    node = ET.SubElement(parent, "UnitDefinitions")
-    for name in sorted(used):
-        unit = ET.SubElement(node, "Unit", name=name)
-        ET.SubElement(unit, "BaseUnit", {k: str(v) for k, v in units[name].items() if k in BASE_UNITS and v})
-
-
+# The writer's shape is pcvg_fmu.fmi.native_build's (see the top of this module): model_description ->
+# _header, _cosim, _units, _common, _variables, _structure, then _pretty; build_description -> _pretty.
 def _xml_float(v: float) -> str:
     """xs:double: repr, with INF / -INF / NaN for the non-finite values."""
     v = float(v)
@@ -516,130 +521,152 @@ def _xml_float(v: float) -> str:
     return repr(v)
 
 
-def model_description(table: PlantTable, model_identifier: str, guid: str, source_files) -> bytes:
-    """The FMI 2.0 co-simulation ``modelDescription.xml`` of the native FMU (the Python FMU's variables)."""
-    units = table.spec.units
-    used = {v.unit for v in table.variables}
-    missing = used - set(units)
-    if missing:
-        raise ValueError(f"{table.name}: units without a definition: {sorted(missing)}")
-    root = ET.Element("fmiModelDescription", dict(
-        fmiVersion="2.0", modelName=model_identifier, guid=guid, description=table.description,
-        **header_attributes(table), variableNamingConvention="structured", numberOfEventIndicators="0"))
-    cs = ET.SubElement(root, "CoSimulation", dict(
-        modelIdentifier=model_identifier, needsExecutionTool="false", canHandleVariableCommunicationStepSize="true",
-        canInterpolateInputs="false", maxOutputDerivativeOrder="0", canRunAsynchronuously="false",
-        canBeInstantiatedOnlyOncePerProcess="false", canNotUseMemoryManagementFunctions="true",
-        canGetAndSetFMUstate="true", canSerializeFMUstate="true", providesDirectionalDerivative="false"))
-    files = ET.SubElement(cs, "SourceFiles")
-    for name in source_files:
-        ET.SubElement(files, "File", name=name)
-    _unit_definitions(root, units, used)
-    categories = ET.SubElement(root, "LogCategories")
-    for name, text in LOG_CATEGORIES:
-        ET.SubElement(categories, "Category", name=name, description=text)
-    ET.SubElement(root, "DefaultExperiment", {k: _xml_float(v) for k, v in table.default_experiment.items()})
-    variables = ET.SubElement(root, "ModelVariables")
-    index = {}
-    for k, v in enumerate(table.variables, start=1):
-        index[v.name] = k
-        sv = ET.SubElement(variables, "ScalarVariable", dict(
-            name=v.name, valueReference=str(v.value_reference), description=v.description, causality=v.causality,
-            variability=v.variability))
-        real = {}
-        if v.start is not None:
-            real["start"] = _xml_float(v.start)
-        real["unit"] = v.unit
-        for bound in ("min", "max"):
-            if getattr(v, bound) is not None:
-                real[bound] = _xml_float(getattr(v, bound))
-        ET.SubElement(sv, "Real", real)
-    structure = ET.SubElement(root, "ModelStructure")
-    outputs = table.of("output")
-
-    def deps(names):
-        try:
-            return " ".join(str(index[n]) for n in names)
-        except KeyError as exc:
-            raise ValueError(f"{table.name}: dependency on an unknown variable {exc}") from None
-
-    if outputs:
-        out = ET.SubElement(structure, "Outputs")
-        for v in outputs:
-            attrs = {"index": str(index[v.name])}
-            if v.deps is not None:
-                attrs["dependencies"] = deps(v.deps)
-            ET.SubElement(out, "Unknown", attrs)
-        init = ET.SubElement(structure, "InitialUnknowns")
-        for v in outputs:
-            ET.SubElement(init, "Unknown", {"index": str(index[v.name]), "dependencies": deps(v.init_deps or ())})
+def _pretty(root: ET.Element) -> bytes:
+    """The one serialisation of both files: minidom's pretty print, two-space indent, UTF-8 declaration."""
     return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
 
 
-def model_description_fmi3(table: PlantTable, model_identifier: str, token: str) -> bytes:
-    """The FMI 3.0 co-simulation ``modelDescription.xml``: the time, then the Python FMU's variables with the
-    per-joint ones as arrays (``q``, ``dq``, ``tau``, ``q0``, ...)."""
-    units = table.spec.units
-    variables = fmi_variables(table, 3)
-    used = {v.unit for v in variables if v.unit}
-    root = ET.Element("fmiModelDescription", dict(
-        fmiVersion="3.0", modelName=model_identifier, instantiationToken=token, description=table.description,
-        **header_attributes(table), variableNamingConvention="structured"))
-    ET.SubElement(root, "CoSimulation", dict(
-        modelIdentifier=model_identifier, needsExecutionTool="false", canBeInstantiatedOnlyOncePerProcess="false",
-        canGetAndSetFMUState="true", canSerializeFMUState="true", providesDirectionalDerivatives="false",
-        providesAdjointDerivatives="false", providesPerElementDependencies="false",
-        canHandleVariableCommunicationStepSize="true", maxOutputDerivativeOrder="0",
-        providesIntermediateUpdate="false", mightReturnEarlyFromDoStep="false",
-        canReturnEarlyAfterIntermediateUpdate="false", hasEventMode="false"))
-    _unit_definitions(root, units, used)
+def _header(fmi: int, table: PlantTable, model_identifier: str, token: str) -> ET.Element:
+    """The root ``fmiModelDescription``: version, name, GUID (FMI 2) or instantiation token (FMI 3), description,
+    the tool's header attributes, the naming convention (and FMI 2's event indicator count)."""
+    attrs = {"fmiVersion": f"{fmi}.0", "modelName": model_identifier,
+             ("guid" if fmi == 2 else "instantiationToken"): token, "description": table.description,
+             **header_attributes(table), "variableNamingConvention": "structured"}
+    if fmi == 2:
+        attrs["numberOfEventIndicators"] = "0"
+    return ET.Element("fmiModelDescription", attrs)
+
+
+def _cosim(root, fmi: int, model_identifier: str, source_files) -> None:
+    """``CoSimulation`` with its capability flags; FMI 2 lists the C files in ``SourceFiles`` (FMI 3: in
+    buildDescription.xml)."""
+    if fmi == 2:
+        attrs = dict(modelIdentifier=model_identifier, needsExecutionTool="false",
+                     canHandleVariableCommunicationStepSize="true", canInterpolateInputs="false",
+                     maxOutputDerivativeOrder="0", canRunAsynchronuously="false",
+                     canBeInstantiatedOnlyOncePerProcess="false", canNotUseMemoryManagementFunctions="true",
+                     canGetAndSetFMUstate="true", canSerializeFMUstate="true", providesDirectionalDerivative="false")
+    else:
+        attrs = dict(modelIdentifier=model_identifier, needsExecutionTool="false",
+                     canBeInstantiatedOnlyOncePerProcess="false", canGetAndSetFMUState="true",
+                     canSerializeFMUState="true", providesDirectionalDerivatives="false",
+                     providesAdjointDerivatives="false", providesPerElementDependencies="false",
+                     canHandleVariableCommunicationStepSize="true", maxOutputDerivativeOrder="0",
+                     providesIntermediateUpdate="false", mightReturnEarlyFromDoStep="false",
+                     canReturnEarlyAfterIntermediateUpdate="false", hasEventMode="false")
+    node = ET.SubElement(root, "CoSimulation", attrs)
+    if fmi == 2:
+        files = ET.SubElement(node, "SourceFiles")
+        for name in source_files:
+            if name.endswith(".c"):
+                ET.SubElement(files, "File", name=name)
+
+
+def _units(root, table: PlantTable, used) -> None:
+    """``UnitDefinitions`` of the units the variables use, sorted; a unit without a definition is an error."""
+    units, used = table.spec.units, set(used)
+    missing = used - set(units)
+    if missing:
+        raise ValueError(f"{table.name}: units without a definition: {sorted(missing)}")
+    node = ET.SubElement(root, "UnitDefinitions")
+    for name in sorted(used):
+        unit = ET.SubElement(node, "Unit", name=name)
+        ET.SubElement(unit, "BaseUnit", {k: str(v) for k, v in units[name].items() if k in BASE_UNITS and v})
+
+
+def _common(root, fmi: int, table: PlantTable) -> None:
+    """``LogCategories`` and ``DefaultExperiment``."""
     categories = ET.SubElement(root, "LogCategories")
     for name, text in LOG_CATEGORIES:
-        ET.SubElement(categories, "Category", name=name, description=text.replace("fmi2", "fmi3"))
+        ET.SubElement(categories, "Category", name=name, description=text.replace("fmi2", f"fmi{fmi}"))
     ET.SubElement(root, "DefaultExperiment", {k: _xml_float(v) for k, v in table.default_experiment.items()})
+
+
+def _variables(root, fmi: int, variables) -> dict:
+    """``ModelVariables``: FMI 2, one ScalarVariable per value; FMI 3, the time, then Float64 scalars and
+    arrays.  Returns what ``ModelStructure`` refers to a variable by: FMI 2, name -> index; FMI 3, the name of
+    each element -> the value reference of its variable."""
     node = ET.SubElement(root, "ModelVariables")
-    holder = {}
-    for var in variables:
-        for e in var.elements:
-            holder[e.name] = var.value_reference
+    ref = {}
+    for k, var in enumerate(variables, start=1):
         attrs = dict(name=var.name, valueReference=str(var.value_reference), description=var.description,
                      causality=var.causality, variability=var.variability)
+        typed = attrs if fmi == 3 else {}
         if var.starts is not None:
-            attrs["start"] = " ".join(_xml_float(x) for x in var.starts)
-        if var.unit:
-            attrs["unit"] = var.unit
+            typed["start"] = " ".join(_xml_float(x) for x in var.starts)
+        if fmi == 2 or var.unit:
+            typed["unit"] = var.unit
         for bound in ("min", "max"):
             if getattr(var, bound) is not None:
-                attrs[bound] = _xml_float(getattr(var, bound))
-        element = ET.SubElement(node, "Float64", attrs)
-        for n in var.shape:
-            ET.SubElement(element, "Dimension", start=str(n))
+                typed[bound] = _xml_float(getattr(var, bound))
+        if fmi == 2:
+            ref[var.name] = k
+            ET.SubElement(ET.SubElement(node, "ScalarVariable", attrs), "Real", typed)
+        else:
+            for e in var.elements:
+                ref[e.name] = var.value_reference
+            element = ET.SubElement(node, "Float64", attrs)
+            for n in var.shape:
+                ET.SubElement(element, "Dimension", start=str(n))
+    return ref
+
+
+def _structure(root, fmi: int, table: PlantTable, variables, ref) -> None:
+    """``ModelStructure``: the outputs with their direct dependencies and the initial unknowns with theirs
+    (FMI 2: ``Outputs`` / ``InitialUnknowns`` by index; FMI 3: ``Output`` / ``InitialUnknown`` by value reference)."""
+    structure = ET.SubElement(root, "ModelStructure")
+    outputs = [v for v in variables if v.causality == "output"]
 
     def deps(elements, kind):
         refs = []
         for e in elements:
             for name in getattr(e, kind) or ():
-                if name not in holder:
+                if name not in ref:
                     raise ValueError(f"{table.name}: dependency on an unknown variable {name!r}")
-                if holder[name] not in refs:
-                    refs.append(holder[name])
+                if ref[name] not in refs:
+                    refs.append(ref[name])
         return " ".join(map(str, refs))
 
-    structure = ET.SubElement(root, "ModelStructure")
-    outputs = [v for v in variables if v.causality == "output"]
-    for var in outputs:
-        attrs = {"valueReference": str(var.value_reference)}
-        if all(e.deps is not None for e in var.elements):
-            attrs["dependencies"] = deps(var.elements, "deps")
-        ET.SubElement(structure, "Output", attrs)
-    for var in outputs:
-        ET.SubElement(structure, "InitialUnknown", {"valueReference": str(var.value_reference),
-                                                    "dependencies": deps(var.elements, "init_deps")})
-    return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
+    if fmi == 2:
+        if outputs:
+            out = ET.SubElement(structure, "Outputs")
+            for var in outputs:
+                attrs = {"index": str(ref[var.name])}
+                if var.elements[0].deps is not None:
+                    attrs["dependencies"] = deps(var.elements, "deps")
+                ET.SubElement(out, "Unknown", attrs)
+            init = ET.SubElement(structure, "InitialUnknowns")
+            for var in outputs:
+                ET.SubElement(init, "Unknown", {"index": str(ref[var.name]),
+                                                "dependencies": deps(var.elements, "init_deps")})
+    else:
+        for var in outputs:
+            attrs = {"valueReference": str(var.value_reference)}
+            if all(e.deps is not None for e in var.elements):
+                attrs["dependencies"] = deps(var.elements, "deps")
+            ET.SubElement(structure, "Output", attrs)
+        for var in outputs:
+            ET.SubElement(structure, "InitialUnknown", {"valueReference": str(var.value_reference),
+                                                        "dependencies": deps(var.elements, "init_deps")})
+
+
+def model_description(table: PlantTable, fmi: int, model_identifier: str, token: str, source_files=()) -> bytes:
+    """The co-simulation ``modelDescription.xml`` of the native FMU, FMI ``fmi`` (2 or 3): FMI 2, the Python
+    FMU's variables; FMI 3, the time, then the Python FMU's variables with the per-joint ones as arrays
+    (``q``, ``dq``, ``tau``, ``q0``, ...)."""
+    variables = fmi_variables(table, fmi)
+    root = _header(fmi, table, model_identifier, token)
+    _cosim(root, fmi, model_identifier, source_files)
+    _units(root, table, (v.unit for v in variables if v.unit))
+    _common(root, fmi, table)
+    ref = _variables(root, fmi, variables)
+    _structure(root, fmi, table, variables, ref)
+    return _pretty(root)
 
 
 def build_description(model_identifier: str, source_files, compiler_options: str = "") -> bytes:
-    """``sources/buildDescription.xml`` (FMI 3): the C99 sources, their include folder and libm."""
+    """``sources/buildDescription.xml`` (FMI 3): how a tool rebuilds the binary (the C files, C99, their include
+    folder, libm)."""
     root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
     config = ET.SubElement(root, "BuildConfiguration", modelIdentifier=model_identifier)
     attrs = {"language": "C99"}
@@ -647,10 +674,11 @@ def build_description(model_identifier: str, source_files, compiler_options: str
         attrs["compilerOptions"] = compiler_options
     files = ET.SubElement(config, "SourceFileSet", attrs)
     for name in source_files:
-        ET.SubElement(files, "SourceFile", name=name)
+        if name.endswith(".c"):
+            ET.SubElement(files, "SourceFile", name=name)
     ET.SubElement(files, "IncludeDirectory", name=".")
     ET.SubElement(config, "Library", name="m", external="true", description="the C maths library (libm)")
-    return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
+    return _pretty(root)
 
 
 # ----------------------------------------------------------------------------------- documentation/index.html
