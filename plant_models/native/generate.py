@@ -526,10 +526,10 @@ def _pretty(root: ET.Element) -> bytes:
     return parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
 
 
-def _header(fmi: int, table: PlantTable, model_identifier: str, token: str) -> ET.Element:
+def _header(fmi: int, table: PlantTable, identifier: str, token: str) -> ET.Element:
     """The root ``fmiModelDescription``: version, name, GUID (FMI 2) or instantiation token (FMI 3), description,
     the tool's header attributes, the naming convention (and FMI 2's event indicator count)."""
-    attrs = {"fmiVersion": f"{fmi}.0", "modelName": model_identifier,
+    attrs = {"fmiVersion": f"{fmi}.0", "modelName": identifier,
              ("guid" if fmi == 2 else "instantiationToken"): token, "description": table.description,
              **header_attributes(table), "variableNamingConvention": "structured"}
     if fmi == 2:
@@ -537,17 +537,17 @@ def _header(fmi: int, table: PlantTable, model_identifier: str, token: str) -> E
     return ET.Element("fmiModelDescription", attrs)
 
 
-def _cosim(root, fmi: int, model_identifier: str, source_files) -> None:
+def _cosim(root, fmi: int, identifier: str, sources) -> None:
     """``CoSimulation`` with its capability flags; FMI 2 lists the C files in ``SourceFiles`` (FMI 3: in
     buildDescription.xml)."""
     if fmi == 2:
-        attrs = dict(modelIdentifier=model_identifier, needsExecutionTool="false",
+        attrs = dict(modelIdentifier=identifier, needsExecutionTool="false",
                      canHandleVariableCommunicationStepSize="true", canInterpolateInputs="false",
                      maxOutputDerivativeOrder="0", canRunAsynchronuously="false",
                      canBeInstantiatedOnlyOncePerProcess="false", canNotUseMemoryManagementFunctions="true",
                      canGetAndSetFMUstate="true", canSerializeFMUstate="true", providesDirectionalDerivative="false")
     else:
-        attrs = dict(modelIdentifier=model_identifier, needsExecutionTool="false",
+        attrs = dict(modelIdentifier=identifier, needsExecutionTool="false",
                      canBeInstantiatedOnlyOncePerProcess="false", canGetAndSetFMUState="true",
                      canSerializeFMUState="true", providesDirectionalDerivatives="false",
                      providesAdjointDerivatives="false", providesPerElementDependencies="false",
@@ -557,7 +557,7 @@ def _cosim(root, fmi: int, model_identifier: str, source_files) -> None:
     node = ET.SubElement(root, "CoSimulation", attrs)
     if fmi == 2:
         files = ET.SubElement(node, "SourceFiles")
-        for name in source_files:
+        for name in sources:
             if name.endswith(".c"):
                 ET.SubElement(files, "File", name=name)
 
@@ -650,13 +650,13 @@ def _structure(root, fmi: int, table: PlantTable, variables, ref) -> None:
                                                         "dependencies": deps(var.elements, "init_deps")})
 
 
-def model_description(table: PlantTable, fmi: int, model_identifier: str, token: str, source_files=()) -> bytes:
+def model_description(table: PlantTable, fmi: int, identifier: str, token: str, sources=()) -> bytes:
     """The co-simulation ``modelDescription.xml`` of the native FMU, FMI ``fmi`` (2 or 3): FMI 2, the Python
     FMU's variables; FMI 3, the time, then the Python FMU's variables with the per-joint ones as arrays
     (``q``, ``dq``, ``tau``, ``q0``, ...)."""
     variables = fmi_variables(table, fmi)
-    root = _header(fmi, table, model_identifier, token)
-    _cosim(root, fmi, model_identifier, source_files)
+    root = _header(fmi, table, identifier, token)
+    _cosim(root, fmi, identifier, sources)
     _units(root, table, (v.unit for v in variables if v.unit))
     _common(root, fmi, table)
     ref = _variables(root, fmi, variables)
@@ -664,16 +664,16 @@ def model_description(table: PlantTable, fmi: int, model_identifier: str, token:
     return _pretty(root)
 
 
-def build_description(model_identifier: str, source_files, compiler_options: str = "") -> bytes:
+def build_description(identifier: str, sources, compiler_options: str = "") -> bytes:
     """``sources/buildDescription.xml`` (FMI 3): how a tool rebuilds the binary (the C files, C99, their include
     folder, libm)."""
     root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
-    config = ET.SubElement(root, "BuildConfiguration", modelIdentifier=model_identifier)
+    config = ET.SubElement(root, "BuildConfiguration", modelIdentifier=identifier)
     attrs = {"language": "C99"}
     if compiler_options:
         attrs["compilerOptions"] = compiler_options
     files = ET.SubElement(config, "SourceFileSet", attrs)
-    for name in source_files:
+    for name in sources:
         if name.endswith(".c"):
             ET.SubElement(files, "SourceFile", name=name)
     ET.SubElement(files, "IncludeDirectory", name=".")
