@@ -46,11 +46,6 @@ EMPTY_SOURCE = Path(__file__).resolve().parent / "native" / "empty_fmi2.c"
 AIMS = {"ppc_dostep_us_6": 2.0, "two_link_native_master_s": 0.5, "elfin_case3_wall_per_sim_s": 0.1,
         "master_over_floor": 2.0}
 
-#: ``-ffp-contract=off`` for the host too (its reference must round as Python's); compile_program has no
-#: flags argument, so it rides along with the libraries (gcc takes options anywhere on the line).
-HOST_LIBS = ("-ffp-contract=off", "-lm", "-ldl")
-
-
 # ------------------------------------------------------------------ FMUs on disk
 @dataclass
 class Extracted:
@@ -92,8 +87,9 @@ def compile_host(out_dir) -> Path:
 
     if not HOST_SOURCE.is_file():
         raise FileNotFoundError(f"{HOST_SOURCE}: the C host source is missing from this installation")
-    return ccompiler.compile_program([HOST_SOURCE], Path(out_dir) / "native_host",
-                                     include_dirs=[ccompiler.fmi_headers()], libs=HOST_LIBS)
+    # the FMUs' flags (ccompiler.CFLAGS), -ffp-contract=off included: the host's reference rounds as Python's
+    return ccompiler.compile_c([HOST_SOURCE], Path(out_dir) / "native_host", shared=False,
+                               include_dirs=[ccompiler.fmi_headers()], libs=("-lm", "-ldl"))
 
 
 def _vrs(fmu: Extracted, base: str, n: int) -> str:

@@ -6,6 +6,12 @@ as Python's does), position-independent, hidden symbols except the FMI functions
 never share a symbol), linked against libm only.  None of these is needed for the results: the sources
 state what they depend on (the floating-point block of ``pcvg_core.h``), so a tool that rebuilds an FMU
 from its ``sources/`` with its own flags gets the same binary behaviour (:mod:`pcvg_fmu.fmi.rebuild`).
+
+The one compiler driver of pcvg_fmu: every C compile of the package goes through :func:`compile_c` (the FMUs,
+the stepper library, the benchmark's C host and empty FMU, the tests' libraries) with :data:`CFLAGS`, and
+every other compiler call (:mod:`pcvg_fmu.fmi.rebuild`'s rebuild as another tool would, with its stated
+flags and :data:`WARNINGS` as errors) through :func:`run_compiler`.  The plant side's driver,
+``plant_models.native.build``, has the same functions and the same flags (tests/native/test_compiler_drivers.py).
 """
 from __future__ import annotations
 
@@ -14,13 +20,15 @@ import shutil
 import subprocess
 from pathlib import Path
 
-__all__ = ["CompilerMissing", "CompileError", "find_compiler", "compiler_problem", "compile_shared", "compile_program", "fmi_headers",
-           "CFLAGS"]
+__all__ = ["CompilerMissing", "CompileError", "find_compiler", "compiler_problem", "compile_c", "compile_shared",
+           "run_compiler", "fmi_headers", "CFLAGS", "WARNINGS"]
 
 # One flag set, warnings included, for both native builders: plant_models.native.build.CFLAGS is the same, written
 # in both as neither package imports the other (tests/native/test_fmi_conformance.py keeps them equal).
 CFLAGS = ("-std=c99", "-pedantic", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-fvisibility=hidden",
           "-Wall", "-Wextra")
+#: The warnings of :data:`CFLAGS`: the one set, for every compile (``strict``: as errors).
+WARNINGS = tuple(f for f in CFLAGS if f == "-pedantic" or f.startswith("-W"))
 
 
 class CompilerMissing(RuntimeError):
@@ -89,10 +97,10 @@ def fmi_headers() -> Path:
     return path
 
 
-def _run(cmd) -> None:
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise CompileError(f"{' '.join(map(str, cmd))}\n{proc.stdout}{proc.stderr}")
+def run_compiler(cmd) -> subprocess.CompletedProcess:
+    """Run one compiler command line (its first item the compiler) and return what it did; the one place the
+    package starts the C compiler."""
+    return subprocess.run([str(c) for c in cmd], capture_output=True, text=True)
 
 
 def _compiler() -> str:
@@ -103,23 +111,25 @@ def _compiler() -> str:
     return cc
 
 
-def compile_shared(sources, output, include_dirs=(), defines=None) -> Path:
-    """Compile C ``sources`` into the shared library ``output``; CompileError carries the compiler's messages."""
+def compile_c(sources, output, *, shared: bool = True, include_dirs=(), defines=None, libs=("-lm",),
+              strict: bool = False, cc: str | None = None) -> Path:
+    """Compile C ``sources`` with :data:`CFLAGS` into ``output``: a shared library (``shared``) or a program,
+    linked with ``libs``; ``strict`` makes the warnings errors (``-Werror``).  The compiler is ``cc``, else
+    :func:`find_compiler`'s (CompilerMissing when there is none); CompileError carries the compiler's messages."""
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    cmd = [_compiler(), *CFLAGS, "-shared", "-o", str(output)]
+    cmd = [cc or _compiler(), *CFLAGS, *(["-Werror"] if strict else []), *(["-shared"] if shared else []),
+           "-o", str(output)]
     cmd += [f"-I{d}" for d in include_dirs]
     cmd += [f"-D{k}={v}" for k, v in (defines or {}).items()]
-    cmd += [str(s) for s in sources] + ["-lm"]
-    _run(cmd)
+    cmd += [str(s) for s in sources] + list(libs)
+    proc = run_compiler(cmd)
+    if proc.returncode != 0:
+        raise CompileError(f"{' '.join(cmd)}\n{proc.stdout}{proc.stderr}")
     return output
 
 
-def compile_program(sources, output, include_dirs=(), libs=("-lm", "-ldl")) -> Path:
-    """Compile C ``sources`` into an executable ``output`` (the test host)."""
-    output = Path(output)
-    output.parent.mkdir(parents=True, exist_ok=True)
-    cmd = [_compiler(), "-std=c99", "-O2", "-Wall", "-o", str(output)]
-    cmd += [f"-I{d}" for d in include_dirs] + [str(s) for s in sources] + list(libs)
-    _run(cmd)
-    return output
+def compile_shared(sources, output, include_dirs=(), defines=None) -> Path:
+    """Compile C ``sources`` into the shared library ``output`` (:func:`compile_c`), linked with libm."""
+    return compile_c(sources, output, include_dirs=include_dirs, defines=defines)
+

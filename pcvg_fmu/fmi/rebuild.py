@@ -10,7 +10,8 @@ Two ways, neither of which sees our compiler options:
 - :func:`rebuild_from_build_description` (FMI 3): one plain compiler call written from
   ``buildDescription.xml`` alone: its language (``C99`` -> ``-std=c99``), source files, include
   directories, preprocessor definitions and libraries (``-lm``), plus :data:`STRICT_FLAGS`
-  (``-pedantic -Wall -Wextra -Werror``: a warning fails the build).  Its ``compilerOptions`` are left out
+  (``-pedantic -Wall -Wextra -Werror``: our builds' warnings, :data:`pcvg_fmu.fmi.ccompiler.WARNINGS`, and a
+  warning fails the build).  Its ``compilerOptions`` are left out
   unless asked for: what the arithmetic depends on is stated in the sources themselves (the floating-point
   block of ``pcvg_core.h`` / ``plant.h``).
 
@@ -18,7 +19,6 @@ Two ways, neither of which sees our compiler options:
 """
 from __future__ import annotations
 
-import subprocess
 import tempfile
 import zipfile
 from pathlib import Path
@@ -26,11 +26,13 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 
+from .ccompiler import WARNINGS, run_compiler
+
 __all__ = ["STRICT_FLAGS", "strip_binaries", "rebuild_with_cmake", "rebuild_from_build_description",
            "build_description_command", "fixed_inputs", "same_outputs", "strict_compile_check"]
 
-#: Added to the plain compiler call: no pedantic warning, no warning at all.
-STRICT_FLAGS = ("-pedantic", "-Wall", "-Wextra", "-Werror")
+#: Added to the plain compiler call: our builds' one set of warnings, as errors (no warning at all).
+STRICT_FLAGS = (*WARNINGS, "-Werror")
 _LANGUAGES = {"C89": "-std=c89", "C90": "-std=c90", "C99": "-std=c99", "C11": "-std=c11", "C17": "-std=c17"}
 
 
@@ -108,14 +110,14 @@ def rebuild_from_build_description(fmu, out, cc: str | None = None, compiler_opt
         target = unzip / "binaries" / platform_tuple / f"{ident}.so"
         target.parent.mkdir(parents=True)
         cmd = build_description_command(unzip, target, cc, compiler_options)
-        proc = subprocess.run(cmd, capture_output=True, text=True)
+        proc = run_compiler(cmd)
         if proc.returncode != 0 or proc.stderr.strip():
             raise RuntimeError(f"{' '.join(cmd)}\n{proc.stdout}{proc.stderr}")
         return _zip(unzip, Path(out))
 
 
 def strict_compile_check(fmu, cc: str | None = None) -> list[str]:
-    """The C files of ``fmu``'s sources/ compiled alone with ``-std=c99`` and :data:`STRICT_FLAGS`; the
+    """The C files of ``fmu``'s sources/ compiled alone with ``-std=c99`` and :data:`WARNINGS`; the
     compiler's messages (none when clean)."""
     from .ccompiler import find_compiler, fmi_headers
 
@@ -123,9 +125,9 @@ def strict_compile_check(fmu, cc: str | None = None) -> list[str]:
     with tempfile.TemporaryDirectory(prefix="pcvg_strict_") as tmp:
         unzip = strip_binaries(fmu, tmp)
         sources = sorted((unzip / "sources").glob("*.c"))
-        cmd = [cc, "-std=c99", *STRICT_FLAGS[:-1], "-fsyntax-only", f"-I{unzip / 'sources'}", f"-I{fmi_headers()}",
+        cmd = [cc, "-std=c99", *WARNINGS, "-fsyntax-only", f"-I{unzip / 'sources'}", f"-I{fmi_headers()}",
                *map(str, sources)]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
+        proc = run_compiler(cmd)
         return [line for line in (proc.stdout + proc.stderr).splitlines() if line.strip()]
 
 

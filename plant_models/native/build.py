@@ -10,6 +10,11 @@ The compiler is ``$CC``, else the first of ``cc``, ``gcc``, ``clang``; the flags
 to Python's (:data:`CFLAGS`: C99, ``-O2`` with ``-ffp-contract=off`` and no fast-math, hidden symbols except
 the FMI functions).  The FMI headers are fmpy's (``fmpy/c-code``).
 
+The one compiler driver of plant_models: every C compile of the package goes through :func:`compile_c` (the
+FMUs, the engine probe of :mod:`plant_models.native.probe`, the tests' C hosts) with :data:`CFLAGS`, and any
+other compiler call through :func:`run_compiler`.  The controller side's driver, ``pcvg_fmu.fmi.ccompiler``,
+has the same functions and the same flags (tests/native/test_compiler_drivers.py).
+
 This module needs neither pcvg_fmu nor pythonfmu to import; generating the variable table instantiates
 the Python plant's slave class, which needs pythonfmu.
 """
@@ -26,7 +31,8 @@ import zipfile
 from pathlib import Path
 
 __all__ = ["NativeBuildUnavailable", "NativeCompileError", "build_native_plant", "native_sources",
-           "model_identifier", "find_compiler", "fmi_headers", "CFLAGS", "NATIVE_DIR"]
+           "model_identifier", "find_compiler", "compile_c", "run_compiler", "fmi_headers", "CFLAGS", "WARNINGS",
+           "NATIVE_DIR"]
 
 NATIVE_DIR = Path(__file__).resolve().parent
 PLANT_DIR = NATIVE_DIR.parent
@@ -36,6 +42,8 @@ PLANT_DIR = NATIVE_DIR.parent
 # in both as neither package imports the other (tests/native/test_fmi_conformance.py keeps them equal).
 CFLAGS = ("-std=c99", "-pedantic", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-fvisibility=hidden",
           "-Wall", "-Wextra")
+#: The warnings of :data:`CFLAGS`: the one set, for every compile (``strict``: as errors).
+WARNINGS = tuple(f for f in CFLAGS if f == "-pedantic" or f.startswith("-W"))
 #: The framework's sources, shared by every plant (plant_models/native/).
 FRAMEWORK_SOURCES = ("plant_core.c", "plant_rk4.c", "plant_drive.c")
 FRAMEWORK_HEADERS = ("plant_fp.h", "plant.h", "plant_core.h", "plant_rk4.h", "plant_drive.h")
@@ -181,11 +189,29 @@ def _digest(files, arm=None) -> str:
     return h.hexdigest()
 
 
-def _compile(cc: str, sources, output: Path, include_dirs) -> None:
-    cmd = [cc, *CFLAGS, "-shared", "-o", str(output), *(f"-I{d}" for d in include_dirs), *map(str, sources), "-lm"]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
+def run_compiler(cmd) -> subprocess.CompletedProcess:
+    """Run one compiler command line (its first item the compiler) and return what it did; the one place the
+    package starts the C compiler."""
+    return subprocess.run([str(c) for c in cmd], capture_output=True, text=True)
+
+
+def compile_c(sources, output, *, shared: bool = True, include_dirs=(), defines=None, libs=("-lm",),
+              strict: bool = False, cc: str | None = None) -> Path:
+    """Compile C ``sources`` with :data:`CFLAGS` into ``output``: a shared library (``shared``) or a program,
+    linked with ``libs``; ``strict`` makes the warnings errors (``-Werror``).  The compiler is ``cc``, else
+    :func:`find_compiler`'s (NativeBuildUnavailable when there is none); NativeCompileError carries the
+    compiler's messages."""
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    cmd = [cc or find_compiler(), *CFLAGS, *(["-Werror"] if strict else []), *(["-shared"] if shared else []),
+           "-o", str(output)]
+    cmd += [f"-I{d}" for d in include_dirs]
+    cmd += [f"-D{k}={v}" for k, v in (defines or {}).items()]
+    cmd += [str(s) for s in sources] + list(libs)
+    proc = run_compiler(cmd)
     if proc.returncode != 0:
         raise NativeCompileError(f"{' '.join(cmd)}\n{proc.stdout}{proc.stderr}")
+    return output
 
 
 def build_native_plant(name, out_dir, resources: dict | None = None, fmi_version: int = 2) -> Path:
@@ -240,7 +266,7 @@ def build_native_plant(name, out_dir, resources: dict | None = None, fmi_version
             (src / "buildDescription.xml").write_bytes(generate.build_description(
                 identifier, sources, " ".join(f for f in CFLAGS if f.startswith(("-std", "-ffp", "-fno-fast")))))
         binary = Path(tmp) / f"{identifier}{suffix}"
-        _compile(cc, [src / f for f in sources], binary, [src, headers])
+        compile_c([src / f for f in sources], binary, include_dirs=[src, headers], cc=cc)
         files["modelDescription.xml"] = generate.model_description(table, fmi_version, identifier, guid, sources)
         files[f"binaries/{platform}/{identifier}{suffix}"] = binary.read_bytes()
         for f in sorted(src.iterdir()):

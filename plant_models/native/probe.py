@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from .build import CFLAGS, FRAMEWORK_HEADERS, FRAMEWORK_SOURCES, NATIVE_DIR, PLANT_DIR, NativeBuildUnavailable, \
-    _compile, find_compiler
+    compile_c, find_compiler
 
 __all__ = ["EngineProbe", "probe_library", "fmu_probe_library", "cache_dir", "arm_urdf", "arm_from_pinocchio", "pinocchio_model",
            "pinocchio_configuration", "PROBE_SOURCES"]
@@ -106,7 +106,7 @@ def probe_library(arm, directory=None) -> Path:
             shutil.copyfile(NATIVE_DIR / f, src / f)
         (src / "plant_config.h").write_text(header, encoding="utf-8")
         partial = src / f"probe{suffix}"
-        _compile(cc, [src / f for f in PROBE_SOURCES], partial, [src])
+        compile_c([src / f for f in PROBE_SOURCES], partial, include_dirs=[src], cc=cc)
         staged = path.with_name(f".{path.name}.{os.getpid()}.partial")
         shutil.copyfile(partial, staged)
         os.replace(staged, path)        # atomic: a parallel process sees no file or a whole one
@@ -126,7 +126,7 @@ def fmu_probe_library(sources, directory) -> Path | None:
     shutil.copyfile(NATIVE_DIR / "arm_probe.c", src / "arm_probe.c")
     path = directory / f"probe{_suffix()}"
     files = ["arm_engine.c", contract, *FRAMEWORK_SOURCES, "arm_probe.c"]
-    _compile(find_compiler(), [src / f for f in files], path, [src])
+    compile_c([src / f for f in files], path, include_dirs=[src])
     return path
 
 

@@ -9,7 +9,6 @@ builds that would break it.
 """
 from __future__ import annotations
 
-import subprocess
 
 import pytest
 
@@ -78,20 +77,19 @@ def test_binary_free_fmu_has_no_binaries(native_dir, tmp_path):
 def test_the_sources_refuse_a_contracting_build(native_dir, name, prefix, tmp_path):
     """GCC ignores STDC FP_CONTRACT; in a GNU mode on an FMA target it would fuse a*b+c: the sources refuse
     that build (and fast-math), and accept ISO C99 on the same target or -ffp-contract=off when stated."""
-    from pcvg_fmu.fmi.ccompiler import find_compiler, fmi_headers
+    from pcvg_fmu.fmi.ccompiler import WARNINGS, find_compiler, fmi_headers, run_compiler
 
     cc = find_compiler()
-    probe = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout
+    probe = run_compiler([cc, "--version"]).stdout
     if "gcc" not in probe.lower() and "free software" not in probe.lower():
         pytest.skip("the refusal is for GCC")
     src = rebuild.strip_binaries(native_dir / f"{name}.fmu", tmp_path) / "sources"
     files = [str(p) for p in sorted(src.glob("*.c"))]
 
     def compiles(*flags):
-        return subprocess.run([cc, *flags, "-fsyntax-only", f"-I{src}", f"-I{fmi_headers()}", *files],
-                              capture_output=True, text=True).returncode == 0
+        return run_compiler([cc, *flags, "-fsyntax-only", f"-I{src}", f"-I{fmi_headers()}", *files]).returncode == 0
 
     assert not compiles("-std=gnu99", "-mfma")
     assert not compiles("-std=c99", "-ffast-math")
-    assert compiles("-std=c99", "-mfma", "-pedantic", "-Wall", "-Wextra", "-Werror")
+    assert compiles("-std=c99", "-mfma", *WARNINGS, "-Werror")
     assert compiles("-std=gnu99", "-mfma", "-ffp-contract=off", f"-D{prefix}_FP_CONTRACT_OFF")

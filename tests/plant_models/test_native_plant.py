@@ -38,8 +38,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from fmpy.validation import validate_fmu
 
 from plant_models.fmi.specs import PLANTS
-from plant_models.native.build import (NativeBuildUnavailable, build_native_plant, find_compiler, fmi_headers,
-                                       model_identifier, native_sources)
+from plant_models.native.build import (NativeBuildUnavailable, build_native_plant, compile_c, find_compiler,
+                                       fmi_headers, model_identifier, native_sources)
 
 NAMES = ("two_link", "elfin3")
 #: The same, with the six-joint arm's long runs (10-20 s each here) marked slow: the two-link arm checks the code
@@ -401,13 +401,16 @@ HOST_C = r"""
 #include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 #include "fmi2Functions.h"
 static void logger(fmi2ComponentEnvironment e, fmi2String n, fmi2Status s, fmi2String c, fmi2String m, ...)
-{ printf("log %d %s\n", (int)s, m); }
-#define LOAD(type, name) type *name = (type *)dlsym(lib, #name)
+{ (void)e; (void)n; (void)c; printf("log %d %s\n", (int)s, m); }
+/* dlsym's object pointer copied into a function pointer (ISO C has no cast between the two) */
+#define LOAD(type, name) type *name; { void *sym = dlsym(lib, #name); memcpy(&name, &sym, sizeof sym); }
 int main(int argc, char **argv)
 {
+    if (argc != 5) { printf("usage: host library guid vr_tau vr_q\n"); return 1; }
     void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
     if (!lib) { printf("dlopen: %s\n", dlerror()); return 2; }
     LOAD(fmi2InstantiateTYPE, fmi2Instantiate);
@@ -451,9 +454,7 @@ def test_a_c_host_with_no_python_runs_the_native_plant(name, unzipped, tmp_path)
     source = tmp_path / "host.c"
     source.write_text(HOST_C)
     exe = tmp_path / "host"
-    build = subprocess.run([find_compiler(), "-std=c99", "-O2", f"-I{fmi_headers()}", "-o", str(exe), str(source),
-                            "-ldl"], capture_output=True, text=True)
-    assert build.returncode == 0, build.stderr
+    compile_c([source], exe, shared=False, include_dirs=[fmi_headers()], libs=("-lm", "-ldl"), strict=True)
     so = next(Path(folder, "binaries", "linux64").glob("*.so"))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
@@ -477,10 +478,8 @@ def test_the_shipped_sources_compile_on_their_own_without_warnings(name, unzippe
     folder, md = unzipped[name]
     sources = Path(folder, "sources")
     listed = [sources / f for config in md.buildConfigurations for fs in config.sourceFileSets for f in fs.sourceFiles]
-    out = subprocess.run([find_compiler(), "-std=c99", "-O2", "-ffp-contract=off", "-fPIC", "-fvisibility=hidden",
-                          "-Wall", "-Wextra", "-pedantic", "-Werror", "-shared", f"-I{sources}", f"-I{fmi_headers()}",
-                          "-o", str(tmp_path / "again.so"), *map(str, listed), "-lm"], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
+    # the builder's own flags, its warnings as errors (NativeCompileError carries the messages)
+    compile_c(listed, tmp_path / "again.so", include_dirs=[sources, fmi_headers()], strict=True)
 
 
 # --------------------------------------------------------------------------------------------------- rules
