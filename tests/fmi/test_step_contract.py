@@ -9,7 +9,7 @@ import math
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from tests.fmu_host import OK, FmuHost
+from tests.fmi._host import OK, FmuHost
 
 FMUS = ["PcvgPpcVgfeso2", "PcvgAdrc2", "PcvgPid2", "PcvgPpcVgfeso6", "TwoLinkArm", "Elfin3Arm",
         "PcvgElfinReference"]

@@ -22,7 +22,7 @@ from pcvg_fmu.fmi.ccompiler import find_compiler
 from pcvg_fmu.fmi.loops import LoopConfig, cosimulate_closed_loop
 from pcvg_fmu.fmi.master import CosimError, Cosimulation
 from pcvg_fmu.references.trajectories import PaperTwoLinkReference
-from tests.fmu_host import FmuHost
+from tests.fmi._host import FmuHost
 
 pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler: the native FMUs are not built")
 
@@ -36,7 +36,7 @@ def _name(kind, n, fmi=None):
 
 
 class Fmu(FmuHost):
-    """One controller instance (tests/fmu_host.py), FMI 2 or 3, initialised at t = 0 with ``params`` set in
+    """One controller instance (tests/fmi/_host.py), FMI 2 or 3, initialised at t = 0 with ``params`` set in
     initialisation (``init_status``: what exitInitializationMode returned); per-joint quantities by base name."""
 
     def __init__(self, path, params=None, token=None):
