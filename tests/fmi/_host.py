@@ -64,12 +64,13 @@ class FmuHost:
             from fmpy.fmi2 import FMU2Slave
 
             self._env = callbacks.register(self)
+            self.callbacks = callbacks.structure(self._env)       # what a raw fmi2Instantiate may reuse
             self.slave = FMU2Slave(guid=token or md.guid, **kw)
-            self.slave.instantiate(loggingOn=logging, callbacks=callbacks.structure(self._env))
+            self.slave.instantiate(loggingOn=logging, callbacks=self.callbacks)
         else:
             from fmpy.fmi3 import FMU3Slave
 
-            self._env = None
+            self._env = self.callbacks = None
             self.slave = FMU3Slave(guid=token or md.instantiationToken, **kw)
             self.slave.instantiate(loggingOn=logging, logMessage=self._log3)
         self.freed = False
@@ -117,6 +118,19 @@ class FmuHost:
         """doStep(t, h)'s status."""
         return status(self.slave.doStep, t, h)
 
+    def record(self, signal, rows, outputs):
+        """For k in ``rows``: set the inputs of row k of ``signal`` (a structured array with a ``time`` column
+        and one column per input), step, read ``outputs``; the (len(rows), len(outputs)) array read."""
+        import numpy as np
+
+        inputs = [n for n in signal.dtype.names if n != "time"]
+        record = np.empty((len(rows), len(outputs)))
+        for j, k in enumerate(rows):
+            self.set({n: float(signal[n][k]) for n in inputs})
+            self.step()
+            record[j] = self.get(outputs)
+        return record
+
     def close(self, terminate: bool = True, free: bool = True) -> None:
         """terminate (``terminate``; a failed initialisation is freed, not terminated) and free (``free``; an
         instance that returned fmi2Fatal is not called again); remove the folder this host extracted."""
@@ -125,6 +139,11 @@ class FmuHost:
                 status(self.slave.terminate)
             self.slave.freeInstance()
             self.freed = True
+        if self._env is not None:                 # the callback structure: dropped, or kept if still in use
+            from pcvg_fmu.fmi import callbacks
+
+            callbacks.release(self._env, keep=not self.freed)
+            self._env = None
         if self._own_folder is not None:
             shutil.rmtree(self._own_folder, ignore_errors=True)
             self._own_folder = None

@@ -13,7 +13,6 @@
 
 Run with ``-s`` to see the figures.
 """
-import ctypes
 import math
 import shutil
 import tempfile
@@ -26,6 +25,7 @@ import pytest
 from pcvg_fmu.bench_native import compile_host, extract_fmu, host_config, run_host
 from pcvg_fmu.fmi.ccompiler import find_compiler
 from pcvg_fmu.fmi.naming import fmu_file
+from tests.fmi._host import FmuHost
 
 pytestmark = [pytest.mark.slow,   # soaks, 10^4 cycles and fuzzing: long by design (python -m pytest -m slow)
               pytest.mark.skipif(find_compiler() is None, reason="no C compiler: the native FMUs and the C host "
@@ -113,39 +113,6 @@ PARAM_VALUES = st.integers(0, 2).flatmap(lambda k: VALUES if k == 0 else st.floa
 INPUT_VALUES = st.integers(0, 5).flatmap(lambda k: VALUES if k == 0 else st.floats(-3.0, 3.0))
 STEPS_H = st.sampled_from([1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 5e-4, 2e-3, 0.0, -1e-3, 1e-9, 1.0, 1e300, math.nan, math.inf])
 
-_LOG: list = []
-_CALLBACKS = {}
-
-
-def _fmi2_callbacks():
-    """One fmi2CallbackFunctions for the module: messages (printf-formatted by fmpy's proxy) go to _LOG."""
-    if not _CALLBACKS:
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                               fmi2CallbackLoggerTYPE)
-        from fmpy.logging import addLoggerProxy
-
-        def logger(env, name, status, category, message):
-            _LOG.append((status, message.decode("utf-8", "replace") if message else ""))
-
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(logger)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(ctypes.byref(cb))
-        _CALLBACKS.update(cb=cb, keep=(logger,))
-    return _CALLBACKS["cb"]
-
-
-def _fmi3_logger():
-    if "fmi3" not in _CALLBACKS:
-        def log(env, status, category, message):
-            _LOG.append((status, message.decode("utf-8", "replace") if message else ""))
-
-        _CALLBACKS["fmi3"] = log
-    return _CALLBACKS["fmi3"]
-
-
 def _timed(call, *args, **kwargs):
     """(result, status): status None when the call returned OK, else the refusing status."""
     from fmpy.fmi1 import FMICallException
@@ -187,21 +154,19 @@ class Native:
         return (base, int(idx[:-1]) - 1) if idx and self.fmi == 3 else (flat_name, None)
 
     def open(self):
+        """A new instance (the one test host, tests/fmi/_host.py), in initialisation mode; its log is
+        ``messages``."""
+        self.host = FmuHost(folder=self.folder, md=self.md, name="fuzz", logging=False)
+        self.s = self.host.slave
         if self.fmi == 2:
-            from fmpy.fmi2 import FMU2Slave
-
-            self.s = FMU2Slave(guid=self.md.guid, unzipDirectory=self.folder,
-                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="fuzz")
-            self.s.instantiate(callbacks=_fmi2_callbacks(), loggingOn=False)
             _timed(self.s.setupExperiment, startTime=0.0)
             _timed(self.s.enterInitializationMode)
         else:
-            from fmpy.fmi3 import FMU3Slave
-
-            self.s = FMU3Slave(guid=self.md.instantiationToken, unzipDirectory=self.folder,
-                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="fuzz")
-            self.s.instantiate(loggingOn=False, logMessage=_fmi3_logger())
             _timed(self.s.enterInitializationMode, startTime=0.0)
+
+    @property
+    def messages(self):
+        return self.host.messages
 
     def set(self, values: dict, current: dict):
         """Set flat-named values (FMI 3: the whole arrays, from ``current`` with these changed)."""
@@ -272,7 +237,7 @@ def test_fuzzed_parameters_inputs_and_steps(env, kind, n, fmi):
 
     extract(str(path), unzipdir=folder)
     fmu = Native(path, folder)
-    status_ok, stats = None, {"examples": 0, "refused_init": 0, "ok_steps": 0, "refused_steps": 0}
+    stats = {"examples": 0, "refused_init": 0, "ok_steps": 0, "refused_steps": 0}
 
     @settings(max_examples=100, deadline=None, derandomize=True, database=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
@@ -281,20 +246,20 @@ def test_fuzzed_parameters_inputs_and_steps(env, kind, n, fmi):
                     min_size=1, max_size=8))
     def run(param_values, steps):
         stats["examples"] += 1
-        del _LOG[:]
         current = dict(fmu.starts)
         fmu.open()
         try:
             set_status = fmu.set(param_values, current)
-            assert set_status is None, f"setting parameters in initialisation mode refused: {_LOG}"
+            assert set_status is None, f"setting parameters in initialisation mode refused: {fmu.messages}"
             status = fmu.exit_init()
             expected = _python_refusal(kind, n, {k: current[k] for k in fmu.params})
             if status is not None:
                 stats["refused_init"] += 1
                 assert status == 3, f"exitInitializationMode returned {status}, expected Error"
-                assert expected is not None, f"refused parameters the Python twin accepts: {param_values}: {_LOG}"
-                text = " ".join(m for _, m in _LOG)
-                assert "invalid parameter" in text and any(name in text for name in param_values), (param_values, _LOG)
+                assert expected is not None, f"refused parameters the Python twin accepts: {param_values}: {fmu.messages}"
+                text = " ".join(m for _, m in fmu.messages)
+                assert "invalid parameter" in text and any(name in text for name in param_values), \
+                    (param_values, fmu.messages)
                 return
             assert expected is None, f"accepted parameters the Python twin refuses ({expected}): {param_values}"
             before = fmu.outputs_now()
@@ -304,7 +269,7 @@ def test_fuzzed_parameters_inputs_and_steps(env, kind, n, fmi):
                 fmu.set(inputs, current)
                 status = fmu.step(t, h)
                 after = fmu.outputs_now()
-                assert status != 4, f"doStep returned Fatal: {_LOG}"
+                assert status != 4, f"doStep returned Fatal: {fmu.messages}"
                 if status is None:
                     stats["ok_steps"] += 1
                     assert all(math.isfinite(v) for v in after), (param_values, inputs, h, after)

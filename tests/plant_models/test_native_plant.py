@@ -30,14 +30,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import calloc, extract, free, read_model_description, simulate_fmu
+from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2DoStepStatus, fmi2FMUstate,
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2DoStepStatus, fmi2FMUstate,
                        fmi2LastSuccessfulTime, fmi2PendingStatus, fmi2Terminated)
 from fmpy.validation import validate_fmu
 
 from plant_models.fmi.specs import PLANTS
+from tests.fmi._host import FmuHost
 from plant_models.native.build import (NativeBuildUnavailable, build_native_plant, compile_c, find_compiler,
                                        fmi_headers, model_identifier, native_sources)
 
@@ -120,60 +120,12 @@ def unzipped(native, tmp_path_factory):
             for name, path in native.items()}
 
 
-class Host:
-    """One instance of an extracted FMU through fmpy's FMU2Slave, with its log messages captured."""
+def Host(folder, md, name="instance", guid=None) -> FmuHost:
+    """One instance of an extracted FMU (FMI 2 or 3) through the one test host, its log messages captured."""
+    return FmuHost(folder=folder, md=md, name=name, token=guid, logging=False)
 
-    def __init__(self, folder, md, name="instance", guid=None):
-        self.md = md
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.messages = []
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.fmu = FMU2Slave(guid=guid or md.guid, unzipDirectory=folder,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(callbacks=self.callbacks)
-        self.t = 0.0
 
-    def _log(self, env, name, status, category, message):
-        self.messages.append((status, message.decode()))
-
-    def last(self) -> str:
-        return self.messages[-1][1] if self.messages else ""
-
-    def init(self, params=None):
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        self.set(params or {})
-        self.fmu.exitInitializationMode()
-        return self
-
-    def set(self, values: dict):
-        if values:
-            self.fmu.setReal([self.vr[k] for k in values], list(values.values()))
-
-    def get(self, names):
-        return self.fmu.getReal([self.vr[k] for k in names])
-
-    def step(self, h=STEP):
-        self.fmu.doStep(self.t, h)
-        self.t += h
-
-    def run(self, signal, rows, outputs):
-        """Set the signal's row k, step, record ``outputs``, for k in ``rows``."""
-        inputs = [n for n in signal.dtype.names if n != "time"]
-        in_vrs, out_vrs = [self.vr[n] for n in inputs], [self.vr[n] for n in outputs]
-        record = np.empty((len(rows), len(outputs)))
-        for j, k in enumerate(rows):
-            self.fmu.setReal(in_vrs, [float(signal[n][k]) for n in inputs])
-            self.step()
-            record[j] = self.fmu.getReal(out_vrs)
-        return record
-
-    def free(self):
-        self.fmu.freeInstance()
+Host3 = Host
 
 
 def status(call, *args) -> int:
@@ -349,27 +301,27 @@ def test_fmu_state_rolls_back_bit_for_bit_and_serialises_into_another_instance(n
     signal = torque_signal(name, duration=1.2)
     outputs = [v.name for v in md.modelVariables if v.causality == "output"]
     a = Host(folder, md, "a").init(OTHER_PARAMETERS[name])
-    a.run(signal, range(0, 400), outputs)
-    state = a.fmu.getFMUstate()
-    saved_values, saved_time = _all_values(a), a.fmu.getRealStatus(fmi2LastSuccessfulTime)
-    blob = a.fmu.serializeFMUstate(state)
-    first = a.run(signal, range(400, 1000), outputs)
-    a.fmu.setFMUstate(state)
-    assert _all_values(a) == saved_values and a.fmu.getRealStatus(fmi2LastSuccessfulTime) == saved_time
+    a.record(signal, range(0, 400), outputs)
+    state = a.slave.getFMUstate()
+    saved_values, saved_time = _all_values(a), a.slave.getRealStatus(fmi2LastSuccessfulTime)
+    blob = a.slave.serializeFMUstate(state)
+    first = a.record(signal, range(400, 1000), outputs)
+    a.slave.setFMUstate(state)
+    assert _all_values(a) == saved_values and a.slave.getRealStatus(fmi2LastSuccessfulTime) == saved_time
     a.t = saved_time
-    again = a.run(signal, range(400, 1000), outputs)
+    again = a.record(signal, range(400, 1000), outputs)
     assert np.array_equal(first, again)             # bit for bit
-    a.fmu.freeFMUstate(state)
+    a.slave.freeFMUstate(state)
 
     b = Host(folder, md, "b")                       # a fresh instance, with the defaults, not initialised
-    restored = b.fmu.deSerializeFMUstate(blob)
-    b.fmu.setFMUstate(restored)
-    b.fmu.freeFMUstate(restored)
+    restored = b.slave.deSerializeFMUstate(blob)
+    b.slave.setFMUstate(restored)
+    b.slave.freeFMUstate(restored)
     assert _all_values(b) == saved_values          # parameters, inputs, outputs
     b.t = saved_time
-    assert np.array_equal(b.run(signal, range(400, 1000), outputs), first)
-    assert status(b.fmu.deSerializeFMUstate, blob[:-1]) == 3 and "not a serialized state" in b.last()
-    assert status(b.fmu.deSerializeFMUstate, b"x" * len(blob)) == 3
+    assert np.array_equal(b.record(signal, range(400, 1000), outputs), first)
+    assert status(b.slave.deSerializeFMUstate, blob[:-1]) == 3 and "not a serialized state" in b.last()
+    assert status(b.slave.deSerializeFMUstate, b"x" * len(blob)) == 3
     for h in (a, b):
         h.free()
 
@@ -383,13 +335,13 @@ def test_two_instances_interleaved_agree_with_one_each(name, unzipped):
     alone = []
     for sig, par in zip(signals, params):
         h = Host(folder, md).init(par)
-        alone.append(h.run(sig, range(1000), outputs))
+        alone.append(h.record(sig, range(1000), outputs))
         h.free()
     a, b = Host(folder, md, "a").init(params[0]), Host(folder, md, "b").init(params[1])
     together = [np.empty_like(alone[0]), np.empty_like(alone[1])]
     for k in range(1000):
         for h, sig, rec in zip((a, b), signals, together):
-            rec[k] = h.run(sig, [k], outputs)[0]
+            rec[k] = h.record(sig, [k], outputs)[0]
     assert np.array_equal(together[0], alone[0]) and np.array_equal(together[1], alone[1])
     assert not np.array_equal(alone[0], alone[1])
     a.free()
@@ -467,7 +419,7 @@ def test_a_c_host_with_no_python_runs_the_native_plant(name, unzipped, tmp_path)
     h.set({"tau[1]": 5.0})
     t = 0.0
     for k in range(10_000):
-        h.fmu.doStep(t, 1e-3)
+        h.slave.doStep(t, 1e-3)
         t = (k + 1) * 1e-3
     assert h.get(["q[1]"])[0] == float(result["q"])
     h.free()
@@ -497,14 +449,14 @@ BAD_PARAMETERS = [("two_link", "m1", -1.0, "m1 = -1.0: must be > 0 and <= 1000")
 @pytest.mark.parametrize("name, key, value, message", BAD_PARAMETERS)
 def test_a_bad_parameter_fails_exit_initialization_naming_it_and_its_rule(name, key, value, message, unzipped):
     h = Host(*unzipped[name])
-    h.fmu.setupExperiment(startTime=0.0)
-    h.fmu.enterInitializationMode()
+    h.slave.setupExperiment(startTime=0.0)
+    h.slave.enterInitializationMode()
     h.set({key: value})
-    assert status(h.fmu.exitInitializationMode) == 3
+    assert status(h.slave.exitInitializationMode) == 3
     assert h.messages[-1][0] == 3 and "invalid parameter" in h.last() and message in h.last()
-    assert status(h.fmu.doStep, 0.0, STEP) == 3 and "before a successful initialisation" in h.last()
+    assert status(h.slave.doStep, 0.0, STEP) == 3 and "before a successful initialisation" in h.last()
     h.set({key: float(h.md.modelVariables[h.vr[key]].start)})
-    assert status(h.fmu.exitInitializationMode) == 0          # fixed: the instance goes on
+    assert status(h.slave.exitInitializationMode) == 0          # fixed: the instance goes on
     h.free()
 
 
@@ -537,11 +489,11 @@ def test_parameter_rules_accept_and_refuse_what_the_python_slave_does(name, unzi
                 python_ok = True
             except ValueError:
                 python_ok = False
-            h.fmu.fmi2Reset(h.fmu.component)
-            h.fmu.setupExperiment(startTime=0.0)
-            h.fmu.enterInitializationMode()
+            h.slave.fmi2Reset(h.slave.component)
+            h.slave.setupExperiment(startTime=0.0)
+            h.slave.enterInitializationMode()
             h.set({var.name: value})
-            native_ok = status(h.fmu.exitInitializationMode) == 0
+            native_ok = status(h.slave.exitInitializationMode) == 0
             assert native_ok == python_ok, (var.name, value, h.last())
             if not native_ok:
                 assert var.name in h.last() or var.name.partition("[")[0] in h.last(), h.last()
@@ -562,11 +514,11 @@ def test_a_non_finite_input_is_discarded_and_the_outputs_keep_their_values(name,
     before = h.get(outputs)
     for bad in (math.nan, math.inf, -math.inf):
         h.set({"tau_ext[2]": bad})
-        assert status(h.fmu.doStep, h.t, STEP) == 2
+        assert status(h.slave.doStep, h.t, STEP) == 2
         assert h.messages[-1][0] == 2 and f"input tau_ext[2] = {bad!r}" in h.last() and "must be finite" in h.last()
         assert h.get(outputs) == before
         # fmi2DoStepStatus is for an asynchronous step (fmi2Pending), which this FMU never has: Discard
-        assert status(h.fmu.getStatus, fmi2DoStepStatus) == 2
+        assert status(h.slave.getStatus, fmi2DoStepStatus) == 2
     h.set({"tau_ext[2]": 0.0})
     h.step()                                        # the instance goes on from where it was
     assert h.get(outputs) != before
@@ -586,7 +538,7 @@ def test_a_diverging_step_is_discarded_like_the_python_plants(name, unzipped, py
         before = h.get(outputs)
         codes = []
         for _ in range(20):
-            codes.append(status(h.fmu.doStep, h.t, 1.0))
+            codes.append(status(h.slave.doStep, h.t, 1.0))
             if codes[-1]:
                 break
             h.t += 1.0
@@ -596,7 +548,7 @@ def test_a_diverging_step_is_discarded_like_the_python_plants(name, unzipped, py
         if len(seen) == 1:
             assert "non-finite" in h.last()
             h.set({"tau[1]": 0.0})
-            assert status(h.fmu.doStep, h.t, 1e-3) == 0       # a smaller step goes on from the kept state
+            assert status(h.slave.doStep, h.t, 1e-3) == 0       # a smaller step goes on from the kept state
     assert seen[0] == seen[1] == [2]
 
 
@@ -609,7 +561,7 @@ BAD_STEPS = [(0.0, 0.0, "the step must be > 0"), (0.0, -1e-3, "the step must be 
 def test_a_bad_step_is_an_error_with_a_message(t, h, message, unzipped):
     host = Host(*unzipped["two_link"]).init()
     before = host.get(joint_outputs("two_link"))
-    assert status(host.fmu.doStep, t, h) == 3
+    assert status(host.slave.doStep, t, h) == 3
     assert host.messages[-1][0] == 3 and message in host.last()
     assert host.get(joint_outputs("two_link")) == before
     host.step()                                     # refused calls leave the instance usable
@@ -637,15 +589,15 @@ def test_a_wrong_guid_is_refused_at_instantiate(unzipped):
 def test_calls_after_terminate_fail(unzipped):
     h = Host(*unzipped["two_link"]).init()
     h.step()
-    h.fmu.terminate()
+    h.slave.terminate()
     q = h.get(["q[1]"])                             # reading the final values is allowed
-    assert status(h.fmu.doStep, h.t, STEP) == 3 and "after terminate" in h.last()
-    assert status(h.fmu.setReal, [h.vr["tau[1]"]], [1.0]) == 3 and "after terminate" in h.last()
-    for call in (h.fmu.terminate, h.fmu.exitInitializationMode, h.fmu.enterInitializationMode):
+    assert status(h.slave.doStep, h.t, STEP) == 3 and "after terminate" in h.last()
+    assert status(h.slave.setReal, [h.vr["tau[1]"]], [1.0]) == 3 and "after terminate" in h.last()
+    for call in (h.slave.terminate, h.slave.exitInitializationMode, h.slave.enterInitializationMode):
         assert status(call) == 3 and "after terminate" in h.last()
-    assert status(h.fmu.setupExperiment, None, 0.0) == 3
+    assert status(h.slave.setupExperiment, None, 0.0) == 3
     assert h.get(["q[1]"]) == q
-    h.fmu.reset()                                   # reset starts over
+    h.slave.reset()                                   # reset starts over
     h.t = 0.0
     h.init()
     h.step()
@@ -655,17 +607,17 @@ def test_calls_after_terminate_fail(unzipped):
 def test_unknown_value_references_and_writes_to_outputs_fail_naming_them(unzipped):
     h = Host(*unzipped["elfin3"])
     n = len(h.md.modelVariables)
-    assert status(h.fmu.getReal, [n + 5]) == 3 and f"valueReference {n + 5} is not a variable" in h.last()
-    assert status(h.fmu.setReal, [h.vr["tau[1]"], n], [1.0, 2.0]) == 3 and f"valueReference {n}" in h.last()
+    assert status(h.slave.getReal, [n + 5]) == 3 and f"valueReference {n + 5} is not a variable" in h.last()
+    assert status(h.slave.setReal, [h.vr["tau[1]"], n], [1.0, 2.0]) == 3 and f"valueReference {n}" in h.last()
     assert h.get(["tau[1]"]) == [0.0]              # all or nothing
-    assert status(h.fmu.setReal, [h.vr["x"]], [1.0]) == 3
+    assert status(h.slave.setReal, [h.vr["x"]], [1.0]) == 3
     assert "x (valueReference" in h.last() and "is an output" in h.last()
     h.init()
-    assert status(h.fmu.setReal, [h.vr["gravity"]], [1.0]) == 3
+    assert status(h.slave.setReal, [h.vr["gravity"]], [1.0]) == 3
     assert "gravity (valueReference" in h.last() and "fixed parameter" in h.last()
-    assert status(h.fmu.getInteger, [h.vr["q[1]"]]) == 3 and "q[1]" in h.last() and "Integer" in h.last()
-    assert status(h.fmu.setBoolean, [n + 1], [True]) == 3 and "not a variable" in h.last()
-    assert h.fmu.getInteger([]) == []
+    assert status(h.slave.getInteger, [h.vr["q[1]"]]) == 3 and "q[1]" in h.last() and "Integer" in h.last()
+    assert status(h.slave.setBoolean, [n + 1], [True]) == 3 and "not a variable" in h.last()
+    assert h.slave.getInteger([]) == []
     h.set({"tau[1]": 1.0})                          # inputs may be set after initialisation
     h.step()
     h.free()
@@ -674,23 +626,23 @@ def test_unknown_value_references_and_writes_to_outputs_fail_naming_them(unzippe
 def test_what_the_fmu_does_not_do_fails_with_a_message(unzipped):
     h = Host(*unzipped["two_link"]).init()
     vr = [h.vr["q[1]"]]
-    assert status(h.fmu.getRealOutputDerivatives, vr, [1]) == 3 and "maxOutputDerivativeOrder" in h.last()
-    assert status(h.fmu.setRealInputDerivatives, [h.vr["tau[1]"]], [1], [0.0]) == 3
+    assert status(h.slave.getRealOutputDerivatives, vr, [1]) == 3 and "maxOutputDerivativeOrder" in h.last()
+    assert status(h.slave.setRealInputDerivatives, [h.vr["tau[1]"]], [1], [0.0]) == 3
     assert "canInterpolateInputs" in h.last()
-    assert status(h.fmu.cancelStep) == 3 and "fmi2Pending" in h.last()
-    assert status(h.fmu.getDirectionalDerivative, vr, [h.vr["tau[1]"]], [1.0]) == 3
+    assert status(h.slave.cancelStep) == 3 and "fmi2Pending" in h.last()
+    assert status(h.slave.getDirectionalDerivative, vr, [h.vr["tau[1]"]], [1.0]) == 3
     assert "providesDirectionalDerivative" in h.last()
-    assert status(h.fmu.getStatus, fmi2PendingStatus) == 2
-    assert status(h.fmu.getIntegerStatus, fmi2DoStepStatus) == 2
-    assert status(h.fmu.getStringStatus, fmi2PendingStatus) == 2
-    assert h.fmu.getBooleanStatus(fmi2Terminated) is False
+    assert status(h.slave.getStatus, fmi2PendingStatus) == 2
+    assert status(h.slave.getIntegerStatus, fmi2DoStepStatus) == 2
+    assert status(h.slave.getStringStatus, fmi2PendingStatus) == 2
+    assert h.slave.getBooleanStatus(fmi2Terminated) is False
     h.step()
     h.step()
-    assert h.fmu.getRealStatus(fmi2LastSuccessfulTime) == h.t
-    assert status(h.fmu.getStatus, fmi2DoStepStatus) == 2 and "fmi2Pending" in h.last()
-    assert h.fmu.getTypesPlatform() == "default" and h.fmu.getVersion() == "2.0"
-    assert status(h.fmu.setDebugLogging, True, ["logAll", "logStatusError"]) == 0
-    assert status(h.fmu.setDebugLogging, True, ["noSuchCategory"]) == 3 and "noSuchCategory" in h.last()
+    assert h.slave.getRealStatus(fmi2LastSuccessfulTime) == h.t
+    assert status(h.slave.getStatus, fmi2DoStepStatus) == 2 and "fmi2Pending" in h.last()
+    assert h.slave.getTypesPlatform() == "default" and h.slave.getVersion() == "2.0"
+    assert status(h.slave.setDebugLogging, True, ["logAll", "logStatusError"]) == 0
+    assert status(h.slave.setDebugLogging, True, ["noSuchCategory"]) == 3 and "noSuchCategory" in h.last()
     h.free()
 
 
@@ -703,7 +655,7 @@ def _rss_kib() -> int:
 def test_ten_thousand_instantiate_free_cycles_do_not_grow(unzipped):
     folder, md = unzipped["elfin3"]
     h = Host(folder, md)                            # keeps the library loaded
-    fmu, cb, guid = h.fmu, h.callbacks, md.guid.encode()
+    fmu, cb, guid = h.slave, h.callbacks, md.guid.encode()
 
     def cycle():
         c = fmu.fmi2Instantiate(b"cycle", 1, guid, b"", cb, 0, 0)
@@ -743,7 +695,7 @@ def test_native_dostep_time_against_the_python_fmu(unzipped, python_fmus, tmp_pa
             t = 0.0
             started = time.perf_counter()
             for k in range(count):
-                h.fmu.doStep(t, STEP)
+                h.slave.doStep(t, STEP)
                 t = (k + 1) * STEP
             per_step[label] = (time.perf_counter() - started) / count * 1e6
             if label == "native":
@@ -764,52 +716,6 @@ def native3(native, tmp_path_factory):
         path = build_native_plant(name, out, fmi_version=3)
         built[name] = (path, extract(str(path), unzipdir=str(out / name)), read_model_description(str(path)))
     return built
-
-
-class Host3:
-    """One instance of an extracted FMI 3 FMU through fmpy's FMU3Slave, with its log messages captured."""
-
-    def __init__(self, folder, md, name="instance", token=None):
-        from fmpy.fmi3 import FMU3Slave
-
-        self.md = md
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.size = {v.name: math.prod(int(d.start) for d in v.dimensions) if v.dimensions else 1
-                     for v in md.modelVariables}
-        self.messages = []
-        self.fmu = FMU3Slave(guid=token or md.guid, unzipDirectory=folder,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(logMessage=self._log)
-        self.t = 0.0
-
-    def _log(self, env, status, category, message):
-        self.messages.append((status, message.decode()))
-
-    def last(self) -> str:
-        return self.messages[-1][1] if self.messages else ""
-
-    def init(self, params=None):
-        self.fmu.enterInitializationMode(startTime=0.0)
-        for key, value in (params or {}).items():   # "q0[2]" -> element 2 of the array q0
-            base, _, index = key.partition("[")
-            if index:
-                current = self.get([base])
-                flat = [int(k) for k in index.rstrip("]").split(",")]
-                shape = [int(d.start) for d in self.md.modelVariables[self.vr[base]].dimensions]
-                pos = flat[0] - 1 if len(flat) == 1 else (flat[0] - 1) * shape[1] + flat[1] - 1
-                current[pos] = value
-                self.fmu.setFloat64([self.vr[base]], current)
-            else:
-                self.fmu.setFloat64([self.vr[base]], [value])
-        self.fmu.exitInitializationMode()
-        return self
-
-    def get(self, names):
-        return self.fmu.getFloat64([self.vr[n] for n in names], sum(self.size[n] for n in names))
-
-    def step(self, h=STEP):
-        self.fmu.doStep(self.t, h)
-        self.t += h
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -843,19 +749,19 @@ def test_fmi3_twin_gives_the_fmi2_plants_results_bit_for_bit(name, native3, unzi
     _, folder3, md3 = native3[name]
     signal = torque_signal(name)
     params = OTHER_PARAMETERS[name]
-    two = Host(*unzipped[name]).init(params).run(signal, range(len(signal) - 1), joint_outputs(name))
+    two = Host(*unzipped[name]).init(params).record(signal, range(len(signal) - 1), joint_outputs(name))
     h = Host3(folder3, md3).init(params)
     n = n_joints(name)
     three = np.empty_like(two)
     tau = [signal[f"tau[{i + 1}]"] for i in range(n)]
     ext = [signal[f"tau_ext[{i + 1}]"] for i in range(n)]
     for k in range(len(signal) - 1):
-        h.fmu.setFloat64([h.vr["tau"], h.vr["tau_ext"]], [float(c[k]) for c in (*tau, *ext)])
+        h.slave.setFloat64([h.vr["tau"], h.vr["tau_ext"]], [float(c[k]) for c in (*tau, *ext)])
         h.step()
         three[k] = h.get(["q", "dq"])
     assert np.array_equal(two, three)
     assert h.get(["time"]) == [h.t]
-    h.fmu.freeInstance()
+    h.slave.freeInstance()
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -863,28 +769,28 @@ def test_fmi3_state_rolls_back_bit_for_bit(name, native3):
     _, folder, md = native3[name]
     a = Host3(folder, md, "a").init(OTHER_PARAMETERS[name])
     for _ in range(300):
-        a.fmu.setFloat64([a.vr["tau"]], [3.0] * n_joints(name))
+        a.slave.setFloat64([a.vr["tau"]], [3.0] * n_joints(name))
         a.step()
-    state, t_saved = a.fmu.getFMUState(), a.t
-    blob = a.fmu.serializeFMUState(state)
+    state, t_saved = a.slave.getFMUState(), a.t
+    blob = a.slave.serializeFMUState(state)
 
     def run(h):
         rows = []
         for k in range(300):
-            h.fmu.setFloat64([h.vr["tau"]], [math.sin(0.01 * k)] * n_joints(name))
+            h.slave.setFloat64([h.vr["tau"]], [math.sin(0.01 * k)] * n_joints(name))
             h.step()
             rows.append(h.get(["q", "dq"]))
         return rows
 
     first = run(a)
-    a.fmu.setFMUState(state)
+    a.slave.setFMUState(state)
     a.t = t_saved
     assert run(a) == first
     b = Host3(folder, md, "b")
-    b.fmu.setFMUState(b.fmu.deserializeFMUState(blob))
+    b.slave.setFMUState(b.slave.deserializeFMUState(blob))
     b.t = t_saved
     assert run(b) == first
-    a.fmu.freeFMUState(state)
+    a.slave.freeFMUState(state)
 
 
 def test_fmi3_twin_keeps_the_rules(native3):
@@ -892,30 +798,30 @@ def test_fmi3_twin_keeps_the_rules(native3):
 
     _, folder, md = native3["elfin3"]
     h = Host3(folder, md)
-    h.fmu.enterInitializationMode(startTime=0.0)
-    h.fmu.setFloat64([h.vr["quantise_encoder"]], [0.5])
-    assert status(h.fmu.exitInitializationMode) == 3 and "quantise_encoder = 0.5: must be 0 or 1" in h.last()
-    h.fmu.setFloat64([h.vr["quantise_encoder"]], [1.0])
-    h.fmu.exitInitializationMode()
+    h.slave.enterInitializationMode(startTime=0.0)
+    h.slave.setFloat64([h.vr["quantise_encoder"]], [0.5])
+    assert status(h.slave.exitInitializationMode) == 3 and "quantise_encoder = 0.5: must be 0 or 1" in h.last()
+    h.slave.setFloat64([h.vr["quantise_encoder"]], [1.0])
+    h.slave.exitInitializationMode()
     before = h.get(["q", "dq", "x", "y", "z"])
     tau = [0.0] * 6
     tau[3] = math.nan
-    h.fmu.setFloat64([h.vr["tau"]], tau)
-    assert status(h.fmu.doStep, 0.0, STEP) == 2 and "input tau[4] = nan" in h.last()
+    h.slave.setFloat64([h.vr["tau"]], tau)
+    assert status(h.slave.doStep, 0.0, STEP) == 2 and "input tau[4] = nan" in h.last()
     assert h.get(["q", "dq", "x", "y", "z"]) == before
-    h.fmu.setFloat64([h.vr["tau"]], [0.0] * 6)
-    assert status(h.fmu.doStep, 0.0, 0.0) == 3 and "the step must be > 0" in h.last()
-    assert status(h.fmu.doStep, 0.5, STEP) == 3 and "a step must start where the last one ended" in h.last()
-    assert status(h.fmu.setFloat64, [h.vr["q"]], [0.0] * 6) == 3 and "is an output" in h.last()
-    assert status(h.fmu.setFloat64, [h.vr["time"]], [1.0]) == 3 and "independent variable" in h.last()
-    assert status(h.fmu.setFloat64, [h.vr["tau"]], [0.0] * 5) == 3 and "5 values given for 6 elements" in h.last()
-    assert status(h.fmu.getFloat64, [999], 1) == 3 and "valueReference 999 is not a variable" in h.last()
-    assert status(h.fmu.getInt32, [h.vr["q"]]) == 3 and "Int32" in h.last()
-    assert status(h.fmu.enterEventMode) == 3 and "hasEventMode = false" in h.last()
+    h.slave.setFloat64([h.vr["tau"]], [0.0] * 6)
+    assert status(h.slave.doStep, 0.0, 0.0) == 3 and "the step must be > 0" in h.last()
+    assert status(h.slave.doStep, 0.5, STEP) == 3 and "a step must start where the last one ended" in h.last()
+    assert status(h.slave.setFloat64, [h.vr["q"]], [0.0] * 6) == 3 and "is an output" in h.last()
+    assert status(h.slave.setFloat64, [h.vr["time"]], [1.0]) == 3 and "independent variable" in h.last()
+    assert status(h.slave.setFloat64, [h.vr["tau"]], [0.0] * 5) == 3 and "5 values given for 6 elements" in h.last()
+    assert status(h.slave.getFloat64, [999], 1) == 3 and "valueReference 999 is not a variable" in h.last()
+    assert status(h.slave.getInt32, [h.vr["q"]]) == 3 and "Int32" in h.last()
+    assert status(h.slave.enterEventMode) == 3 and "hasEventMode = false" in h.last()
     h.step()
-    h.fmu.terminate()
-    assert status(h.fmu.doStep, h.t, STEP) == 3 and "after terminate" in h.last()
-    h.fmu.freeInstance()
+    h.slave.terminate()
+    assert status(h.slave.doStep, h.t, STEP) == 3 and "after terminate" in h.last()
+    h.slave.freeInstance()
     from fmpy.fmi3 import fmi3IntermediateUpdateCallback, fmi3LogMessageCallback, fmi3ValueReference
 
     messages = []
@@ -984,15 +890,15 @@ def test_fmu_state_rolls_back_the_noise_generator_and_the_latency_ring(name, unz
     seen = []
     for folder, md in (unzipped[name], (python_folder, read_model_description(str(python_fmus[name])))):
         h = Host(folder, md).init(presets)
-        h.run(signal, range(0, 100), outputs)
-        state = h.fmu.getFMUstate()
-        first = h.run(signal, range(100, 300), outputs)
-        h.fmu.setFMUstate(state)
+        h.record(signal, range(0, 100), outputs)
+        state = h.slave.getFMUstate()
+        first = h.record(signal, range(100, 300), outputs)
+        h.slave.setFMUstate(state)
         h.t = 100 * STEP
-        again = h.run(signal, range(100, 300), outputs)
+        again = h.record(signal, range(100, 300), outputs)
         assert np.array_equal(first, again)
         seen.append(first)
-        h.fmu.freeFMUstate(state)
+        h.slave.freeFMUstate(state)
         if folder == unzipped[name][0]:
             h.free()
     assert np.array_equal(seen[0], seen[1])
