@@ -4,18 +4,13 @@
 
 #include <string.h>
 
-#define ADRC_NFIELDS 7
-static const char *const FIELDS[ADRC_NFIELDS] = {"kp", "kv", "b0", "omegaT", "omega0", "tL", "torque_limit"};
+const char *const pcvg_law_fields[] = {"kp", "kv", "b0", "omegaT", "omega0", "tL", "torque_limit"};
+const int pcvg_law_nfields = 7;
 
-PCVG_LAW_API int pcvg_law_param_count(void) { return ADRC_NFIELDS * PCVG_N + 3; }
-
-PCVG_LAW_API const char *pcvg_law_field_name(int field)
-{
-    return field >= 0 && field < ADRC_NFIELDS ? FIELDS[field] : NULL;
-}
+PCVG_LAW_API int pcvg_law_param_count(void) { return pcvg_law_nfields * PCVG_N + 3; }
 
 /* The fields, then sample_period, observer_start, loop_delay. */
-static void take(pcvg_law *m, const double *par)
+void pcvg_law_take(pcvg_law *m, const double *par)
 {
     pcvg_adrc_params *p = &m->p;
     par = pcvg_take(p->kp, par);
@@ -30,23 +25,11 @@ static void take(pcvg_law *m, const double *par)
     m->base.loop_delay = par[2];
 }
 
-PCVG_LAW_API int pcvg_law_check(const double *par, char *msg, size_t len)
+int pcvg_law_rules(const pcvg_law *m, char *msg, size_t len)
 {
-    pcvg_law m;
-    if (msg != NULL && len > 0)
-        msg[0] = '\0';
-    memset(&m, 0, sizeof m);
-    take(&m, par);
-    return pcvg_check_observer(m.p.b0, m.p.omegaT, m.p.omega0, msg, len)
-           || pcvg_check_observer_start(m.base.observer_start, msg, len)
-           || pcvg_check_loop_delay(m.base.loop_delay, msg, len);
-}
-
-PCVG_LAW_API void pcvg_law_init(pcvg_law *m, const double *par)
-{
-    memset(m, 0, sizeof *m);
-    take(m, par);
-    pcvg_law_reset(m);
+    return pcvg_check_observer(m->p.b0, m->p.omegaT, m->p.omega0, msg, len)
+           || pcvg_check_observer_start(m->base.observer_start, msg, len)
+           || pcvg_check_loop_delay(m->base.loop_delay, msg, len);
 }
 
 PCVG_LAW_API void pcvg_law_reset(pcvg_law *m)
@@ -136,12 +119,3 @@ PCVG_LAW_API void pcvg_law_step(pcvg_law *m, double t, const double *q, const do
     else
         step_now(m, t, q, q_ref, dq_ref, ddq_ref);
 }
-
-PCVG_LAW_API const double *pcvg_law_signal(const pcvg_law *m, int signal)
-{
-    return signal >= 0 && signal < PCVG_NSIGNALS ? m->base.sig[signal] : NULL;
-}
-
-PCVG_LAW_API double pcvg_law_sample_period(const pcvg_law *m) { return m->base.sample_period; }
-
-PCVG_LAW_API size_t pcvg_law_bytes(void) { return sizeof(pcvg_law); }

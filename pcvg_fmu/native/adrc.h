@@ -19,5 +19,6 @@ typedef struct {
     pcvg_adrc_params p;
     pcvg_eso eso;
 } pcvg_law;
+#define PCVG_LAW_BASE(m) ((m)->base)
 
 #endif

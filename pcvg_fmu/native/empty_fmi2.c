@@ -10,6 +10,11 @@
 
 #include "fmi2Functions.h"
 
+/* A stub: most of its functions ignore their arguments by design (what it measures is the call itself). */
+#if defined(__GNUC__)
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#endif
+
 #define EMPTY_NVALUES 1024
 
 typedef struct {

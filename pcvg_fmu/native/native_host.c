@@ -90,6 +90,7 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status
                    fmi2String message, ...)
 {
     va_list ap;
+    (void)env;
     if (status < fmi2Warning && !verbose)
         return;
     fprintf(stderr, "[%s] %s (status %d): ", instance ? instance : "?", category ? category : "", (int)status);

@@ -115,7 +115,7 @@ pcvg_instance *pcvg_fw_new(const char *name, const char *token, pcvg_logger logg
     *c = tmp;
     c->name = (char *)zeroed(&tmp, strlen(name) + 1);
     c->s = (pcvg_state *)zeroed(&tmp, pcvg_state_bytes());
-    c->scratch = zeroed(&tmp, pcvg_core_bytes_needed());
+    c->scratch = zeroed(&tmp, pcvg_scratch_bytes());
     if (!c->name || !c->s || !c->scratch) {
         pcvg_fw_log(&tmp, PCVG_ERROR, "%s: out of memory", function);
         pcvg_fw_free(c);

@@ -31,7 +31,7 @@ struct pcvg_instance {
     const char *real_type;                 /* "Real" (FMI 2) or "Float64" (FMI 3), for messages */
     int logging_on;                        /* debug logging: messages of status OK are sent only when on */
     pcvg_state *s;                         /* pcvg_state_bytes() */
-    void *scratch;                         /* pcvg_core_bytes_needed(): doStep's roll-back copy */
+    void *scratch;                         /* pcvg_scratch_bytes(): doStep's roll-back copy */
     char msg[PCVG_MSG];                    /* the last message, and pcvg_model's message buffer */
 };
 

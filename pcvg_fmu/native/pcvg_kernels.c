@@ -17,6 +17,38 @@ PCVG_LAW_API const char *pcvg_signal_name(int signal)
     return signal >= 0 && signal < PCVG_NSIGNALS ? SIGNAL_NAMES[signal] : NULL;
 }
 
+/* ------------------------------------------------------------------ the contract over the law's own parts */
+PCVG_LAW_API const char *pcvg_law_field_name(int field)
+{
+    return field >= 0 && field < pcvg_law_nfields ? pcvg_law_fields[field] : NULL;
+}
+
+PCVG_LAW_API int pcvg_law_check(const double *par, char *msg, size_t len)
+{
+    pcvg_law m;
+    if (msg != NULL && len > 0)
+        msg[0] = '\0';
+    memset(&m, 0, sizeof m);
+    pcvg_law_take(&m, par);
+    return pcvg_law_rules(&m, msg, len);
+}
+
+PCVG_LAW_API void pcvg_law_init(pcvg_law *m, const double *par)
+{
+    memset(m, 0, sizeof *m);
+    pcvg_law_take(m, par);
+    pcvg_law_reset(m);
+}
+
+PCVG_LAW_API const double *pcvg_law_signal(const pcvg_law *m, int signal)
+{
+    return signal >= 0 && signal < PCVG_NSIGNALS ? PCVG_LAW_BASE(m).sig[signal] : NULL;
+}
+
+PCVG_LAW_API double pcvg_law_sample_period(const pcvg_law *m) { return PCVG_LAW_BASE(m).sample_period; }
+
+PCVG_LAW_API size_t pcvg_law_bytes(void) { return sizeof(pcvg_law); }
+
 void pcvg_in_flight(pcvg_base *b, const double *tau)
 {
     int d = pcvg_delay(b), j;

@@ -39,22 +39,22 @@ enum pcvg_signal {
 
 #include "pcvg_config.h"   /* generated: PCVG_N, the variables, and the law's header (typedef ... pcvg_law) */
 
+/* ---- what each law file defines (its own): its fields, how it takes its parameters, its rules, reset, step.
+ * Its header also defines PCVG_LAW_BASE(m): where its pcvg_base (pcvg_kernels.h) is in a pcvg_law. */
+
 /* The parameters arrive as one flat vector, in the order of pcvg_fmu.core.params.flat_params: the per-joint
  * fields, field-major (every joint's mu0, then every joint's mu_inf, ...), then the law's friction rows
  * (g1..g6 of joint 1, of joint 2, ...), then its scalars.  pcvg_law_param_count() is its length. */
 PCVG_LAW_API int pcvg_law_param_count(void);
-/* Python name of per-joint field f ("mu0", "torque_limit", ...), or NULL past the last. */
-PCVG_LAW_API const char *pcvg_law_field_name(int field);
-/* Name of a signal ("tau", "x1_hat", ...), or NULL. */
-PCVG_LAW_API const char *pcvg_signal_name(int signal);
-
-/* The rules between parameters that a range table cannot express (params.py), in Python's order: 0 if they
- * hold, otherwise nonzero with a message naming the parameter (FMI name, joint index from 1), its value and
- * the rule in msg (at most len bytes, NUL-terminated; msg may be NULL). */
-PCVG_LAW_API int pcvg_law_check(const double *par, char *msg, size_t len);
-
-/* Set up a controller from parameters that passed the range table and pcvg_law_check, and reset it. */
-PCVG_LAW_API void pcvg_law_init(pcvg_law *m, const double *par);
+/* The Python names of the per-joint fields ("mu0", "torque_limit", ...), in flat order. */
+extern const char *const pcvg_law_fields[];
+extern const int pcvg_law_nfields;
+/* Take the flat parameters into a zeroed law. */
+void pcvg_law_take(pcvg_law *m, const double *par);
+/* The rules between parameters that a range table cannot express (params.py), in Python's order, on taken
+ * parameters: 0 if they hold, otherwise nonzero with a message naming the parameter (FMI name, joint index from
+ * 1), its value and the rule in msg (at most len bytes, NUL-terminated; msg may be NULL). */
+int pcvg_law_rules(const pcvg_law *m, char *msg, size_t len);
 
 /* Back to the initial state (Controller.reset): observers, differentiator and filter memory at zero, nothing
  * started, no start-up shift taken, no torque in flight; the signals at zero except what the Python FMU outputs
@@ -65,6 +65,16 @@ PCVG_LAW_API void pcvg_law_reset(pcvg_law *m);
 PCVG_LAW_API void pcvg_law_step(pcvg_law *m, double t, const double *q, const double *q_ref, const double *dq_ref,
                                 const double *ddq_ref);
 
+/* ---- the rest of the contract, written once over those (pcvg_kernels.c) */
+
+/* Python name of per-joint field f, or NULL outside the fields. */
+PCVG_LAW_API const char *pcvg_law_field_name(int field);
+/* Name of a signal ("tau", "x1_hat", ...), or NULL. */
+PCVG_LAW_API const char *pcvg_signal_name(int signal);
+/* pcvg_law_rules on the flat parameters (msg cleared first). */
+PCVG_LAW_API int pcvg_law_check(const double *par, char *msg, size_t len);
+/* Set up a controller from parameters that passed the range table and pcvg_law_check, and reset it. */
+PCVG_LAW_API void pcvg_law_init(pcvg_law *m, const double *par);
 /* The PCVG_N values of a signal after the last step (NULL for an unknown signal). */
 PCVG_LAW_API const double *pcvg_law_signal(const pcvg_law *m, int signal);
 /* The sample period Ts of a set-up controller. */

@@ -8,7 +8,7 @@
 
 static const char *const INPUT_NAMES[4] = {"q", "q_ref", "dq_ref", "ddq_ref"};
 
-size_t pcvg_core_bytes_needed(void) { return sizeof(pcvg_law); }
+size_t pcvg_scratch_bytes(void) { return sizeof(pcvg_law); }
 
 size_t pcvg_state_bytes(void) { return sizeof(pcvg_state); }
 

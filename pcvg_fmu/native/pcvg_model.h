@@ -50,7 +50,7 @@ typedef struct {
 /* sizeof(pcvg_state). */
 size_t pcvg_state_bytes(void);
 /* sizeof(pcvg_law): the scratch copy doStep needs to roll back a refused step. */
-size_t pcvg_core_bytes_needed(void);
+size_t pcvg_scratch_bytes(void);
 
 /* Start values, phase INSTANTIATED, t0 = time = 0. */
 void pcvg_state_reset(pcvg_state *s);
@@ -61,7 +61,7 @@ void pcvg_set_start_time(pcvg_state *s, double t0);
  * the initial outputs, and enter STEPPING.  Returns PCVG_OK or PCVG_ERROR with msg naming the parameter. */
 int pcvg_exit_initialization(pcvg_state *s, char *msg);
 
-/* doStep(t, h): the contract, then every tick in [t, t + h).  scratch: pcvg_core_bytes_needed() bytes. */
+/* doStep(t, h): the contract, then every tick in [t, t + h).  scratch: pcvg_scratch_bytes() bytes. */
 int pcvg_do_step(pcvg_state *s, void *scratch, double t, double h, char *msg);
 
 /* Flat index of a value: what it is. */

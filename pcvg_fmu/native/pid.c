@@ -4,18 +4,13 @@
 
 #include <string.h>
 
-#define PID_NFIELDS 5
-static const char *const FIELDS[PID_NFIELDS] = {"kp", "ki", "kd", "derivative_filter", "torque_limit"};
+const char *const pcvg_law_fields[] = {"kp", "ki", "kd", "derivative_filter", "torque_limit"};
+const int pcvg_law_nfields = 5;
 
-PCVG_LAW_API int pcvg_law_param_count(void) { return PID_NFIELDS * PCVG_N + 2; }
-
-PCVG_LAW_API const char *pcvg_law_field_name(int field)
-{
-    return field >= 0 && field < PID_NFIELDS ? FIELDS[field] : NULL;
-}
+PCVG_LAW_API int pcvg_law_param_count(void) { return pcvg_law_nfields * PCVG_N + 2; }
 
 /* The fields, then sample_period and loop_delay. */
-static void take(pcvg_law *m, const double *par)
+void pcvg_law_take(pcvg_law *m, const double *par)
 {
     pcvg_pid_params *p = &m->p;
     par = pcvg_take(p->kp, par);
@@ -27,21 +22,9 @@ static void take(pcvg_law *m, const double *par)
     m->base.loop_delay = par[1];
 }
 
-PCVG_LAW_API int pcvg_law_check(const double *par, char *msg, size_t len)
+int pcvg_law_rules(const pcvg_law *m, char *msg, size_t len)
 {
-    pcvg_law m;
-    if (msg != NULL && len > 0)
-        msg[0] = '\0';
-    memset(&m, 0, sizeof m);
-    take(&m, par);
-    return pcvg_check_loop_delay(m.base.loop_delay, msg, len);
-}
-
-PCVG_LAW_API void pcvg_law_init(pcvg_law *m, const double *par)
-{
-    memset(m, 0, sizeof *m);
-    take(m, par);
-    pcvg_law_reset(m);
+    return pcvg_check_loop_delay(m->base.loop_delay, msg, len);
 }
 
 PCVG_LAW_API void pcvg_law_reset(pcvg_law *m)
@@ -88,12 +71,3 @@ PCVG_LAW_API void pcvg_law_step(pcvg_law *m, double t, const double *q, const do
     m->started = 1;
     pcvg_in_flight(&m->base, s_tau);
 }
-
-PCVG_LAW_API const double *pcvg_law_signal(const pcvg_law *m, int signal)
-{
-    return signal >= 0 && signal < PCVG_NSIGNALS ? m->base.sig[signal] : NULL;
-}
-
-PCVG_LAW_API double pcvg_law_sample_period(const pcvg_law *m) { return m->base.sample_period; }
-
-PCVG_LAW_API size_t pcvg_law_bytes(void) { return sizeof(pcvg_law); }

@@ -18,5 +18,6 @@ typedef struct {
     double e_prev[PCVG_N], integral[PCVG_N], de_prev[PCVG_N];
     int started;
 } pcvg_law;
+#define PCVG_LAW_BASE(m) ((m)->base)
 
 #endif

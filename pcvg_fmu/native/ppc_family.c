@@ -10,9 +10,6 @@
 #define PCVG_START_MARGIN 0.95
 #define PCVG_START_PEAK 5.773502691896258
 
-const char *const pcvg_ppc_field_names[PPC_NFIELDS] = {
-    "mu0", "mu_inf", "l", "rho1", "rho2", "k1", "k2", "omegaT", "b0", "R", "omega0", "tL", "torque_limit"};
-
 const double *pcvg_ppc_take(pcvg_ppc *m, pcvg_aux *aux, const double *par)
 {
     pcvg_ppc_params *p = &m->p;

@@ -45,9 +45,10 @@ typedef struct {
 typedef void (*pcvg_relax_fn)(pcvg_ppc *m, pcvg_aux *aux, int i, double e, double mu, double tau, double u,
                               int shifted, double sg);
 
-/* The per-joint field names of PPCParams, in flat_params order (PPC_NFIELDS of them). */
+/* The per-joint field names of PPCParams, in flat_params order (PPC_NFIELDS of them), for a law's table. */
 #define PPC_NFIELDS 13
-extern const char *const pcvg_ppc_field_names[PPC_NFIELDS];
+#define PPC_FIELD_NAMES "mu0", "mu_inf", "l", "rho1", "rho2", "k1", "k2", "omegaT", "b0", "R", "omega0", "tL", \
+                        "torque_limit"
 
 /* Take the flat parameters: the 13 fields, then (aux not NULL) aux_c1 and aux_c2, then the friction rows and
  * the scalars.  Returns the end of what was read. */

@@ -6,5 +6,6 @@
 #include "ppc_family.h"
 
 typedef pcvg_ppc pcvg_law;
+#define PCVG_LAW_BASE(m) ((m)->base)
 
 #endif

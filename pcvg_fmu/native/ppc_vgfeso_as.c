@@ -4,33 +4,14 @@
 
 #include <string.h>
 
-static const char *const AUX_FIELDS[2] = {"aux_c1", "aux_c2"};
+const char *const pcvg_law_fields[] = {PPC_FIELD_NAMES, "aux_c1", "aux_c2"};
+const int pcvg_law_nfields = PPC_NFIELDS + 2;
 
 PCVG_LAW_API int pcvg_law_param_count(void) { return pcvg_ppc_param_count(1); }
 
-PCVG_LAW_API const char *pcvg_law_field_name(int field)
-{
-    if (field >= 0 && field < PPC_NFIELDS)
-        return pcvg_ppc_field_names[field];
-    return field >= PPC_NFIELDS && field < PPC_NFIELDS + 2 ? AUX_FIELDS[field - PPC_NFIELDS] : NULL;
-}
+void pcvg_law_take(pcvg_law *m, const double *par) { pcvg_ppc_take(&m->ppc, &m->aux, par); }
 
-PCVG_LAW_API int pcvg_law_check(const double *par, char *msg, size_t len)
-{
-    pcvg_law m;
-    if (msg != NULL && len > 0)
-        msg[0] = '\0';
-    memset(&m, 0, sizeof m);
-    pcvg_ppc_take(&m.ppc, &m.aux, par);
-    return pcvg_ppc_check(&m.ppc, msg, len);
-}
-
-PCVG_LAW_API void pcvg_law_init(pcvg_law *m, const double *par)
-{
-    memset(m, 0, sizeof *m);
-    pcvg_ppc_take(&m->ppc, &m->aux, par);
-    pcvg_law_reset(m);
-}
+int pcvg_law_rules(const pcvg_law *m, char *msg, size_t len) { return pcvg_ppc_check(&m->ppc, msg, len); }
 
 PCVG_LAW_API void pcvg_law_reset(pcvg_law *m)
 {
@@ -71,12 +52,3 @@ PCVG_LAW_API void pcvg_law_step(pcvg_law *m, double t, const double *q, const do
 {
     pcvg_ppc_step(&m->ppc, &m->aux, relax, t, q, q_ref, dq_ref, ddq_ref);
 }
-
-PCVG_LAW_API const double *pcvg_law_signal(const pcvg_law *m, int signal)
-{
-    return signal >= 0 && signal < PCVG_NSIGNALS ? m->ppc.base.sig[signal] : NULL;
-}
-
-PCVG_LAW_API double pcvg_law_sample_period(const pcvg_law *m) { return m->ppc.base.sample_period; }
-
-PCVG_LAW_API size_t pcvg_law_bytes(void) { return sizeof(pcvg_law); }

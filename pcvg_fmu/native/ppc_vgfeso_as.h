@@ -10,5 +10,6 @@ typedef struct {
     pcvg_ppc ppc;
     pcvg_aux aux;
 } pcvg_law;
+#define PCVG_LAW_BASE(m) ((m)->ppc.base)
 
 #endif
