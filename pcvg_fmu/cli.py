@@ -391,29 +391,10 @@ def cmd_plant(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    if args.plant:
-        from .bench_plant import bench_plant
+    from .benchmarks import run
 
-        from .fmi.loops import checked_fmu
-
-        for fmu in args.plant:
-            checked_fmu(fmu)
-        bench_plant(args.plant)
-        return 0
-    if args.sweep is not None:
-        from .sweep.bench import main as bench_sweep
-
-        bench_sweep(["--runs", str(args.sweep), "--fmu-dir", args.fmu_dir])
-        return 0
-    if args.native:
-        from .bench_native import bench_native
-
-        bench_native(fmu_dir=args.fmu_dir)
-        return 0
-    from .bench import main as bench
-
-    bench(fmu=args.fmu, fmu_dir=args.fmu_dir, cycles=args.cycles)
-    return 0
+    return run(fmu=args.fmu, fmu_dir=args.fmu_dir, cycles=args.cycles, native=args.native, plant=args.plant,
+               sweep=args.sweep)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -210,7 +210,7 @@ def test_a_math_error_names_the_expression_and_the_time():
 # benchmarks import them.  Read from the sources (function-local imports included), as import_graph.py --strict.
 _PACKAGE = ROOT / "pcvg_fmu"
 #: The modules allowed to import the studies: the command line and the benchmarks.
-_STUDY_CONSUMERS = ("pcvg_fmu.cli", "pcvg_fmu.bench")
+_STUDY_CONSUMERS = ("pcvg_fmu.cli", "pcvg_fmu.benchmarks")
 
 
 def _module_name(path: Path) -> str:

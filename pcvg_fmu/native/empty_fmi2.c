@@ -1,6 +1,6 @@
 /* empty_fmi2.c: an FMI 2.0 co-simulation FMU that computes nothing: the FMI call floor.
  *
- * pcvg_fmu/bench_native.py builds it (with a model description that declares the variables of a controller
+ * pcvg_fmu/fmi/native_host.py builds it (with a model description that declares the variables of a controller
  * or of a plant) to time what a master pays per call when the FMU itself costs nothing: fmi2SetReal and
  * fmi2GetReal copy values in and out of an array indexed by value reference, fmi2DoStep returns at once.
  * Every function of fmi2Functions.h is defined, so that any master can load it.  Any GUID is accepted.

@@ -2,7 +2,7 @@
  *
  * It dlopens the binaries of a controller FMU and (for the closed loop) a plant FMU that the caller has
  * extracted, and reads everything else (paths, GUIDs, value references, parameters) from a small text file
- * that tests/native/test_native_hosts.py and pcvg_fmu/bench_native.py generate from the model descriptions:
+ * that tests/native/test_native_hosts.py and pcvg_fmu/fmi/native_host.py (for pcvg_fmu/benchmarks/) generate from the model descriptions:
  *
  *     controller_so  /path/binaries/linux64/PcvgPpcVgfeso2_fmi2.so     (string keys: the rest of the line)
  *     controller_guid {....}

@@ -8,7 +8,7 @@ from ..core.observer import ExtendedStateObserver, leso_params
 from ..core.params import (PAPER_SAMPLE_PERIOD, paper_adrc_params, paper_pid_params, paper_ppc_params)
 from ..references.trajectories import PaperTwoLinkReference
 
-__all__ = ["PaperTwoLinkCase", "CONTROLLER_ORDER"]
+__all__ = ["PaperTwoLinkCase", "CONTROLLER_ORDER", "paper_start_values"]
 
 CONTROLLER_ORDER = KIND_ORDER
 
@@ -43,3 +43,13 @@ class PaperTwoLinkCase:
         """The constant-gain LESO (omega = omegaT, no friction model) fed the PPC run's data."""
         p = self.controller_params()["ppc_vgfeso"]
         return ExtendedStateObserver(leso_params(p.n_joints, p.b0, p.omegaT, p.sample_period))
+
+
+def paper_start_values(kind: str) -> tuple[dict, dict]:
+    """The paper case's (controller, plant) start values by FMU variable name, as cosimulate_case sets them: for a
+    host that starts the FMUs itself (the C host, libcosim, Ecos)."""
+    from ..core.params import flat_params
+
+    case = PaperTwoLinkCase()
+    return (flat_params(case.controller_params()[kind]),
+            {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep})

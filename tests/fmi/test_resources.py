@@ -46,7 +46,7 @@ def _leftovers(folder: Path) -> list[str]:
 
 CYCLES_SCRIPT = r"""
 import json, sys
-from pcvg_fmu.bench import bench_cycles
+from pcvg_fmu.benchmarks.loops import bench_cycles
 from pcvg_fmu.fmi import master
 n, warmup = int(sys.argv[1]), int(sys.argv[2])
 figures = bench_cycles(sys.argv[3], n, warmup=warmup, report=lambda line: None)

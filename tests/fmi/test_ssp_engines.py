@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pcvg_fmu.bench_native import paper_host_params
+from pcvg_fmu.studies.scenarios import paper_start_values
 from pcvg_fmu.fmi import engines
 from pcvg_fmu.fmi.naming import fmu_file
 from pcvg_fmu.fmi.ssp import NS, SSD_NAME, export_ssp, read_ssp, validate_ssp
@@ -46,7 +46,7 @@ def _native(fmu_dir, kind):
 
 
 def _paper_values(kind):
-    cparams, pparams = paper_host_params(kind)
+    cparams, pparams = paper_start_values(kind)
     return {"controller": cparams, "plant": pparams}
 
 

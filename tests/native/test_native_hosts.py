@@ -34,8 +34,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pcvg_fmu.bench_native import (compile_host, extract_fmu, host_config, paper_host_params, read_rows,
-                                   run_host, run_libcosim)
+from pcvg_fmu.benchmarks.native import run_libcosim
+from pcvg_fmu.fmi.native_host import compile_host, extract_fmu, host_config, read_rows, run_host
+from pcvg_fmu.studies.scenarios import paper_start_values
 from pcvg_fmu.fmi.ccompiler import find_compiler
 from pcvg_fmu.fmi.loops import LoopConfig, cosimulate_closed_loop
 from pcvg_fmu.fmi.naming import fmu_file
@@ -96,7 +97,7 @@ def _loop_config(ctrl, plant, kind, order="gauss-seidel"):
     from pcvg_fmu.studies.scenarios import PaperTwoLinkCase
 
     case = PaperTwoLinkCase()
-    cparams, pparams = paper_host_params(kind)
+    cparams, pparams = paper_start_values(kind)
     return LoopConfig(ctrl, plant, case.reference(), case.duration, case.sample_period, controller_params=cparams,
                       plant_params=pparams, order=order, label=f"{kind} {order}", controller_name=kind)
 
@@ -145,7 +146,7 @@ def test_host_and_native_binaries_need_no_libpython(env):
 @pytest.mark.parametrize("kind", KINDS)
 def test_c_host_loop_equals_our_master_with_the_pythonfmu_fmus(env, kind, tmp_path):
     _need_plant(env)
-    cparams, pparams = paper_host_params(kind)
+    cparams, pparams = paper_start_values(kind)
     ctrl = env["extracted"](fmu_file(env["fmus"], kind, 2, native=2))
     cfg = host_config(tmp_path / "loop.cfg", ctrl, 2, plant=env["extracted"](env["plant"]), controller_params=cparams,
                       plant_params=pparams, out=tmp_path / "rows.bin")
@@ -187,7 +188,7 @@ def test_libcosim_runs_the_native_loop_as_our_master(env, kind):
     from pcvg_fmu.fmi import engines
 
     _need_plant(env)
-    cparams, pparams = paper_host_params(kind)
+    cparams, pparams = paper_start_values(kind)
     ctrl, reference = fmu_file(env["fmus"], kind, 2, native=2), env["fmus"] / "PcvgElfinReference.fmu"
     r = run_libcosim(ctrl, env["plant"], 2, 10.0, {"controller": cparams, "plant": pparams}, reference_fmu=reference)
     assert r["time"] == pytest.approx(10.0)
@@ -295,7 +296,7 @@ def _run_ecos(ecos, job, timeout=180):
 @pytest.mark.parametrize("kind", KINDS)
 def test_ecos_runs_the_native_fmi2_loop_as_our_master(env, ecos, kind, proxy, tmp_path):
     _need_plant(env)
-    cparams, pparams = paper_host_params(kind)
+    cparams, pparams = paper_start_values(kind)
     job = {"controller": str(fmu_file(env["fmus"], kind, 2, native=2)), "plant": str(env["plant"]), "n": 2,
            "stop": 10.0, "params": {"controller": cparams, "plant": pparams}, "reference": [0.05, math.pi],
            "proxy": proxy, "out": str(tmp_path / "ecos.bin")}
@@ -415,7 +416,7 @@ def test_fmi3_torques_equal_fmi2_native_and_pythonfmu_on_recorded_inputs(env, ki
         data = cosimulate_closed_loop(_loop_config(fmu_file(env["fmus"], kind, 2), env["fmus"] / "TwoLinkArm.fmu",
                                                    kind)).data
     inputs = np.column_stack([data[f"{b}[{i}]"] for b in ("q", "q_ref", "dq_ref", "ddq_ref") for i in (1, 2)])
-    cparams, _ = paper_host_params(kind)
+    cparams, _ = paper_start_values(kind)
     fmi3 = np.asarray(_fmi3_open_loop(fmu_file(env["fmus"], kind, 2, native=3), len(inputs), [0.0, 0.0],
                                       _fmi3_params(cparams), inputs))
     fmi2 = _fmi2_open_loop(fmu_file(env["fmus"], kind, 2, native=2), cparams, inputs)

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pcvg_fmu.bench_native import compile_host, extract_fmu, host_config, run_host
+from pcvg_fmu.fmi.native_host import compile_host, extract_fmu, host_config, run_host
 from pcvg_fmu.fmi.ccompiler import find_compiler
 from pcvg_fmu.fmi.naming import fmu_file
 from tests.fmi._host import FmuHost

@@ -15,7 +15,7 @@ def plant_dostep_us(fmu, work, steps: int = 20000, h: float = 1e-3) -> dict:
     """µs per doStep of the FMI 2 plant ``fmu`` at ``h`` in the C host (the fastest and the median of 5 blocks),
     at rest at the pose q_i = 0.3 + 0.1 i rad (gravity 0, zero torque: the cost does not depend on the state, but
     sin and cos are cheaper at 0)."""
-    from .bench_native import compile_host, extract_fmu, run_host
+    from ..fmi.native_host import compile_host, extract_fmu, run_host
 
     work = Path(work)
     plant = extract_fmu(fmu, work / "plant")
@@ -25,7 +25,7 @@ def plant_dostep_us(fmu, work, steps: int = 20000, h: float = 1e-3) -> dict:
     if n == 0:
         raise ValueError(f"{fmu}: no inputs tau[i]: not a plant FMU of the arm contract")
     vrs = lambda base: " ".join(str(plant.vr[f"{base}[{i}]"]) for i in range(1, n + 1))  # noqa: E731
-    ext = "tau_ext" if f"tau_ext[1]" in plant.vr else "tau"
+    ext = "tau_ext" if "tau_ext[1]" in plant.vr else "tau"
     lines = [f"controller_so {plant.so}", f"controller_guid {plant.guid}", f"controller_resources {plant.resources}",
              f"n {n}", f"h {h!r}", f"steps {int(steps)}", f"c_q {vrs('tau')}", f"c_qref {vrs(ext)}",
              f"c_dqref {vrs('tau')}", f"c_ddqref {vrs(ext)}", f"c_tau {vrs('q')}", "fixed " + " ".join(["0.0"] * 4 * n)]

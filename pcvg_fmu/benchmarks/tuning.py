@@ -6,7 +6,7 @@ b0 = 1/M_ii given and the paper's friction model (so that only the search is tim
 for both, so both evaluate exactly the same candidates.  1200 evaluations (90 per population): with a few
 hundred, the per-population wait for the last result and the parent's share of the two cores cost 10-15 %
 of the speed-up (budget 300: 1.72x where 1200 gives 1.90x, on the same quiet machine).  Run it with
-``python -m pcvg_fmu.tuning.bench [--fmu-dir DIR]``.  Ratios, not assertions: the machine is shared, and the
+``python -m pcvg_fmu.benchmarks.tuning [--fmu-dir DIR]``.  Ratios, not assertions: the machine is shared, and the
 line of each count says how many cores of CPU its workers actually got.
 """
 from __future__ import annotations
@@ -39,7 +39,7 @@ def _children_cpu() -> float:
 
 def _idle_pool_cpu(n) -> float:
     """CPU seconds of starting, warming and closing a pool of ``n`` (what :func:`_one` spends besides the work)."""
-    from .executor import Executor
+    from ..tuning.executor import Executor
 
     c0 = _children_cpu()
     with Executor(workers=n) as ex:
@@ -49,8 +49,8 @@ def _idle_pool_cpu(n) -> float:
 
 def _one(n, controller, plant, budget, duration, idle_cpu):
     from ..core.params import paper_friction_model
-    from .executor import Executor
-    from .tuner import tune
+    from ..tuning.executor import Executor
+    from ..tuning.tuner import tune
 
     c0 = _children_cpu()
     t0 = time.perf_counter()
@@ -112,7 +112,7 @@ def bench_tune(report=print, fmu_dir=None, budget: int = BENCH_BUDGET, duration:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m pcvg_fmu.tuning.bench", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m pcvg_fmu.benchmarks.tuning", description=__doc__.splitlines()[0])
     p.add_argument("--fmu-dir", help="folder of the FMUs (built there if missing; default dist/fmus)")
     p.add_argument("--budget", type=int, default=BENCH_BUDGET)
     p.add_argument("--repeats", type=int, default=BENCH_REPEATS)

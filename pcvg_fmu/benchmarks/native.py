@@ -15,204 +15,28 @@ In one run, :func:`bench_native` measures
   (the 7 fmpy calls it makes per step) and against libcosim on the same two empty FMUs -- aim: <= 2x the
   floor and faster than libcosim.
 
-The helpers below (extracting an FMU's binary, the host's configuration file, compiling and running the
-host, the empty FMU) are shared with tests/native/test_native_hosts.py and tests/native/test_native_reliability.py.
+The C host and the empty FMU themselves are :mod:`pcvg_fmu.fmi.native_host`'s (the tests of the native FMUs in
+other hosts use them too); libcosim runs through the project's one libcosim driver, :mod:`pcvg_fmu.fmi.engines`.
 """
 from __future__ import annotations
 
 import json
 import math
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
-import uuid
-import zipfile
-from dataclasses import dataclass, field
 from pathlib import Path
-from xml.etree import ElementTree as ET
 
-__all__ = ["HOST_SOURCE", "EMPTY_SOURCE", "Extracted", "extract_fmu", "compile_host", "host_config", "run_host",
-           "read_rows", "build_empty_fmu", "has_libpython", "paper_host_params", "run_libcosim", "fmpy_set_step_get_us",
-           "fmpy_floor_per_step_us", "bench_native", "AIMS"]
+__all__ = ["run_libcosim", "fmpy_set_step_get_us", "fmpy_floor_per_step_us", "bench_native", "AIMS"]
 
-ROOT = Path(__file__).resolve().parent.parent
-#: The C master (a test file: it is only in a source checkout).
-HOST_SOURCE = Path(__file__).resolve().parent / "native" / "native_host.c"
-EMPTY_SOURCE = Path(__file__).resolve().parent / "native" / "empty_fmi2.c"
+from ..fmi.native_host import Extracted, build_empty_fmu, compile_host, extract_fmu, host_config, run_host
+from ..studies.scenarios import paper_start_values
+
 
 #: The aims the figures are printed next to.
 AIMS = {"ppc_dostep_us_6": 2.0, "two_link_native_master_s": 0.5, "elfin_case3_wall_per_sim_s": 0.1,
         "master_over_floor": 2.0}
-
-# ------------------------------------------------------------------ FMUs on disk
-@dataclass
-class Extracted:
-    """An FMU unpacked: its FMI 2 binary, GUID, resource URI and variables."""
-
-    fmu: Path
-    folder: Path
-    so: Path
-    guid: str
-    resources: str
-    fmi: int
-    vr: dict = field(default_factory=dict)          # name -> value reference
-    causality: dict = field(default_factory=dict)   # name -> causality
-    model_identifier: str = ""
-
-
-def extract_fmu(fmu, into) -> Extracted:
-    """Unzip ``fmu`` into the folder ``into`` (created) and find its linux binary."""
-    from fmpy import read_model_description
-
-    fmu, into = Path(fmu), Path(into)
-    into.mkdir(parents=True, exist_ok=True)
-    with zipfile.ZipFile(fmu) as zf:
-        zf.extractall(into)
-    md = read_model_description(str(fmu))
-    fmi = 3 if md.fmiVersion.startswith("3") else 2
-    ident = md.coSimulation.modelIdentifier
-    platform = "linux64" if fmi == 2 else "x86_64-linux"
-    so = into / "binaries" / platform / f"{ident}.so"
-    token = md.guid if fmi == 2 else md.instantiationToken
-    return Extracted(fmu, into, so, token, (into / "resources").resolve().as_uri(), fmi,
-                     {v.name: v.valueReference for v in md.modelVariables},
-                     {v.name: v.causality for v in md.modelVariables}, ident)
-
-
-def compile_host(out_dir) -> Path:
-    """Compile pcvg_fmu/native/native_host.c into ``out_dir``/native_host (CompilerMissing if there is no compiler)."""
-    from .fmi import ccompiler
-
-    if not HOST_SOURCE.is_file():
-        raise FileNotFoundError(f"{HOST_SOURCE}: the C host source is missing from this installation")
-    # the FMUs' flags (ccompiler.CFLAGS), -ffp-contract=off included: the host's reference rounds as Python's
-    return ccompiler.compile_c([HOST_SOURCE], Path(out_dir) / "native_host", shared=False,
-                               include_dirs=[ccompiler.fmi_headers()], libs=("-lm", "-ldl"))
-
-
-def _vrs(fmu: Extracted, base: str, n: int) -> str:
-    return " ".join(str(fmu.vr[f"{base}[{i}]"]) for i in range(1, n + 1))
-
-
-def host_config(path, controller: Extracted, n: int, *, plant: Extracted | None = None, steps: int = 10000,
-                h: float = 1e-3, controller_params=None, plant_params=None, fixed=None, out=None,
-                reference=(0.05, math.pi), with_io: bool = True) -> Path:
-    """Write the host's configuration (see the top of pcvg_fmu/native/native_host.c); ``with_io=False``: no value
-    references (the cycles mode on an FMU without controller inputs, a plant)."""
-    lines = [f"controller_so {controller.so}", f"controller_guid {controller.guid}",
-             f"controller_resources {controller.resources}", f"n {n}", f"h {h!r}", f"steps {int(steps)}",
-             f"ref_decay {reference[0]!r}", f"ref_omega {reference[1]!r}"]
-    if with_io:
-        for key, base in (("c_q", "q"), ("c_qref", "q_ref"), ("c_dqref", "dq_ref"), ("c_ddqref", "ddq_ref"),
-                          ("c_tau", "tau")):
-            lines.append(f"{key} {_vrs(controller, base, n)}")
-    for name, value in dict(controller_params or {}).items():
-        lines.append(f"c_param {controller.vr[name]} {float(value)!r}")
-    if plant is not None:
-        lines += [f"plant_so {plant.so}", f"plant_guid {plant.guid}", f"plant_resources {plant.resources}",
-                  f"p_q {_vrs(plant, 'q', n)}", f"p_tau {_vrs(plant, 'tau', n)}"]
-        for name, value in dict(plant_params or {}).items():
-            lines.append(f"p_param {plant.vr[name]} {float(value)!r}")
-    if fixed is not None:
-        lines.append("fixed " + " ".join(repr(float(v)) for v in fixed))
-    if out is not None:
-        lines.append(f"out {out}")
-    path = Path(path)
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return path
-
-
-def run_host(host, mode: str, config, timeout: float = 120.0) -> dict:
-    """Run the host; its JSON summary (RuntimeError with its stderr if it fails)."""
-    proc = subprocess.run([str(host), mode, str(config)], capture_output=True, text=True, timeout=timeout)
-    summary = [line for line in proc.stdout.splitlines() if line.startswith("{")]
-    if proc.returncode != 0 or not summary:
-        raise RuntimeError(f"native_host {mode} {config}: exit {proc.returncode}\n{proc.stderr[-3000:]}")
-    out = json.loads(summary[-1])
-    out["stderr"] = proc.stderr
-    return out
-
-
-def read_rows(path, n: int):
-    """The loop's rows (t, q[1..n], tau[1..n]) written by the host: an array (steps, 1 + 2n)."""
-    import numpy as np
-
-    return np.fromfile(path, dtype=np.float64).reshape(-1, 1 + 2 * n)
-
-
-def has_libpython(binary) -> bool | None:
-    """True if ``ldd binary`` lists a libpython (None if ldd is not there)."""
-    ldd = shutil.which("ldd")
-    if ldd is None:
-        return None
-    proc = subprocess.run([ldd, str(binary)], capture_output=True, text=True)
-    return "libpython" in proc.stdout + proc.stderr
-
-
-# ------------------------------------------------------------------ the empty FMU (the FMI call floor)
-EMPTY_SHAPES = {
-    # a controller of n joints: what our master connects and records
-    "controller": (("sample_period", "parameter", 1e-3),
-                   *((f"{b}[{{i}}]", "input", 0.0) for b in ("q", "q_ref", "dq_ref", "ddq_ref")),
-                   ("tau[{i}]", "output", None)),
-    # a plant of n joints
-    "plant": (("q0[{i}]", "parameter", 0.0), ("tau[{i}]", "input", 0.0), ("q[{i}]", "output", None),
-              ("dq[{i}]", "output", None)),
-}
-
-
-def _empty_description(ident: str, shape: str, n: int) -> bytes:
-    root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=ident, guid="{" + str(
-        uuid.uuid5(uuid.NAMESPACE_URL, f"pcvg-fmu:{ident}")) + "}", numberOfEventIndicators="0",
-                      generationTool="pcvg-fmu bench_native", variableNamingConvention="structured",
-                      description="An FMU that computes nothing: the FMI call floor")
-    ET.SubElement(root, "CoSimulation", modelIdentifier=ident, canHandleVariableCommunicationStepSize="true",
-                  canBeInstantiatedOnlyOncePerProcess="false", canNotUseMemoryManagementFunctions="false")
-    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime="10.0", stepSize="0.001")
-    mv = ET.SubElement(root, "ModelVariables")
-    outputs = []
-    vr = 0
-    for pattern, causality, start in EMPTY_SHAPES[shape]:
-        for i in (range(1, n + 1) if "{i}" in pattern else (None,)):
-            name = pattern.format(i=i)
-            attrs = {"name": name, "valueReference": str(vr), "causality": causality,
-                     "variability": "fixed" if causality == "parameter" else "continuous"}
-            if causality == "parameter":
-                attrs["initial"] = "exact"
-            sv = ET.SubElement(mv, "ScalarVariable", attrs)
-            ET.SubElement(sv, "Real", {} if start is None else {"start": repr(float(start))})
-            vr += 1
-            if causality == "output":
-                outputs.append(len(mv))
-    ms = ET.SubElement(root, "ModelStructure")
-    out = ET.SubElement(ms, "Outputs")
-    for index in outputs:
-        ET.SubElement(out, "Unknown", index=str(index), dependencies="")
-    init = ET.SubElement(ms, "InitialUnknowns")
-    for index in outputs:
-        ET.SubElement(init, "Unknown", index=str(index), dependencies="")
-    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
-
-
-def build_empty_fmu(out_dir, shape: str = "controller", n: int = 2) -> Path:
-    """``PcvgEmpty<Shape><n>.fmu`` in ``out_dir``: empty_fmi2.c behind the variables of a controller or a plant."""
-    from .fmi import ccompiler
-
-    ident = f"PcvgEmpty{shape.capitalize()}{n}"
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="pcvg_empty_") as tmp:
-        so = ccompiler.compile_shared([EMPTY_SOURCE], Path(tmp) / f"{ident}.so",
-                                      include_dirs=[ccompiler.fmi_headers()])
-        final = out_dir / f"{ident}.fmu"
-        with zipfile.ZipFile(final, "w", zipfile.ZIP_DEFLATED) as zf:
-            zf.writestr("modelDescription.xml", _empty_description(ident, shape, n))
-            zf.write(so, f"binaries/linux64/{ident}.so")
-            zf.write(EMPTY_SOURCE, "sources/empty_fmi2.c")
-    return final
-
 
 # ------------------------------------------------------------------ measurements
 def _fmpy_slave(fmu: Extracted, params=None):
@@ -363,9 +187,9 @@ class StepTimer:
 
 
 def _paper_loop_config(ctrl_fmu, plant_fmu, kind: str, reference=None, order="gauss-seidel"):
-    from .core.params import flat_params
-    from .fmi.loops import LoopConfig
-    from .studies.scenarios import PaperTwoLinkCase
+    from ..core.params import flat_params
+    from ..fmi.loops import LoopConfig
+    from ..studies.scenarios import PaperTwoLinkCase
 
     case = PaperTwoLinkCase()
     plant = {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep}
@@ -374,23 +198,13 @@ def _paper_loop_config(ctrl_fmu, plant_fmu, kind: str, reference=None, order="ga
                       order=order, label=f"paper {kind}", controller_name=kind)
 
 
-def paper_host_params(kind: str) -> tuple[dict, dict]:
-    """The paper case's controller and plant start values, as cosimulate_case sets them."""
-    from .core.params import flat_params
-    from .studies.scenarios import PaperTwoLinkCase
-
-    case = PaperTwoLinkCase()
-    return (flat_params(case.controller_params()[kind]),
-            {"q0[1]": case.q0[0], "q0[2]": case.q0[1], "max_substep": case.plant_max_substep})
-
-
 def run_libcosim(ctrl_fmu, plant_fmu, n: int, stop: float, params=None, reference_fmu=None,
                  timeout: float = 300.0) -> dict | None:
     """A controller + plant loop in libcosim through the project's one libcosim driver
     (:func:`pcvg_fmu.fmi.engines.run`: an SSP archive of the loop, run in its own process): the final q and tau,
     the stepping's wall time and the run itself.  ``reference_fmu``: the reference FMU in the loop, on the paper's
     trajectory (else q_ref, dq_ref, ddq_ref keep their start values).  None if libcosim cannot run here."""
-    from .fmi import engines
+    from ..fmi import engines
 
     if engines.unavailable("libcosim"):
         return None
@@ -409,8 +223,8 @@ def run_libcosim(ctrl_fmu, plant_fmu, n: int, stop: float, params=None, referenc
 def _master_empty_per_step_us(ctrl_fmu, plant_fmu, n: int, steps: int = 10000, repeat: int = 5) -> float:
     """Our master (Cosimulation, Gauss-Seidel, the paper's reference, everything recorded, as
     cosimulate_closed_loop) on two empty FMUs: us per step of the stepping loop (best of ``repeat``)."""
-    from .fmi.master import Cosimulation
-    from .references.trajectories import PaperTwoLinkReference
+    from ..fmi.master import Cosimulation
+    from ..references.trajectories import PaperTwoLinkReference
 
     best = math.inf
     for _ in range(repeat):
@@ -446,11 +260,11 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
     A part that cannot run here (no libcosimpy, no native Elfin3 plant, no C host source) is reported and
     its figures are None.
     """
-    from .core.controllers.registry import get_kind
-    from .fmi.build import ensure_fmus
-    from .fmi.ccompiler import find_compiler
-    from .fmi.loops import cosimulate_closed_loop, fmu_path, plant_path
-    from .fmi.naming import REFERENCE_MODEL_IDENTIFIER
+    from ..core.controllers.registry import get_kind
+    from ..fmi.build import ensure_fmus
+    from ..fmi.ccompiler import find_compiler
+    from ..fmi.loops import cosimulate_closed_loop, fmu_path, plant_path
+    from ..fmi.naming import REFERENCE_MODEL_IDENTIFIER
 
     res: dict = {"aims": dict(AIMS), "notes": []}
     if find_compiler() is None:
@@ -531,7 +345,7 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
                     if best is None or wall < best[0]:
                         best = (wall, timer.seconds)
                 row["native_master_s"], row["native_master_stepping_s"] = best
-                cparams, pparams = paper_host_params(kind)
+                cparams, pparams = paper_start_values(kind)
                 if host is not None:
                     cfg = host_config(tmp / f"loop_{kind}.cfg", extracted(fmu_path(fmu_dir, kind, 2, native=True)), 2,
                                       plant=extracted(native_plant), controller_params=cparams,
@@ -555,8 +369,8 @@ def bench_native(report=print, fmu_dir=None, kinds=("ppc_vgfeso", "adrc", "pid")
         # 4. Elfin3 Case 3 with native FMUs
         res["elfin_case3"] = None
         try:
-            from .studies.elfin.cases import elfin_case
-            from .studies.elfin.study import cosimulate_elfin_case
+            from ..studies.elfin.cases import elfin_case
+            from ..studies.elfin.study import cosimulate_elfin_case
 
             ensure_fmus(fmu_dir, kinds=kinds, joints=(6,), plants=("elfin3",), native=True)
             case = elfin_case(3)
@@ -669,7 +483,7 @@ def _print(report, res, kinds, get_kind) -> None:
 def main(argv=None) -> int:
     import argparse
 
-    p = argparse.ArgumentParser(prog="python -m pcvg_fmu.bench_native", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m pcvg_fmu.benchmarks.native", description=__doc__.splitlines()[0])
     p.add_argument("--fmu-dir", default=None, help="FMU folder (built there if missing); default: a temporary one")
     p.add_argument("--json", default=None, help="also write the figures to this JSON file")
     args = p.parse_args(argv)

@@ -1,6 +1,6 @@
 """`pcvg bench`: controller step cost and closed-loop wall times (prints figures; asserts nothing).
 
-``main(cycles=N)`` (``python -m pcvg_fmu.bench --cycles N``) runs only the
+``main(cycles=N)`` (``python -m pcvg_fmu.benchmarks.loops --cycles N``) runs only the
 resource benchmark :func:`bench_cycles`: N instantiate / short run / close
 cycles of a controller + plant FMU pair in this process, with its RSS and the
 extracted FMU folders in the temporary folder.
@@ -12,14 +12,14 @@ import os
 import time
 import timeit
 
-from .core.controllers import KIND_ORDER
+from ..core.controllers import KIND_ORDER
 
 __all__ = ["bench_controller_steps", "bench_paper_case", "bench_cycles", "rss_mb", "main"]
 
 
 def _six_joint_params():
-    from .core.friction import FrictionModel
-    from .core.params import PAPER_TRUE_FRICTION, PPCParams, ADRCParams, PIDParams
+    from ..core.friction import FrictionModel
+    from ..core.params import PAPER_TRUE_FRICTION, PPCParams, ADRCParams, PIDParams
 
     n = 6
     fr = FrictionModel.repeat(PAPER_TRUE_FRICTION, n).scaled(0.8)
@@ -32,8 +32,8 @@ def _six_joint_params():
 
 def bench_controller_steps(repeat: int = 5, number: int = 2000) -> list[tuple[str, int, float]]:
     """Microseconds per controller step for 2 and 6 joints (best of ``repeat``)."""
-    from .core.controllers import make_controller
-    from .core.params import paper_adrc_params, paper_pid_params, paper_ppc_params
+    from ..core.controllers import make_controller
+    from ..core.params import paper_adrc_params, paper_pid_params, paper_ppc_params
 
     rows = []
     for n, params in ((2, {"ppc_vgfeso": paper_ppc_params(), "adrc": paper_adrc_params(),
@@ -55,8 +55,8 @@ def bench_controller_steps(repeat: int = 5, number: int = 2000) -> list[tuple[st
 
 def bench_paper_case() -> list[tuple[str, float, float]]:
     """Wall seconds of the 10 s paper case per controller, and of the plant alone."""
-    from .studies.paper_2link import run_paper_2link
-    from .studies.scenarios import PaperTwoLinkCase
+    from ..studies.paper_2link import run_paper_2link
+    from ..studies.scenarios import PaperTwoLinkCase
 
     case = PaperTwoLinkCase()
     rows = []
@@ -76,9 +76,9 @@ def bench_fmu_loop(fmu_dir="dist/fmus", duration: float = 10.0) -> list[dict]:
     """The paper case through FMUs per controller: wall time and its split per FMI call."""
     from collections import defaultdict
 
-    from .fmi import master as cosim
-    from .fmi.loops import cosimulate_case, ensure_fmus
-    from .studies.scenarios import PaperTwoLinkCase
+    from ..fmi import master as cosim
+    from ..fmi.loops import cosimulate_case, ensure_fmus
+    from ..studies.scenarios import PaperTwoLinkCase
 
     ensure_fmus(fmu_dir, joints=(2,))
     case = PaperTwoLinkCase(duration=duration)
@@ -113,8 +113,8 @@ def bench_fmu_loop(fmu_dir="dist/fmus", duration: float = 10.0) -> list[dict]:
 
 def bench_elfin_fmu(fmu_dir="dist/fmus", case_number: int = 3) -> list[tuple[str, float, float]]:
     """Six-joint closed loop through FMUs (Elfin3 plant FMU): wall seconds per simulated second per controller."""
-    from .studies.elfin.cases import CONTROLLER_ORDER, elfin_case
-    from .studies.elfin.study import cosimulate_elfin_case
+    from ..studies.elfin.cases import CONTROLLER_ORDER, elfin_case
+    from ..studies.elfin.study import cosimulate_elfin_case
 
     case = elfin_case(case_number)
     rows = []
@@ -141,7 +141,7 @@ def rss_mb() -> float:
 
 def _temp_folders() -> int:
     """Extracted FMU folders (``pcvg_*``) in the master's extraction folder, this process's or not."""
-    from .fmi.master import extraction_root
+    from ..fmi.master import extraction_root
 
     return sum(os.path.isdir(p) for p in glob.glob(os.path.join(extraction_root(), "pcvg_*")))
 
@@ -156,9 +156,9 @@ def bench_cycles(fmu_dir="dist/fmus", n: int = 1000, warmup: int = 20, block: in
     the extraction folder, the temporary folder by default: these count other processes' too), ``held_after`` (this process's extracted folders
     still on disk: those kept until exit because modules were imported from them), ``cycles``.
     """
-    from .fmi import master as cosim
-    from .fmi.build import ensure_fmus
-    from .fmi.naming import fmu_file
+    from ..fmi import master as cosim
+    from ..fmi.build import ensure_fmus
+    from ..fmi.naming import fmu_file
 
     if n < 1 or warmup < 0 or block < 1:
         raise ValueError(f"n = {n}, warmup = {warmup}, block = {block}: need n >= 1, warmup >= 0, block >= 1")
@@ -245,7 +245,7 @@ def main(fmu: bool = False, fmu_dir="dist/fmus", cycles: int | None = None) -> N
 def _parse(argv=None):
     import argparse
 
-    parser = argparse.ArgumentParser(prog="python -m pcvg_fmu.bench", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m pcvg_fmu.benchmarks.loops", description=__doc__.splitlines()[0])
     parser.add_argument("--fmu", action="store_true", help="also the closed loop through FMUs")
     parser.add_argument("--fmu-dir", default="dist/fmus", help="folder of the FMUs (built if missing)")
     parser.add_argument("--cycles", type=int, nargs="?", const=1000, default=None, metavar="N",

@@ -1,7 +1,7 @@
 """Benchmark of ``pcvg sweep``: the same sweep on 1 and on 2 (or more) workers; wall time, runs per second and
 the speed-up (it prints figures; nothing is asserted).
 
-``python -m pcvg_fmu.sweep.bench [--runs 300] [--duration 10] [--workers 1 2] [--fmu-dir dist/fmus]``
+``python -m pcvg_fmu.benchmarks.sweep [--runs 300] [--duration 10] [--workers 1 2] [--fmu-dir dist/fmus]``
 
 The sweep: the three controllers on the two-link arm over payload x fric_scale x b0_scale (a Latin
 hypercube), native FMUs when a compiler is there.  Each worker count runs into a fresh folder; the tables
@@ -23,8 +23,8 @@ AXES = ("payload=0:8", "fric_scale=0.5:2", "b0_scale=0.7:1.4")
 
 
 def bench_sweep(runs: int = 300, duration: float = 10.0, workers=(1, 2), fmu_dir="dist/fmus") -> list[dict]:
-    from .design import parse_axes
-    from .runner import TABLE, plan_sweep, run_sweep
+    from ..sweep.design import parse_axes
+    from ..sweep.runner import TABLE, plan_sweep, run_sweep
 
     controllers = ("ppc_vgfeso", "adrc", "pid")
     samples = max(1, math.ceil(runs / len(controllers)))
@@ -51,7 +51,7 @@ def bench_sweep(runs: int = 300, duration: float = 10.0, workers=(1, 2), fmu_dir
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(prog="python -m pcvg_fmu.sweep.bench", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m pcvg_fmu.benchmarks.sweep", description=__doc__.split("\n\n")[0])
     p.add_argument("--runs", type=int, default=300, help="runs of the sweep (default 300)")
     p.add_argument("--duration", type=float, default=10.0, help="seconds of each run (default 10)")
     p.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="worker counts (default 1 2)")
