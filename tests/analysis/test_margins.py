@@ -9,8 +9,6 @@
   documentation when the margin is below one step, and not with ``loop_delay = 1``.
 """
 import math
-import subprocess
-import sys
 import zipfile
 from dataclasses import replace
 from pathlib import Path
@@ -94,8 +92,9 @@ def test_predicted_delay_margins_against_simulation():
 
 
 def _pcvg(*argv):
-    return subprocess.run([sys.executable, "-m", "pcvg_fmu.cli", *argv], capture_output=True, text=True,
-                          timeout=300)
+    from tests._cli import run_cli
+
+    return run_cli(argv, timeout=300)
 
 
 def test_the_command_warns_for_a_parallel_master_and_not_with_loop_delay_one():

@@ -1,21 +1,19 @@
 """Issue 13, section 4: corrupt or missing inputs give one line naming the file, and exit code 2.
 
 Exit 1 stays for a simulation that failed (an FMU error).  Each test runs the
-real command line in a subprocess, so a traceback or a crash would show.
+real command line in a process of its own (tests/_cli.py), so a traceback or a crash would show.
 """
 import json
-import subprocess
-import sys
 import zipfile
 
 import pytest
 
 from pcvg_fmu.io import InputError, check_fmu_file
+from tests._cli import run_cli
 
 
 def _pcvg(*args, cwd, timeout=300):
-    return subprocess.run([sys.executable, "-m", "pcvg_fmu.cli", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=timeout)
+    return run_cli(args, cwd=cwd, timeout=timeout)
 
 
 def _one_line_error(r, *needles):

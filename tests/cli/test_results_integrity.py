@@ -21,11 +21,11 @@ import pytest
 
 from pcvg_fmu.cli import main
 from pcvg_fmu.io import MANIFEST, atomic_path, verify_result_folder
+from tests._cli import run_cli
 
 
 def _pcvg(*args, cwd, timeout=300):
-    return subprocess.run([sys.executable, "-m", "pcvg_fmu.cli", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=timeout)
+    return run_cli(args, cwd=cwd, timeout=timeout)
 
 
 @pytest.fixture(scope="module")

@@ -4,12 +4,12 @@ The road (slow): ``pcvg plant --urdf ur5_robot.urdf``, ``pcvg tune --plant Ur5_f
 --start-values tuned.json``; then the built controller FMU on the UR5 plant FMU, absolute angles fed straight
 from the plant, on a cosine reference: every joint within 0.01 rad after 1 s."""
 import csv
-import subprocess
-import sys
 import sysconfig
 from pathlib import Path
 
 import pytest
+
+from tests._cli import run_cli
 
 ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots"
 UR5 = ROBOTS / "ur_description/urdf/ur5_robot.urdf"
@@ -17,8 +17,7 @@ REFERENCE = "0.2*(1-cos(pi*t))"        # a cosine that starts where the plant FM
 
 
 def _pcvg(*args, cwd, timeout=900):
-    return subprocess.run([sys.executable, "-m", "pcvg_fmu.cli", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=timeout)
+    return run_cli(args, cwd=cwd, timeout=timeout)
 
 
 def _refused(r, *needles):

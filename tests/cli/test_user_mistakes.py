@@ -1,21 +1,20 @@
 """Issue 19: the mistakes a new user makes end in one line and exit 2 before the run, or in a run that says
 what it means -- never in exit 0 with a wrong result, or a traceback.
 
-Each test runs the real command line in a subprocess (a traceback or a crash would show), on the FMUs of the
+Each test runs the real command line in a process of its own (tests/_cli.py: a traceback or a crash would show), on the FMUs of the
 session fixture ``fmu_dir``.
 """
 import json
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from tests._cli import run_cli
+
 
 def _pcvg(*args, cwd, env=None, timeout=300):
-    return subprocess.run([sys.executable, "-m", "pcvg_fmu.cli", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=timeout, env={**os.environ, **(env or {})})
+    return run_cli(args, cwd=cwd, timeout=timeout, env={**os.environ, **(env or {})})
 
 
 def _refused(r, *needles):

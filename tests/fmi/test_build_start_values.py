@@ -1,15 +1,14 @@
 """``pcvg build --start-values tuned.json`` bakes a tuning into new FMUs; the file's report is not a value."""
 import json
-import subprocess
-import sys
 
 from fmpy import read_model_description
 
 from pcvg_fmu.fmi.loops import load_start_values
+from tests._cli import run_cli
 
 
 def _pcvg(*args):
-    return subprocess.run([sys.executable, "-m", "pcvg_fmu.cli", *args], capture_output=True, text=True)
+    return run_cli(args)
 
 
 def test_build_bakes_the_tuned_values_into_the_fmus_of_that_controller(tmp_path):

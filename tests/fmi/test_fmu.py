@@ -228,7 +228,9 @@ def test_non_finite_input_is_refused_without_nan_output(fmu_dir, bad):
 
 
 def _pcvg(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "pcvg_fmu.cli", *args], capture_output=True, text=True, cwd=cwd)
+    from tests._cli import run_cli
+
+    return run_cli(args, cwd=cwd)
 
 
 def test_cli_simulate_writes_a_result(fmu_dir, tmp_path):

@@ -12,8 +12,6 @@ the integrator), one restores, one has a saturating drive.  Before the fix the f
 M_11 = 0.32 kg m^2 (b0 = 3.125) with exit 0.
 """
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -32,8 +30,9 @@ def plants(tmp_path_factory):
 
 
 def _cli(plant, out):
-    return subprocess.run([sys.executable, "-m", "pcvg_fmu.cli", "identify-inertia", "--plant", str(plant),
-                           "--out", str(out)], capture_output=True, text=True)
+    from tests._cli import run_cli
+
+    return run_cli(["identify-inertia", "--plant", str(plant), "--out", str(out)])
 
 
 # ------------------------------------------------------------------------------ the numbers

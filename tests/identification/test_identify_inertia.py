@@ -4,8 +4,6 @@ The plant is treated as a black box; the truth to compare with comes from plant_
 The issue asks for the diagonal within 5 %; on our plants it comes within 1 %.
 """
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -67,14 +65,15 @@ def test_elfin3_diagonal_within_one_percent_rotor_inertia_included(fmu_dir, pose
 
 def test_cli_writes_b0_as_start_values_and_refuses_a_bad_pose(fmu_dir, tmp_path):
     out = tmp_path / "inertia.json"
-    cmd = [sys.executable, "-m", "pcvg_fmu.cli", "identify-inertia", "--plant", str(fmu_dir / "TwoLinkArm.fmu"),
-           "--out", str(out)]
-    r = subprocess.run(cmd + ["--pose", "0.5,0.5"], capture_output=True, text=True)
+    from tests._cli import run_cli
+
+    cmd = ["identify-inertia", "--plant", str(fmu_dir / "TwoLinkArm.fmu"), "--out", str(out)]
+    r = run_cli(cmd + ["--pose", "0.5,0.5"])
     assert r.returncode == 0, r.stderr
     data = json.loads(out.read_text())
     truth = _true_two_link(data["pose"])
     assert data["controller"]["b0[1]"] == pytest.approx(1 / truth[0, 0], rel=0.01)
-    bad = subprocess.run(cmd + ["--pose", "0.5,0.5,0.5"], capture_output=True, text=True)
+    bad = run_cli(cmd + ["--pose", "0.5,0.5,0.5"])
     assert bad.returncode == 2 and "has 2 joints" in bad.stderr and "--pose has 3 (3 angles)" in bad.stderr
-    bad = subprocess.run(cmd + ["--pulse", "-3"], capture_output=True, text=True)
+    bad = run_cli(cmd + ["--pulse", "-3"])
     assert bad.returncode == 2 and "--pulse" in bad.stderr

@@ -93,13 +93,11 @@ def test_case3_under_the_real_drive(fmu_dir):
 
 
 def test_the_drive_option_is_refused_where_there_is_no_preset(tmp_path):
-    import subprocess
-    import sys
+    from tests._cli import run_cli
 
     for args in (["reproduce", "paper-2link"], ["reproduce", "saturation"],
                  ["reproduce", "elfin-cartesian", "--engine", "python"]):
-        r = subprocess.run([sys.executable, "-m", "pcvg_fmu.cli", *args, "--drive", "real", "--out",
-                            str(tmp_path / "x")], capture_output=True, text=True)
+        r = run_cli([*args, "--drive", "real", "--out", str(tmp_path / "x")])
         assert r.returncode == 2 and "--drive real" in r.stderr, (args, r.stderr)
         assert "Traceback" not in r.stderr
 
