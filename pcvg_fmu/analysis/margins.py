@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -207,9 +208,12 @@ def _joint_blocks(A, B, C, D, n, j):
 
 
 # ------------------------------------------------------------------------------------------ the loop
+@lru_cache(maxsize=1 << 15)
 def _plant_segments(kb: float, slope: float, h: float, phi: float):
     """Phi, Gamma_late (the older torque, over the first phi h), Gamma_now (the rest): exact ZOH integration of
-    q'' = kb (u - slope q') over one sample."""
+    q'' = kb (u - slope q') over one sample.  Cached (read-only arrays): the delay and gain scans of the
+    linearisations at several TD gains, and of several joints with the same nominal joint, ask for the same
+    segments."""
     from scipy.linalg import expm
 
     a = np.array([[0.0, 1.0], [0.0, -kb * slope]])
@@ -223,7 +227,10 @@ def _plant_segments(kb: float, slope: float, h: float, phi: float):
 
     phi_a, g_a = seg(phi * h)
     phi_b, g_b = seg((1.0 - phi) * h)
-    return phi_b @ phi_a, phi_b @ g_a, g_b
+    out = phi_b @ phi_a, phi_b @ g_a, g_b
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 def closed_loop(blocks, h: float, delay_s: float, kb: float, slope: float) -> np.ndarray:
