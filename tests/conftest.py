@@ -16,10 +16,37 @@ def fmu_dir(tmp_path_factory):
 
     prebuilt = os.environ.get("PCVG_TEST_FMU_DIR")
     if prebuilt:
+        _SESSION_FMUS.append(Path(prebuilt))
         return Path(prebuilt)
     out = tmp_path_factory.mktemp("fmus")
     build_all(out, joints=(2, 6))
+    _SESSION_FMUS.append(out)
     return out
+
+
+#: The folder of the session's FMUs, once the fmu_dir fixture has made it.
+_SESSION_FMUS: list = []
+
+
+@pytest.fixture(scope="session")
+def build_fmu():
+    """``build_fmu(spec, out)``: what ``spec.build(out)`` gives, for the modules that build their own set --
+    a copy of the session's FMU (fmu_dir, if it was made already) when that one is current for ``spec`` (built
+    from the same digest: sources, start values, kind, joints, FMI version), else ``spec.build(out)``."""
+    import shutil
+    from pathlib import Path
+
+    from pcvg_fmu.fmi.build import _is_current
+
+    def build(spec, out):
+        out = Path(out)
+        for folder in _SESSION_FMUS:
+            if _is_current(spec, folder):
+                out.mkdir(parents=True, exist_ok=True)
+                return Path(shutil.copy2(folder / f"{spec.model_identifier}.fmu", out))
+        return spec.build(out)
+
+    return build
 
 
 @pytest.fixture(scope="session")

@@ -54,22 +54,23 @@ def _bitwise(a, b) -> bool:
 
 
 @pytest.fixture(scope="module")
-def env(tmp_path_factory):
-    """The FMUs this module needs (built here, not the whole session set), the C host, extracted binaries."""
+def env(tmp_path_factory, build_fmu):
+    """The FMUs this module needs (built here, not the whole session set: those of the session's that are the
+    same, copied), the C host, extracted binaries."""
     from pcvg_fmu.fmi.build import ControllerSpec, NativePlantSpec, PlantSpec
     from pcvg_fmu.fmi.native_build import NativeControllerSpec
 
     root = tmp_path_factory.mktemp("native_hosts")
     fmus = root / "fmus"
     for kind in KINDS:
-        NativeControllerSpec(kind, 2, 2).build(fmus)
-        NativeControllerSpec(kind, 2, 3).build(fmus)
-        ControllerSpec(kind, 2).build(fmus)
-    NativeControllerSpec("ppc_vgfeso", 6, 2).build(fmus)
-    PlantSpec("two_link").build(fmus)
+        build_fmu(NativeControllerSpec(kind, 2, 2), fmus)
+        build_fmu(NativeControllerSpec(kind, 2, 3), fmus)
+        build_fmu(ControllerSpec(kind, 2), fmus)
+    build_fmu(NativeControllerSpec("ppc_vgfeso", 6, 2), fmus)
+    build_fmu(PlantSpec("two_link"), fmus)
     plant, why = None, None
     try:
-        plant = NativePlantSpec("two_link").build(fmus)
+        plant = build_fmu(NativePlantSpec("two_link"), fmus)
     except Exception as exc:                 # the native plant is another engineer's work in progress
         why = f"the native two-link plant does not build: {type(exc).__name__}: {exc}"
     host = compile_host(root)
