@@ -92,7 +92,7 @@ def test_predicted_delay_margins_against_simulation():
 
 
 def _pcvg(*argv):
-    from tests._cli import run_cli
+    from tests.cli._run import run_cli
 
     return run_cli(argv, timeout=300)
 

@@ -1,7 +1,7 @@
 """Issue 13, section 4: corrupt or missing inputs give one line naming the file, and exit code 2.
 
 Exit 1 stays for a simulation that failed (an FMU error).  Each test runs the
-real command line in a process of its own (tests/_cli.py), so a traceback or a crash would show.
+real command line in a process of its own (tests/cli/_run.py), so a traceback or a crash would show.
 """
 import json
 import zipfile
@@ -9,7 +9,7 @@ import zipfile
 import pytest
 
 from pcvg_fmu.io import InputError, check_fmu_file
-from tests._cli import run_cli
+from tests.cli._run import run_cli
 
 
 def _pcvg(*args, cwd, timeout=300):

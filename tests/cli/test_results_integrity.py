@@ -21,7 +21,7 @@ import pytest
 
 from pcvg_fmu.cli import main
 from pcvg_fmu.io import MANIFEST, atomic_path, verify_result_folder
-from tests._cli import run_cli
+from tests.cli._run import run_cli
 
 
 def _pcvg(*args, cwd, timeout=300):

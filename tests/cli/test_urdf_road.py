@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tests._cli import run_cli
+from tests.cli._run import run_cli
 
 ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots"
 UR5 = ROBOTS / "ur_description/urdf/ur5_robot.urdf"

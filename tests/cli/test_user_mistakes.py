@@ -1,8 +1,8 @@
 """Issue 19: the mistakes a new user makes end in one line and exit 2 before the run, or in a run that says
 what it means -- never in exit 0 with a wrong result, or a traceback.
 
-Each test runs the real command line in a process of its own (tests/_cli.py: a traceback or a crash would show), on the FMUs of the
-session fixture ``fmu_dir``.
+Each test runs the real command line in a process of its own (tests/cli/_run.py: a traceback or a crash would
+show), on the FMUs of the session fixture ``fmu_dir``.
 """
 import json
 import os
@@ -10,7 +10,7 @@ import os
 import numpy as np
 import pytest
 
-from tests._cli import run_cli
+from tests.cli._run import run_cli
 
 
 def _pcvg(*args, cwd, env=None, timeout=300):

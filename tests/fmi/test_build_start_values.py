@@ -4,7 +4,7 @@ import json
 from fmpy import read_model_description
 
 from pcvg_fmu.fmi.loops import load_start_values
-from tests._cli import run_cli
+from tests.cli._run import run_cli
 
 
 def _pcvg(*args):

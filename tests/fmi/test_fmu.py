@@ -228,7 +228,7 @@ def test_non_finite_input_is_refused_without_nan_output(fmu_dir, bad):
 
 
 def _pcvg(*args, cwd):
-    from tests._cli import run_cli
+    from tests.cli._run import run_cli
 
     return run_cli(args, cwd=cwd)
 

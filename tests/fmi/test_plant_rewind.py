@@ -30,7 +30,7 @@ def plants(tmp_path_factory):
 
 
 def _cli(plant, out):
-    from tests._cli import run_cli
+    from tests.cli._run import run_cli
 
     return run_cli(["identify-inertia", "--plant", str(plant), "--out", str(out)])
 

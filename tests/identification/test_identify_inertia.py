@@ -65,7 +65,7 @@ def test_elfin3_diagonal_within_one_percent_rotor_inertia_included(fmu_dir, pose
 
 def test_cli_writes_b0_as_start_values_and_refuses_a_bad_pose(fmu_dir, tmp_path):
     out = tmp_path / "inertia.json"
-    from tests._cli import run_cli
+    from tests.cli._run import run_cli
 
     cmd = ["identify-inertia", "--plant", str(fmu_dir / "TwoLinkArm.fmu"), "--out", str(out)]
     r = run_cli(cmd + ["--pose", "0.5,0.5"])

@@ -93,7 +93,7 @@ def test_case3_under_the_real_drive(fmu_dir):
 
 
 def test_the_drive_option_is_refused_where_there_is_no_preset(tmp_path):
-    from tests._cli import run_cli
+    from tests.cli._run import run_cli
 
     for args in (["reproduce", "paper-2link"], ["reproduce", "saturation"],
                  ["reproduce", "elfin-cartesian", "--engine", "python"]):
