@@ -1,5 +1,17 @@
 """Session fixtures shared by the test modules: the FMUs built once, the pure-Python paper study run once."""
+import os
+import sys
+
 import pytest
+
+# One OpenBLAS thread in the test process and in every process it starts (command lines, worker pools, the
+# Python inside pythonfmu FMUs): the tests' matrices are tiny (3 x 3 to 20 x 20), and OpenBLAS's idle worker
+# threads spin for a core; on a machine whose cores are busy a tiny eig or expm then takes 10 to 40 times as
+# long (tests/analysis/test_margins.py: 0.16 s alone, 1-12 s in the suite on a loaded two-core machine).  The
+# results are the same: below OpenBLAS's threading thresholds every call runs on one thread anyway.  It must
+# be set before numpy is first imported; a value already in the environment is kept.
+if "numpy" not in sys.modules:
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 @pytest.fixture(scope="session")
