@@ -31,9 +31,46 @@ def fmu_dir(tmp_path_factory):
         _SESSION_FMUS.append(Path(prebuilt))
         return Path(prebuilt)
     out = tmp_path_factory.mktemp("fmus")
-    build_all(out, joints=(2, 6))
+    _build_all_on_two_processes(build_all, out, joints=(2, 6))
     _SESSION_FMUS.append(out)
     return out
+
+
+#: What the second process runs: ``build_all`` of the kinds it is given, without the plants and the reference.
+_BUILD_CHILD = """import sys
+from pathlib import Path
+from pcvg_fmu.fmi.build import build_all
+build_all(Path(sys.argv[1]), joints=tuple(int(n) for n in sys.argv[2].split(",")), kinds=tuple(sys.argv[3].split(",")),
+          plants=False)
+"""
+
+
+def _build_all_on_two_processes(build_all, out, joints):
+    """``build_all(out, joints=joints)``: the first half of the controller kinds built by a second interpreter
+    while this one builds the other half, the plants and the reference.  The same FMUs (``build_all`` of some
+    kinds builds those kinds' FMUs, and the plants and the reference only with ``plants=True``), in 9 s instead
+    of 15 s on two idle cores, for the same CPU time (the compiler runs dominate)."""
+    import subprocess
+    from pathlib import Path
+
+    import pcvg_fmu
+    from pcvg_fmu.core.controllers.registry import BUILD_ORDER
+
+    half = len(BUILD_ORDER) // 2
+    theirs, ours = BUILD_ORDER[:half], BUILD_ORDER[half:]
+    env = dict(os.environ)
+    root = str(Path(pcvg_fmu.__file__).resolve().parent.parent)        # the pcvg_fmu this session imported
+    env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
+    log = out.parent / f"{out.name}-build.log"
+    with open(log, "w") as err:
+        child = subprocess.Popen([sys.executable, "-c", _BUILD_CHILD, str(out), ",".join(map(str, joints)),
+                                  ",".join(theirs)], env=env, stdin=subprocess.DEVNULL, stdout=err, stderr=err)
+        try:
+            build_all(out, joints=joints, kinds=ours)
+        finally:
+            code = child.wait()
+    if code != 0:
+        raise RuntimeError(f"building the FMUs of {', '.join(theirs)} failed (exit {code}):\n{log.read_text()}")
 
 
 #: The folder of the session's FMUs, once the fmu_dir fixture has made it.
