@@ -18,10 +18,11 @@ from pcvg_fmu.fmi import rebuild
 TWO_JOINT = [f"{m}2_fmi{v}" for m in ("PcvgPpcVgfeso", "PcvgPpcVgfesoAs", "PcvgAdrc", "PcvgPid") for v in (2, 3)]
 PLANTS = [f"{p}_fmi{v}" for p in ("TwoLinkArm", "Elfin3Arm") for v in (2, 3)]
 SIX_JOINT = [f"{m}6_fmi{v}" for m in ("PcvgPpcVgfeso", "PcvgPpcVgfesoAs", "PcvgAdrc", "PcvgPid") for v in (2, 3)]
-#: The default suite rebuilds one FMU per glue (FMI 2, FMI 3) of each source set: the controllers' shared sources
-#: (two laws) and both plant models; the other two-joint FMUs differ only in their pcvg_config.h or plant model and
-#: are rebuilt in the slow suite, as the six-joint ones are.
-REPRESENTATIVE = ("PcvgPpcVgfeso2_fmi3", "PcvgAdrc2_fmi2", "TwoLinkArm_fmi3", "Elfin3Arm_fmi2")
+#: The default suite rebuilds one FMU of each controller law and each plant model from its sources, the FMI 2
+#: and FMI 3 glues taken in turn; the other two-joint FMUs (the same sources under the other glue) are rebuilt
+#: in the slow suite, as the six-joint ones are.
+REPRESENTATIVE = ("PcvgPpcVgfeso2_fmi3", "PcvgPpcVgfesoAs2_fmi2", "PcvgAdrc2_fmi3", "PcvgPid2_fmi2",
+                  "TwoLinkArm_fmi3", "Elfin3Arm_fmi2")
 FAST = [name if name in REPRESENTATIVE else pytest.param(name, marks=pytest.mark.slow, id=name)
         for name in TWO_JOINT + PLANTS]
 
