@@ -1,5 +1,17 @@
 """Session fixtures shared by the test modules: the FMUs built once, the pure-Python paper study run once."""
+import os
+import sys
+
 import pytest
+
+# One OpenBLAS thread in the test process and in every process it starts (command lines, worker pools, the
+# Python inside pythonfmu FMUs): the tests' matrices are tiny (3 x 3 to 20 x 20), and OpenBLAS's idle worker
+# threads spin for a core; on a machine whose cores are busy a tiny eig or expm then takes 10 to 40 times as
+# long (tests/analysis/test_margins.py: 0.16 s alone, 1-12 s in the suite on a loaded two-core machine).  The
+# results are the same: below OpenBLAS's threading thresholds every call runs on one thread anyway.  It must
+# be set before numpy is first imported; a value already in the environment is kept.
+if "numpy" not in sys.modules:
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 @pytest.fixture(scope="session")
@@ -16,10 +28,74 @@ def fmu_dir(tmp_path_factory):
 
     prebuilt = os.environ.get("PCVG_TEST_FMU_DIR")
     if prebuilt:
+        _SESSION_FMUS.append(Path(prebuilt))
         return Path(prebuilt)
     out = tmp_path_factory.mktemp("fmus")
-    build_all(out, joints=(2, 6))
+    _build_all_on_two_processes(build_all, out, joints=(2, 6))
+    _SESSION_FMUS.append(out)
     return out
+
+
+#: What the second process runs: ``build_all`` of the kinds it is given, without the plants and the reference.
+_BUILD_CHILD = """import sys
+from pathlib import Path
+from pcvg_fmu.fmi.build import build_all
+build_all(Path(sys.argv[1]), joints=tuple(int(n) for n in sys.argv[2].split(",")), kinds=tuple(sys.argv[3].split(",")),
+          plants=False)
+"""
+
+
+def _build_all_on_two_processes(build_all, out, joints):
+    """``build_all(out, joints=joints)``: the first half of the controller kinds built by a second interpreter
+    while this one builds the other half, the plants and the reference.  The same FMUs (``build_all`` of some
+    kinds builds those kinds' FMUs, and the plants and the reference only with ``plants=True``), in 9 s instead
+    of 15 s on two idle cores, for the same CPU time (the compiler runs dominate)."""
+    import subprocess
+    from pathlib import Path
+
+    import pcvg_fmu
+    from pcvg_fmu.core.controllers.registry import BUILD_ORDER
+
+    half = len(BUILD_ORDER) // 2
+    theirs, ours = BUILD_ORDER[:half], BUILD_ORDER[half:]
+    env = dict(os.environ)
+    root = str(Path(pcvg_fmu.__file__).resolve().parent.parent)        # the pcvg_fmu this session imported
+    env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
+    log = out.parent / f"{out.name}-build.log"
+    with open(log, "w") as err:
+        child = subprocess.Popen([sys.executable, "-c", _BUILD_CHILD, str(out), ",".join(map(str, joints)),
+                                  ",".join(theirs)], env=env, stdin=subprocess.DEVNULL, stdout=err, stderr=err)
+        try:
+            build_all(out, joints=joints, kinds=ours)
+        finally:
+            code = child.wait()
+    if code != 0:
+        raise RuntimeError(f"building the FMUs of {', '.join(theirs)} failed (exit {code}):\n{log.read_text()}")
+
+
+#: The folder of the session's FMUs, once the fmu_dir fixture has made it.
+_SESSION_FMUS: list = []
+
+
+@pytest.fixture(scope="session")
+def build_fmu():
+    """``build_fmu(spec, out)``: what ``spec.build(out)`` gives, for the modules that build their own set --
+    a copy of the session's FMU (fmu_dir, if it was made already) when that one is current for ``spec`` (built
+    from the same digest: sources, start values, kind, joints, FMI version), else ``spec.build(out)``."""
+    import shutil
+    from pathlib import Path
+
+    from pcvg_fmu.fmi.build import _is_current
+
+    def build(spec, out):
+        out = Path(out)
+        for folder in _SESSION_FMUS:
+            if _is_current(spec, folder):
+                out.mkdir(parents=True, exist_ok=True)
+                return Path(shutil.copy2(folder / f"{spec.model_identifier}.fmu", out))
+        return spec.build(out)
+
+    return build
 
 
 @pytest.fixture(scope="session")
