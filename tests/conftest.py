@@ -1,6 +1,8 @@
 """Session fixtures shared by the test modules: the FMUs built once, the pure-Python paper study run once."""
 import os
+import shutil
 import sys
+from contextlib import contextmanager
 
 import pytest
 
@@ -30,10 +32,33 @@ def fmu_dir(tmp_path_factory):
     if prebuilt:
         _SESSION_FMUS.append(Path(prebuilt))
         return Path(prebuilt)
-    out = tmp_path_factory.mktemp("fmus")
-    _build_all_on_two_processes(build_all, out, joints=(2, 6))
+    # one build for the run: the workers of a parallel run (pytest-xdist) share the parent of their temporary
+    # folders, and the first to get the lock builds while the others wait for it
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent
+    out = root / "session-fmus"
+    with _exclusive(root / "session-fmus.lock"):
+        if not (out / ".complete").is_file():
+            shutil.rmtree(out, ignore_errors=True)
+            out.mkdir()
+            _build_all_on_two_processes(build_all, out, joints=(2, 6))
+            (out / ".complete").touch()
     _SESSION_FMUS.append(out)
     return out
+
+
+@contextmanager
+def _exclusive(path):
+    """Hold an exclusive lock on the file ``path`` (made if missing) for the block."""
+    import fcntl
+
+    with open(path, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
 
 
 #: What the second process runs: ``build_all`` of the kinds it is given, without the plants and the reference.

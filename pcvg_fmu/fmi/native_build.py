@@ -47,20 +47,19 @@ __all__ = ["NATIVE_DIR", "NATIVE_SOURCES", "LAW_SOURCES", "ALL_REALS_SUFFIX", "a
            "model_description", "NativeControllerSpec", "HOST_NOTE", "STATE_VERSION"]
 
 NATIVE_DIR = Path(__file__).resolve().parent.parent / "native"
-#: The C files of every native controller FMU, and the glue of each FMI version.
 #: What every native controller compiles: the floating-point contract, the law contract, the kernels the laws
-#: share and the model framework (the FMI entry points, GLUE, come on top).
-NATIVE_SOURCES = ("pcvg_fp.h", "pcvg_law.h", "pcvg_kernels.h", "pcvg_kernels.c", "pcvg_model.h", "pcvg_model.c")
+#: share, the model (variables, rules, doStep) and the FMI-version-independent framework under both glue files.
+NATIVE_SOURCES = ("pcvg_fp.h", "pcvg_law.h", "pcvg_kernels.h", "pcvg_kernels.c", "pcvg_model.h", "pcvg_model.c",
+                  "pcvg_framework.h", "pcvg_framework.c")
 _PPC_FAMILY = ("ppc_family.h", "ppc_family.c")
 #: Each law's own files (pcvg_law.h: one law per build); the first header is the one pcvg_config.h includes.
 LAW_SOURCES = {"ppc_vgfeso": ("ppc_vgfeso.h", "ppc_vgfeso.c", *_PPC_FAMILY),
                "ppc_vgfeso_as": ("ppc_vgfeso_as.h", "ppc_vgfeso_as.c", *_PPC_FAMILY),
                "adrc": ("adrc.h", "adrc.c"), "pid": ("pid.h", "pid.c")}
+#: The thin FMI entry points of each version.
 GLUE = {2: "fmi2_glue.c", 3: "fmi3_glue.c"}
-#: The FMI-version-independent framework under both glue files (instance, life cycle, checked access, FMU state).
-FRAMEWORK_SOURCES = ("pcvg_framework.h", "pcvg_framework.c")
 #: Bumped when the layout of the state block changes (serialized states of another version are refused).
-STATE_VERSION = 2
+STATE_VERSION = 3
 
 HOST_NOTE = ("This FMU is native: its binary is C99 compiled for linux64 and needs only libc and libm (no Python). "
              "Its C sources are in sources/ (with buildDescription.xml for FMI 3), so a tool can rebuild it for "
@@ -431,7 +430,7 @@ def all_reals(values) -> list[Value]:
 
 def _digest(extra: str) -> str:
     core = Path(__file__).resolve().parent.parent / "core"
-    files = [NATIVE_DIR / f for f in (*NATIVE_SOURCES, *FRAMEWORK_SOURCES,
+    files = [NATIVE_DIR / f for f in (*NATIVE_SOURCES,
                                       *sorted({f for law in LAW_SOURCES.values() for f in law}), *GLUE.values())]
     files += sorted(core.rglob("*.py")) + [Path(__file__), Path(packaging.__file__)]
     return packaging.source_digest(files, None, extra)
@@ -471,14 +470,14 @@ class NativeControllerSpec:
             values = all_reals(values)
         variables = (fmi2_variables if self.fmi == 2 else fmi3_variables)(values)
         law = LAW_SOURCES[self.kind]
-        sources = (*NATIVE_SOURCES, *FRAMEWORK_SOURCES, *law, "pcvg_config.h", GLUE[self.fmi])
+        sources = (*NATIVE_SOURCES, *law, "pcvg_config.h", GLUE[self.fmi])
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(prefix="pcvg_native_") as tmp:
             tmp = Path(tmp)
             src = tmp / "sources"
             src.mkdir()
-            for name in (*NATIVE_SOURCES, *FRAMEWORK_SOURCES, *law, GLUE[self.fmi]):
+            for name in (*NATIVE_SOURCES, *law, GLUE[self.fmi]):
                 shutil.copyfile(NATIVE_DIR / name, src / name)
             (src / "pcvg_config.h").write_text(
                 config_header(self.kind, self.n_joints, values, variables, ident, token), encoding="utf-8")

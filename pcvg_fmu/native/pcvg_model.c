@@ -82,15 +82,11 @@ int pcvg_set(pcvg_state *s, int index, double value, char *msg)
 {
     char name[64];
     int causality = pcvg_index_causality(index);
-    if (causality == PCVG_INPUT && s->v.phase != PCVG_TERMINATED) {
-        s->v.value[index] = value;          /* the hot path: an input while running, no message to build */
+    if (causality == PCVG_INPUT) {
+        s->v.value[index] = value;          /* the hot path: an input, no message to build */
         return PCVG_OK;
     }
     pcvg_index_name(index, name, sizeof name);
-    if (s->v.phase == PCVG_TERMINATED) {
-        snprintf(msg, PCVG_MSG, "%s: no value can be set after terminate", name);
-        return PCVG_ERROR;
-    }
     if (causality == PCVG_OUTPUT) {
         snprintf(msg, PCVG_MSG, "%s is an output: only inputs and parameters can be set", name);
         return PCVG_ERROR;
@@ -106,7 +102,7 @@ int pcvg_set(pcvg_state *s, int index, double value, char *msg)
 /* The range table (pcvg_fmu.core.params.PARAMETER_RANGES), then the core's rules between parameters. */
 static int check_parameters(const double *par, char *msg)
 {
-    char text[40];
+    char text[40], full[PCVG_MSG - 32];
     int k;
     for (k = 0; k < PCVG_NPAR; k++) {
         double v = par[k];
@@ -117,10 +113,7 @@ static int check_parameters(const double *par, char *msg)
             return PCVG_ERROR;
         }
     }
-    if (pcvg_law_check(par, text, sizeof text) != 0) {
-        /* the law's message may be longer than text: ask again with the whole buffer */
-        char full[PCVG_MSG - 32];
-        pcvg_law_check(par, full, sizeof full);
+    if (pcvg_law_check(par, full, sizeof full) != 0) {
         snprintf(msg, PCVG_MSG, "invalid parameter: %s", full);
         return PCVG_ERROR;
     }
@@ -143,7 +136,6 @@ int pcvg_exit_initialization(pcvg_state *s, char *msg)
         return PCVG_ERROR;
     }
     pcvg_law_init(&s->law, s->v.value);
-    s->v.has_core = 1;
     s->v.failed_init = 0;
     s->v.next_tick = 0;
     s->v.time = s->v.t0;
@@ -178,15 +170,6 @@ int pcvg_do_step(pcvg_state *s, void *scratch, double t, double h, char *msg)
     long long tick0;
     int k, i;
 
-    if (v->phase == PCVG_TERMINATED) {
-        snprintf(msg, PCVG_MSG, "doStep after terminate");
-        return PCVG_ERROR;
-    }
-    if (!v->has_core) {
-        snprintf(msg, PCVG_MSG, "doStep before a successful initialisation%s%.400s%s", v->failed_init ? " (" : "",
-                 v->failed_init ? v->init_error : "", v->failed_init ? ")" : "");
-        return PCVG_ERROR;
-    }
     if (!isfinite(t) || !isfinite(h)) {
         snprintf(msg, PCVG_MSG, "doStep(t = %g, h = %g): time and step must be finite", t, h);
         return PCVG_ERROR;

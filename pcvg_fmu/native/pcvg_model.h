@@ -36,15 +36,14 @@ typedef struct {
     double t0;                    /* start time: ticks are at t0 + k Ts */
     double time;                  /* the FMU's time: where the next doStep must start */
     long long next_tick;          /* index of the next controller sample */
-    int phase;
-    int has_core;                 /* the controller is set up (initialisation succeeded) */
+    int phase;                    /* STEPPING: the law is set up (initialisation succeeded) */
     int failed_init;              /* exitInitializationMode refused the parameters */
     char init_error[PCVG_MSG];    /* why */
 } pcvg_vars;
 
 typedef struct {
     pcvg_vars v;
-    pcvg_law law;                 /* the controller (has_core: set up) */
+    pcvg_law law;                 /* the controller (set up from phase STEPPING on) */
 } pcvg_state;
 
 /* sizeof(pcvg_state). */
@@ -61,7 +60,8 @@ void pcvg_set_start_time(pcvg_state *s, double t0);
  * the initial outputs, and enter STEPPING.  Returns PCVG_OK or PCVG_ERROR with msg naming the parameter. */
 int pcvg_exit_initialization(pcvg_state *s, char *msg);
 
-/* doStep(t, h): the contract, then every tick in [t, t + h).  scratch: pcvg_scratch_bytes() bytes. */
+/* doStep(t, h) in phase STEPPING (the caller's phase mask, pcvg_framework.c, is the one state machine): the
+ * contract, then every tick in [t, t + h).  scratch: pcvg_scratch_bytes() bytes. */
 int pcvg_do_step(pcvg_state *s, void *scratch, double t, double h, char *msg);
 
 /* Flat index of a value: what it is. */
@@ -71,8 +71,8 @@ int pcvg_index_is_boolean(int index);
 /* FMI name of a flat index ("k2[1]", "q[2]", "tau[1]") into buf. */
 void pcvg_index_name(int index, char *buf, size_t len);
 
-/* Read or write one value by flat index; writing checks causality and phase (msg says why not).
- * Booleans are stored as 0.0 / 1.0. */
+/* Read or write one value by flat index; writing (in a phase the caller allows) checks the causality: an output
+ * is refused, a parameter once STEPPING (msg says why).  Booleans are stored as 0.0 / 1.0. */
 double pcvg_get(const pcvg_state *s, int index);
 int pcvg_set(pcvg_state *s, int index, double value, char *msg);
 

@@ -17,6 +17,7 @@ import math
 import shutil
 import tempfile
 
+import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 
@@ -105,7 +106,7 @@ class FmuHost:
     def init(self, params=None, start: float = 0.0):
         """Initialise with ``params`` ({name: value}) set in initialisation mode; raises if it is refused."""
         self.enter_init(start)
-        FmuHost.set(self, params or {})
+        self.set(params or {})
         self.slave.exitInitializationMode()
         return self
 
@@ -121,8 +122,6 @@ class FmuHost:
     def record(self, signal, rows, outputs):
         """For k in ``rows``: set the inputs of row k of ``signal`` (a structured array with a ``time`` column
         and one column per input), step, read ``outputs``; the (len(rows), len(outputs)) array read."""
-        import numpy as np
-
         inputs = [n for n in signal.dtype.names if n != "time"]
         record = np.empty((len(rows), len(outputs)))
         for j, k in enumerate(rows):
@@ -190,11 +189,11 @@ class FmuHost:
         """All values of the per-joint quantity ``base`` (FMI 2: ``base[1]``, ``base[2]``, ...; FMI 3: the
         array), or of a scalar."""
         if self.fmi == 3 or base in self.var:
-            return FmuHost.get(self, base)
+            return self.get(base)
         names = []
         while f"{base}[{len(names) + 1}]" in self.var:
             names.append(f"{base}[{len(names) + 1}]")
-        return FmuHost.get(self, names)
+        return self.get(names)
 
     def set_joint_inputs(self, q, q_ref, dq_ref, ddq_ref) -> None:
         """A controller's four per-joint inputs in one call."""

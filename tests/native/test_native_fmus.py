@@ -37,22 +37,13 @@ def _name(kind, n, fmi=None):
 
 class Fmu(FmuHost):
     """One controller instance (tests/fmi/_host.py), FMI 2 or 3, initialised at t = 0 with ``params`` set in
-    initialisation (``init_status``: what exitInitializationMode returned); per-joint quantities by base name."""
+    initialisation (``init_status``: what exitInitializationMode returned)."""
 
     def __init__(self, path, params=None, token=None):
         super().__init__(path, name="t", token=token)
         self.enter_init()
-        for name, value in (params or {}).items():
-            self.set(name, value)
+        self.set(params or {})
         self.init_status = self.status(self.slave.exitInitializationMode)
-
-    def set(self, name, value):
-        """``name``: "k2[1]" (FMI 2) or an array name with a list (FMI 3), or a scalar."""
-        super().set({name: value})
-
-    get = FmuHost.joint
-    inputs = FmuHost.set_joint_inputs
-    step = FmuHost.try_step
 
     def close(self):
         # as the master: a failed initialisation is freed, not terminated (FMI)
@@ -75,9 +66,9 @@ def _torques(fmu, record, h=1e-3, signals=("tau",)):
     q, q_ref, dq_ref, ddq_ref = record
     out = []
     for k in range(len(q)):
-        fmu.inputs(q[k], q_ref[k], dq_ref[k], ddq_ref[k])
-        assert fmu.step(k * h, h) == OK
-        out.append(sum((fmu.get(s) for s in signals), []))
+        fmu.set_joint_inputs(q[k], q_ref[k], dq_ref[k], ddq_ref[k])
+        assert fmu.try_step(k * h, h) == OK
+        out.append(sum((fmu.joint(s) for s in signals), []))
     return np.array(out)
 
 
@@ -201,11 +192,11 @@ def test_torque_does_not_depend_on_the_communication_step(fmu_dir, fmi, h):
     per = max(1, int(round(1e-3 / h)))
     samples = range(0, len(q), max(1, int(round(h / 1e-3))))
     for k in samples:
-        f.inputs(q[k], q_ref[k], dq_ref[k], ddq_ref[k])
+        f.set_joint_inputs(q[k], q_ref[k], dq_ref[k], ddq_ref[k])
         for _ in range(per if h < 1e-3 else 1):
-            assert f.step(t, h) == OK
+            assert f.try_step(t, h) == OK
             t += h
-        got.append(f.get("tau"))
+        got.append(f.joint("tau"))
     f.close()
     if h >= 1e-3:       # a 2 ms step runs two samples on the same inputs: compare with that record
         every = int(round(h / 1e-3))
@@ -228,9 +219,9 @@ def test_fmu_state_and_serialized_state_roll_back_everything(fmu_dir, fmi):
     def rest():
         out = []
         for k in range(300, 600):
-            f.inputs(q[k], q_ref[k], dq_ref[k], ddq_ref[k])
-            assert f.step(k * 1e-3, 1e-3) == OK
-            out.append(f.get("tau") + f.get("x3_hat"))
+            f.set_joint_inputs(q[k], q_ref[k], dq_ref[k], ddq_ref[k])
+            assert f.try_step(k * 1e-3, 1e-3) == OK
+            out.append(f.joint("tau") + f.joint("x3_hat"))
         return np.array(out)
 
     a = rest()
@@ -260,10 +251,10 @@ def test_two_instances_and_two_fmus_keep_their_own_state(fmu_dir):
         qk = [0.5 - 0.01 * k, 0.3 + 0.02 * k]
         qr, dqr, ddqr = ref.evaluate(t)
         for key, f in fmus.items():
-            f.inputs(qk, qr, dqr, ddqr)
-            assert f.step(t, 1e-3) == OK
-            assert f.get("tau") == cores[key].step(t, qk, qr, dqr, ddqr), (key, k)
-            history[key].append(f.get("tau"))
+            f.set_joint_inputs(qk, qr, dqr, ddqr)
+            assert f.try_step(t, 1e-3) == OK
+            assert f.joint("tau") == cores[key].step(t, qk, qr, dqr, ddqr), (key, k)
+            history[key].append(f.joint("tau"))
     assert history["a"] != history["b"]
     for f in fmus.values():
         f.close()
@@ -274,14 +265,14 @@ def test_two_instances_and_two_fmus_keep_their_own_state(fmu_dir):
 @pytest.mark.parametrize("name, value", [("q[1]", math.nan), ("q_ref[2]", math.inf), ("ddq_ref[1]", 1e300)])
 def test_a_non_finite_input_is_discarded_and_outputs_keep_their_values(fmu_dir, fmi, name, value):
     f = Fmu(fmu_dir / f"{_name('ppc_vgfeso', 2, fmi)}.fmu")
-    f.inputs([0.1, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0])
-    assert f.step(0.0, 1e-3) == OK
-    before = f.get("tau") + f.get("x3_hat")
-    f.set(name, value)
-    assert f.step(1e-3, 1e-3) == DISCARD
-    assert f.get("tau") + f.get("x3_hat") == before
-    f.set(name, 0.0)
-    assert f.step(1e-3, 1e-3) == OK            # still usable, at the same time
+    f.set_joint_inputs([0.1, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0])
+    assert f.try_step(0.0, 1e-3) == OK
+    before = f.joint("tau") + f.joint("x3_hat")
+    f.set({name: value})
+    assert f.try_step(1e-3, 1e-3) == DISCARD
+    assert f.joint("tau") + f.joint("x3_hat") == before
+    f.set({name: 0.0})
+    assert f.try_step(1e-3, 1e-3) == OK            # still usable, at the same time
     f.close()
     assert f"input {name}" in f.log
 
@@ -299,7 +290,7 @@ def test_a_non_finite_input_is_discarded_and_outputs_keep_their_values(fmu_dir, 
 def test_a_bad_parameter_fails_initialisation_naming_it(fmu_dir, fmi, params, message):
     f = Fmu(fmu_dir / f"{_name('ppc_vgfeso', 2, fmi)}.fmu", params)
     assert f.init_status == ERROR
-    assert f.step(0.0, 1e-3) == ERROR          # and says why again
+    assert f.try_step(0.0, 1e-3) == ERROR          # and says why again
     f.close()
     assert message in f.log
 
@@ -309,13 +300,13 @@ def test_the_do_step_contract(fmu_dir, fmi):
     f = Fmu(fmu_dir / f"{_name('pid', 2, fmi)}.fmu")
     for t, h in ((0.0, 0.0), (0.0, -1e-3), (0.0, math.inf), (0.0, math.nan), (0.0, 5.0), (math.nan, 1e-3),
                  (0.5, 1e-3), (-1e-3, 1e-3)):
-        assert f.step(t, h) == ERROR, (t, h)
-    assert f.step(0.0, 1e-3) == OK
-    assert f.step(1e-3, 1.0) == OK                          # 1000 samples of 1 ms in one call is fine,
+        assert f.try_step(t, h) == ERROR, (t, h)
+    assert f.try_step(0.0, 1e-3) == OK
+    assert f.try_step(1e-3, 1.0) == OK                          # 1000 samples of 1 ms in one call is fine,
     f.close()
     g = Fmu(fmu_dir / f"{_name('pid', 2, fmi)}.fmu", {"sample_period": 1e-5})
-    assert g.step(0.0, 0.5) == ERROR                        # 50000 samples in one call
-    assert g.step(0.0, 0.05) == OK
+    assert g.try_step(0.0, 0.5) == ERROR                        # 50000 samples in one call
+    assert g.try_step(0.0, 0.05) == OK
     g.slave.terminate()
     assert g.status(g.slave.doStep, 0.05, 1e-3) == ERROR    # after terminate
     g.slave.freeInstance()
@@ -339,7 +330,7 @@ def test_bad_calls_are_errors_that_name_the_variable(fmu_dir, fmi):
                  (lambda: f.slave.setFloat64([f.vr["time"]], [1.0]),)]
     for call, *args in calls:
         assert f.status(call, *args) == ERROR, args
-    assert f.step(0.0, 1e-3) == OK                          # an Error is not fatal: the FMU goes on
+    assert f.try_step(0.0, 1e-3) == OK                          # an Error is not fatal: the FMU goes on
     f.close()
     out = f.log
     assert "valueReference 999999 is not a variable" in out
