@@ -12,19 +12,8 @@ import pytest
 # long (tests/analysis/test_margins.py: 0.16 s alone, 1-12 s in the suite on a loaded two-core machine).  The
 # results are the same: below OpenBLAS's threading thresholds every call runs on one thread anyway.  It must
 # be set before numpy is first imported; a value already in the environment is kept.
-if "numpy" not in sys.modules and "OPENBLAS_NUM_THREADS" not in os.environ:
-    os.environ["OPENBLAS_NUM_THREADS"] = "1"
-    _SUITE_ENV = ("OPENBLAS_NUM_THREADS",)
-else:
-    _SUITE_ENV = ()
-
-
-@pytest.fixture(scope="session")
-def plain_env():
-    """The environment without what this file added for the suite's speed: for a child that must run as a user's
-    process would (a plain fmpy host: pythonfmu 0.7's exit double release, pcvg_fmu.fmi.pythonfmu_exit, aborts
-    such a process in about a quarter of the runs with OPENBLAS_NUM_THREADS=1 and in none of six without)."""
-    return {k: v for k, v in os.environ.items() if k not in _SUITE_ENV}
+if "numpy" not in sys.modules:
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 @pytest.fixture(scope="session")

@@ -119,7 +119,7 @@ def test_jacobi_order_delays_the_torque_by_exactly_one_step(fmu_dir):
 
 
 @pytest.mark.slow
-def test_every_fmu_instantiates_100_times_in_one_plain_fmpy_process(fmu_dir, plain_env):
+def test_every_fmu_instantiates_100_times_in_one_plain_fmpy_process(fmu_dir):
     """No help from our master: fmpy.simulate_fmu in a loop, in a fresh process."""
     names = ["PcvgPpcVgfeso2", "PcvgAdrc2", "PcvgPid2", "PcvgPpcVgfeso6", "TwoLinkArm", "Elfin3Arm",
              "PcvgElfinReference"]
@@ -135,7 +135,7 @@ def test_every_fmu_instantiates_100_times_in_one_plain_fmpy_process(fmu_dir, pla
             "            counts.append(sys.getrefcount(ns))\n"
             "print('done', counts[0::2] == counts[1::2])\n")
     run = subprocess.run([sys.executable, "-c", code, *(str(fmu_dir / f"{n}.fmu") for n in names)],
-                         capture_output=True, text=True, timeout=900, env=plain_env)
+                         capture_output=True, text=True, timeout=900)
     # exit 0, and the entry module's namespace holds as many references after 100 runs as after 1:
     # the workaround balances pythonfmu's release exactly (neither a crash nor a leak)
     assert run.returncode == 0 and run.stdout.strip() == "done True", (run.stdout, run.stderr[-2000:])

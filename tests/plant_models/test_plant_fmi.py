@@ -233,7 +233,7 @@ def test_built_fmus_carry_the_bounds_and_the_default_experiment_and_validate(spe
     assert {u.name for u in md.unitDefinitions} == set(spec.units)
 
 
-def test_built_fmu_instantiates_repeatedly_in_one_process(spec, plant_fmus, plain_env):
+def test_built_fmu_instantiates_repeatedly_in_one_process(spec, plant_fmus):
     """pythonfmu 0.7 over-releases the entry module's dict once per instantiation (see fmi/base.py)."""
     script = textwrap.dedent("""
         import sys
@@ -261,7 +261,7 @@ def test_built_fmu_instantiates_repeatedly_in_one_process(spec, plant_fmus, plai
         print("ok", values[0])
     """)
     r = subprocess.run([sys.executable, "-c", script, str(plant_fmus[spec.name])], capture_output=True,
-                       text=True, timeout=120, env=plain_env)
+                       text=True, timeout=120)
     assert r.returncode == 0 and r.stdout.startswith("ok"), r.stdout + r.stderr
 
 
