@@ -120,10 +120,14 @@ def test_jacobi_order_delays_the_torque_by_exactly_one_step(fmu_dir):
 
 @pytest.mark.slow
 def test_every_fmu_instantiates_100_times_in_one_plain_fmpy_process(fmu_dir):
-    """No help from our master: fmpy.simulate_fmu in a loop, in a fresh process."""
+    """No help from our master: fmpy.simulate_fmu in a loop, in a fresh process that does what the docs ask of
+    every Python host of pythonfmu FMUs (pcvg_fmu.fmi.pythonfmu_exit.install(): pythonfmu 0.7 releases its
+    interpreter guard twice at exit, which aborts a host now and then, depending on the heap)."""
     names = ["PcvgPpcVgfeso2", "PcvgAdrc2", "PcvgPid2", "PcvgPpcVgfeso6", "TwoLinkArm", "Elfin3Arm",
              "PcvgElfinReference"]
     code = ("import os, sys, zipfile, fmpy\n"
+            "from pcvg_fmu.fmi.pythonfmu_exit import install\n"
+            "install()\n"
             "counts = []\n"
             "for path in sys.argv[1:]:\n"
             "    for k in range(100):\n"
